@@ -1,0 +1,12 @@
+# One place that applies the C++ standard, warnings and the optional sanitizers to every target.
+function(evorec_target target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  get_target_property(_type ${target} TYPE)
+  target_compile_options(${target} PRIVATE
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wno-unused-parameter>)
+  if(EVOREC_SANITIZE)
+    target_compile_options(${target} PRIVATE
+      $<$<COMPILE_LANGUAGE:CXX>:-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined>)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()

@@ -1,0 +1,70 @@
+// The `evorec` binary: parses the command line, runs one subcommand, and turns every failure
+// into one "error:" line and interface.md's exit code.
+#include <cstdio>
+#include <iostream>
+#include <new>
+
+#include "cli/command.h"
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "core/version.h"
+
+using evorec::ExitCode;
+
+int main(int argc, char** argv) {
+  CLI::App app{"evorec: recognize known objects in 3D scans and tell their 6-DoF pose.", "evorec"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", evorec::kVersion);
+  bool quiet = false;
+  int verbose = 0;
+  app.add_flag("-q,--quiet", quiet, "Only errors on stderr");
+  app.add_flag("-v,--verbose", verbose, "More detail on stderr (repeat for more)");
+  app.footer(
+      "Examples:\n"
+      "  evorec recognize --models scenes/models --target scenes/target.pcd\n"
+      "  evorec detect --models scenes/models --scene scan.pcd --save-labels labels.ply\n"
+      "  evorec info scan.pcd\n  evorec devices");
+
+  std::vector<evorec::cli::Command> commands = {
+      evorec::cli::AddRecognizeCommand(app), evorec::cli::AddDetectCommand(app),
+      evorec::cli::AddEvalCommand(app),      evorec::cli::AddInfoCommand(app),
+      evorec::cli::AddDevicesCommand(app)};
+  CLI::App* version = app.add_subcommand("version", "Print the version");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: %s (see evorec --help)\n", e.what());
+    return int(ExitCode::kUsage);
+  }
+  evorec::log::SetLevel(quiet ? evorec::log::Level::kQuiet
+                        : verbose ? evorec::log::Level::kDebug
+                                  : evorec::log::Level::kInfo);
+  evorec::InstallInterruptHandlers();
+
+  if (version->parsed()) {
+    std::cout << "evorec " << evorec::kVersion << "\n";
+    return 0;
+  }
+  try {
+    for (auto& c : commands)
+      if (c.app->parsed()) return c.run();
+  } catch (const evorec::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return int(e.code());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of host memory; try --voxel or fewer points\n");
+    return int(ExitCode::kTempFail);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: internal: %s\n", e.what());
+    return int(ExitCode::kSoftware);
+  }
+  return int(ExitCode::kUsage);
+}

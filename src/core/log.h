@@ -1,0 +1,17 @@
+// Minimal leveled logging to stderr (data goes to stdout; logs, progress and errors to stderr).
+#pragma once
+#include <string>
+
+namespace evorec::log {
+
+enum class Level { kQuiet = 0, kWarn = 1, kInfo = 2, kDebug = 3 };
+
+void SetLevel(Level level);
+Level GetLevel();
+void Warn(const std::string& message);   ///< "warning: ..." unless quiet
+void Info(const std::string& message);   ///< plain line at normal verbosity
+void Debug(const std::string& message);  ///< only with -v
+/// True when stderr is a terminal and the level allows progress lines.
+bool ProgressEnabled();
+
+}  // namespace evorec::log

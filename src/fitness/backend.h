@@ -1,0 +1,78 @@
+// The backend-agnostic fitness interface: a backend holds uploaded clouds and evaluates, in one
+// call, a whole batch of (reference, pose) pairs. CPU, OpenCL and CUDA implement it.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+
+namespace evorec::fitness {
+
+enum class BackendKind { kAuto, kCpu, kOpenCL, kCuda };
+/// exact: brute-force nearest neighbour (the paper); field: trilinear distance-field lookups.
+enum class Strategy { kExact, kField };
+
+/// One candidate: reference index `reference` under the pose p_scene = R p_ref + t (R row-major).
+struct PoseQuery {
+  int reference = 0;
+  float R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  float t[3] = {0, 0, 0};
+};
+
+/// Options of the reference-centric (scene) fitness.
+struct ReferenceCentricOptions {
+  float tau = 0.01f;         ///< robust truncation distance (m): rho(d2) = min(d2, tau^2)
+  bool visibility = false;   ///< count only reference points whose posed normal faces `viewpoint`
+  float viewpoint[3] = {0, 0, 0};
+};
+
+struct BackendOptions {
+  BackendKind kind = BackendKind::kAuto;
+  Strategy strategy = Strategy::kField;
+  float field_voxel = 0.0f;  ///< field resolution (m); 0 picks the measured default
+  int threads = 0;           ///< CPU threads; 0 = all cores
+  int device_index = 0;      ///< GPU / OpenCL device ordinal
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::string name() const = 0;    ///< "cpu", "opencl" or "cuda"
+  virtual std::string device() const = 0;  ///< human-readable device name
+  virtual Strategy strategy() const = 0;
+
+  /// Uploads a reference cloud (normals needed only for visibility); returns its index.
+  virtual int AddReference(const Cloud& reference) = 0;
+  /// Sets the cloud the references are matched against (the target, or the scene).
+  virtual void SetTarget(const Cloud& target) = 0;
+
+  /// Paper §4.1: F = (1/N_T) sum_{p in T} min_{q in R'} ||p - q||^2, one value per query.
+  virtual void EvaluateTargetCentric(const std::vector<PoseQuery>& queries,
+                                     std::vector<float>& fitness) = 0;
+  /// F = (1/N_R) sum_{q in R'} rho(min_{p in S} ||q - p||^2) and per query the number of posed
+  /// reference points within tau of the scene. With visibility, N_R counts visible points only.
+  virtual void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,
+                                        const ReferenceCentricOptions& options,
+                                        std::vector<float>& fitness,
+                                        std::vector<uint32_t>& inliers) = 0;
+
+  /// Bytes held on the device for clouds and fields.
+  virtual size_t DeviceBytes() const = 0;
+};
+
+/// Creates the backend asked for. With kAuto: CUDA if a GPU is present, else OpenCL, else CPU;
+/// `note` receives one line saying which was picked and why others were skipped.
+/// A backend asked for by name that is unavailable throws Error(kUnavailable).
+std::unique_ptr<Backend> CreateBackend(const BackendOptions& options, std::string* note = nullptr);
+
+/// One line per backend/device found, for `evorec devices`, and which `auto` picks.
+struct DeviceInfo {
+  std::string backend;  ///< cpu / opencl / cuda
+  std::string name;     ///< device name
+  std::string detail;   ///< memory, compute units, platform, driver
+};
+std::vector<DeviceInfo> ListDevices(std::string* auto_pick = nullptr);
+
+}  // namespace evorec::fitness

@@ -1,0 +1,47 @@
+// Reading and writing clouds and meshes: PCD (ascii/binary/binary_compressed), PLY (ascii,
+// binary LE/BE, optional normals and faces), XYZ/TXT, OBJ and STL meshes. Every reader validates
+// sizes against the file before allocating and throws evorec::Error with interface.md's codes.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+
+namespace evorec::io {
+
+enum class Format { kAuto, kPcdAscii, kPcdBinary, kPcdBinaryCompressed, kPlyAscii, kPlyBinaryLE,
+                    kPlyBinaryBE, kXyz, kObj, kStl };
+
+/// What a file holds (for `evorec info`).
+struct FileInfo {
+  std::string format;               ///< e.g. "pcd binary", "ply ascii"
+  size_t points = 0;                ///< points/vertices in the file (before dropping)
+  size_t faces = 0;
+  std::vector<std::string> fields;  ///< x y z normal_x ... rgb ...
+  size_t nan_points = 0, inf_points = 0;
+  Bounds bounds;                    ///< of the finite points
+  bool dense_flag = false;          ///< PCD is_dense / organized files
+  size_t width = 0, height = 0;     ///< organized PCD
+};
+
+/// Reads a cloud ("-" reads stdin); meshes yield their vertices. Non-finite points are kept
+/// (callers drop them and report counts).
+Cloud ReadCloud(const std::string& path, FileInfo* info = nullptr);
+/// Reads a mesh (PLY with faces, OBJ, STL); a file without faces gives a mesh without faces.
+Mesh ReadMesh(const std::string& path);
+/// True when the file holds faces (PLY face element, OBJ f lines, STL).
+bool FileHasFaces(const std::string& path);
+FileInfo Inspect(const std::string& path);
+
+/// Writes atomically (temporary file + rename): nothing partial on failure. Format from the
+/// extension when kAuto (.pcd -> binary, .ply -> binary LE, .xyz/.txt -> xyz).
+/// Refuses to overwrite when `overwrite` is false (Error kCantCreate).
+void WriteCloud(const std::string& path, const Cloud& cloud, Format format = Format::kAuto,
+                bool overwrite = true);
+void WriteMesh(const std::string& path, const Mesh& mesh, bool overwrite = true);  ///< .ply/.obj/.stl
+
+/// Area-weighted uniform surface sampling with normals; deterministic for a seed.
+Cloud SampleMesh(const Mesh& mesh, size_t count, uint64_t seed = 1);
+
+}  // namespace evorec::io

@@ -1,0 +1,36 @@
+// The model database: a folder of model files plus an optional models.json (interface.md).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+
+namespace evorec::io {
+
+struct Model {
+  std::string name;
+  std::string file;        ///< path as loaded
+  bool symmetric = false;
+  Cloud cloud;             ///< in the model file's frame (metres), finite points only, with normals
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< double precision
+  double diameter = 0.0;
+};
+
+struct ModelLoadOptions {
+  size_t mesh_points = 4000;  ///< surface samples per mesh model (models.json "points" overrides)
+  size_t max_points = 0;      ///< downsample clouds above this (0 = keep all)
+  uint64_t seed = 1;
+};
+
+struct ModelDatabase {
+  std::string folder;
+  std::vector<Model> models;
+  std::vector<std::string> warnings;
+  const Model* Find(const std::string& name) const;
+};
+
+/// Loads every model; Error kNoInput for a missing folder, kDataErr for an unusable model
+/// (< 3 points, collinear) or a malformed models.json (naming the key).
+ModelDatabase LoadModelDatabase(const std::string& folder, const ModelLoadOptions& options = {});
+
+}  // namespace evorec::io
