@@ -76,3 +76,8 @@ if(EVOREC_TESTS)
   endif()
   include(GoogleTest)
 endif()
+
+# Random123 (Philox counter-based RNG), header-only: Debian's librandom123-dev.
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h HINTS ${EVOREC_THIRD_PARTY_DIR} REQUIRED)
+add_library(Random123::Random123 INTERFACE IMPORTED)
+target_include_directories(Random123::Random123 INTERFACE ${RANDOM123_INCLUDE_DIR})
