@@ -1,1 +1,2 @@
 evorec_test(test_core SOURCES pose_test.cpp metrics_test.cpp cloud_test.cpp LIBS evorec_core)
+evorec_test(test_nearest SOURCES nearest_test.cpp LIBS evorec_core)
