@@ -2,6 +2,7 @@
 // binary LE/BE, optional normals and faces), XYZ/TXT, OBJ and STL meshes. Every reader validates
 // sizes against the file before allocating and throws evorec::Error with interface.md's codes.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,7 +12,7 @@
 namespace evorec::io {
 
 enum class Format { kAuto, kPcdAscii, kPcdBinary, kPcdBinaryCompressed, kPlyAscii, kPlyBinaryLE,
-                    kPlyBinaryBE, kXyz, kObj, kStl };
+                    kPlyBinaryBE, kXyz, kObj, kStl, kStlAscii };
 
 /// What a file holds (for `evorec info`).
 struct FileInfo {
@@ -24,6 +25,18 @@ struct FileInfo {
   bool dense_flag = false;          ///< PCD is_dense / organized files
   size_t width = 0, height = 0;     ///< organized PCD
 };
+
+/// Everything one read of a file gives: its vertices (normals when present), triangles (polygons
+/// are fanned), and the summary.
+struct FileContents {
+  Cloud cloud;
+  std::vector<std::array<uint32_t, 3>> faces;
+  FileInfo info;
+};
+/// Reads any supported file ("-" reads stdin); the format comes from the extension, checked
+/// against the content (a mismatch is an error naming what the content is), or from the content
+/// alone when the extension says nothing.
+FileContents ReadAny(const std::string& path);
 
 /// Reads a cloud ("-" reads stdin); meshes yield their vertices. Non-finite points are kept
 /// (callers drop them and report counts).
@@ -40,6 +53,10 @@ FileInfo Inspect(const std::string& path);
 void WriteCloud(const std::string& path, const Cloud& cloud, Format format = Format::kAuto,
                 bool overwrite = true);
 void WriteMesh(const std::string& path, const Mesh& mesh, bool overwrite = true);  ///< .ply/.obj/.stl
+/// Mesh in an explicit format: kPlyAscii/kPlyBinaryLE/kPlyBinaryBE, kObj, kStl (binary), kStlAscii.
+void WriteMesh(const std::string& path, const Mesh& mesh, Format format, bool overwrite = true);
+/// The bytes WriteCloud would write (kAuto is not allowed here).
+std::string EncodeCloud(const Cloud& cloud, Format format);
 
 /// Area-weighted uniform surface sampling with normals; deterministic for a seed.
 Cloud SampleMesh(const Mesh& mesh, size_t count, uint64_t seed = 1);

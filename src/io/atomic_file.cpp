@@ -1,0 +1,171 @@
+// Whole-file reads (with stdin for "-") and atomic writes: a temporary file beside the target,
+// then rename(2), so a failure midway never leaves a partial or clobbered output.
+#include "io/atomic_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/fault.h"
+
+namespace evorec::io {
+namespace {
+
+std::string ErrnoText(int err) { return std::strerror(err); }
+
+std::string DirName(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+std::string BaseName(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// Reads everything from fd; `expected` is a size hint (0 when unknown, e.g. a pipe).
+bool ReadAll(int fd, size_t expected, std::string* out) {
+  out->clear();
+  if (expected) out->reserve(expected);
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n == 0) return true;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    out->append(buffer, size_t(n));
+  }
+}
+
+bool WriteAll(int fd, const char* data, size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    data += n;
+    size -= size_t(n);
+  }
+  return true;
+}
+
+// The file a write really replaces: a symlink's target, so the link itself survives.
+std::string ResolveTarget(const std::string& path) {
+  char resolved[PATH_MAX];
+  struct stat st;
+  if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode) &&
+      ::realpath(path.c_str(), resolved) != nullptr)
+    return resolved;
+  return path;
+}
+
+}  // namespace
+
+std::string ReadFile(const std::string& path) {
+  std::string out;
+  if (path == "-") {
+    if (!ReadAll(STDIN_FILENO, 0, &out))
+      Fail(ExitCode::kNoInput, "stdin: cannot read: " + ErrnoText(errno));
+    return out;
+  }
+  if (path.empty()) Fail(ExitCode::kNoInput, "empty file name; hint: give a path or - for stdin");
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    Fail(ExitCode::kNoInput, path + ": cannot open: " + ErrnoText(err) +
+                                 (err == ENOENT ? "; hint: check the path and the working folder"
+                                                : ""));
+  }
+  if (S_ISDIR(st.st_mode))
+    Fail(ExitCode::kNoInput, path + ": is a directory, expected a file");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    Fail(ExitCode::kNoInput, path + ": cannot open: " + ErrnoText(err) +
+                                 (err == EACCES ? "; hint: check the file's permissions" : ""));
+  }
+  const bool ok = ReadAll(fd, S_ISREG(st.st_mode) ? size_t(st.st_size) : 0, &out);
+  const int err = errno;
+  ::close(fd);
+  if (!ok) Fail(ExitCode::kNoInput, path + ": cannot read: " + ErrnoText(err));
+  return out;
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  if (a == "-" || b == "-") return false;
+  struct stat sa, sb;
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content, bool overwrite,
+                     const std::vector<std::string>& inputs) {
+  if (path == "-") {
+    const bool fault = FaultHit("file_write");
+    if (fault || !WriteAll(STDOUT_FILENO, content.data(), content.size()))
+      Fail(ExitCode::kIoErr, std::string("stdout: write failed: ") +
+                                 (fault ? "injected fault file_write" : ErrnoText(errno)));
+    return;
+  }
+  if (path.empty()) Fail(ExitCode::kCantCreate, "empty output file name");
+  for (const std::string& input : inputs)
+    if (input == path || SameFile(input, path))
+      Fail(ExitCode::kCantCreate, path + ": output is the same file as input " + input +
+                                      "; hint: choose another output name");
+  const std::string target = ResolveTarget(path);
+  struct stat st;
+  const bool exists = ::stat(target.c_str(), &st) == 0;
+  if (exists && S_ISDIR(st.st_mode))
+    Fail(ExitCode::kCantCreate, path + ": is a directory, expected a file name");
+  if (exists && !overwrite)
+    Fail(ExitCode::kCantCreate, path + ": exists; hint: pass --force or choose another name");
+
+  const std::string folder = DirName(target);
+  std::string temp = folder + "/." + BaseName(target) + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(temp.data());
+  if (fd < 0) {
+    const int err = errno;
+    Fail(ExitCode::kCantCreate, path + ": cannot create a file in folder " + folder + ": " +
+                                    ErrnoText(err) + "; hint: check that it exists and is writable");
+  }
+  // mkstemp makes 0600; outputs should get the usual 0666 & ~umask.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, exists ? (st.st_mode & 07777) : (0666 & ~mask));
+
+  auto fail_write = [&](const std::string& why) {
+    ::close(fd);
+    ::unlink(temp.c_str());
+    Fail(ExitCode::kIoErr, path + ": write failed: " + why +
+                               "; nothing was written (the old file, if any, is untouched)");
+  };
+  // Half the content first, so the injected fault really strikes midway.
+  const size_t half = content.size() / 2;
+  if (!WriteAll(fd, content.data(), half)) fail_write(ErrnoText(errno));
+  if (FaultHit("file_write")) fail_write("injected fault file_write");
+  if (!WriteAll(fd, content.data() + half, content.size() - half)) fail_write(ErrnoText(errno));
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(temp.c_str());
+    Fail(ExitCode::kIoErr, path + ": write failed: " + ErrnoText(err));
+  }
+  if (::rename(temp.c_str(), target.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(temp.c_str());
+    Fail(ExitCode::kCantCreate, path + ": cannot replace: " + ErrnoText(err));
+  }
+}
+
+}  // namespace evorec::io

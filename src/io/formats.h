@@ -1,0 +1,32 @@
+// Internal: one decoder and encoder per file format, working on in-memory bytes so that
+// stdin, size checks and sniffing are handled once in cloud_io.cpp.
+#pragma once
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/cloud_io.h"
+
+namespace evorec::io::detail {
+
+using Decoded = FileContents;
+
+Decoded DecodePcd(const std::string& file, std::string_view data);
+Decoded DecodePly(const std::string& file, std::string_view data);
+Decoded DecodeXyz(const std::string& file, std::string_view data);
+Decoded DecodeObj(const std::string& file, std::string_view data);
+Decoded DecodeStl(const std::string& file, std::string_view data);
+
+std::string EncodePcd(const Cloud& cloud, Format format);
+std::string EncodePly(const std::vector<Point>& points, const std::vector<Point>& normals,
+                      const std::vector<std::array<uint32_t, 3>>& faces, Format format);
+std::string EncodeXyz(const Cloud& cloud);
+std::string EncodeObj(const Mesh& mesh);
+std::string EncodeStl(const Mesh& mesh, bool ascii);
+
+/// Appends a face-index triangle fan (polygons with > 3 corners) after range checks.
+void AddPolygon(const std::string& file, const std::string& where, const uint32_t* idx,
+                size_t corners, size_t vertex_count, std::vector<std::array<uint32_t, 3>>* faces);
+
+}  // namespace evorec::io::detail

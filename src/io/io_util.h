@@ -1,0 +1,88 @@
+// Internal helpers shared by the format readers: strict number parsing, line iteration with
+// line numbers, overflow-safe size checks, content sniffing and error wording.
+#pragma once
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error.h"
+
+namespace evorec::io::detail {
+
+/// "300 B", "1.5 MB", "48 GB" (decimal units, as people read file sizes).
+std::string HumanBytes(double bytes);
+/// A token shortened for messages, in single quotes.
+std::string Quote(std::string_view token);
+/// Lower-case extension without the dot ("" when none).
+std::string Extension(const std::string& path);
+/// What the first bytes look like ("PNG image", "PLY file", ...; "" when unknown).
+std::string Sniff(std::string_view data);
+
+[[noreturn]] inline void DataError(const std::string& file, const std::string& message) {
+  Fail(ExitCode::kDataErr, file + ": " + message);
+}
+
+/// a*b, or false on overflow.
+inline bool Mul(size_t a, size_t b, size_t* out) { return !__builtin_mul_overflow(a, b, out); }
+
+/// Throws unless `count` records of `record_bytes` fit in `available` bytes (checked before
+/// any allocation, so a lying header never reserves gigabytes).
+void CheckFits(const std::string& file, const char* what, uint64_t count, uint64_t record_bytes,
+               uint64_t available, uint64_t file_size, const std::string& where = "");
+
+/// Strict parse of a whole token; a leading '+' is accepted.
+template <typename T>
+bool ParseNumber(std::string_view s, T* value) {
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  if (s.empty()) return false;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), *value);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+/// Splits on blanks (space, tab, and ',' when `commas`) into `out` (cleared first).
+void Split(std::string_view line, std::vector<std::string_view>* out, bool commas = false);
+
+/// Iterates the lines of a buffer: strips "\r" and trailing blanks; counts lines from 1.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view data, size_t offset = 0) : data_(data), pos_(offset) {}
+  bool Next(std::string_view* line);
+  size_t line_number() const { return line_; }
+  size_t offset() const { return pos_; }  ///< byte offset just after the last line read
+  void set_line_number(size_t n) { line_ = n; }
+
+ private:
+  std::string_view data_;
+  size_t pos_ = 0;
+  size_t line_ = 0;
+};
+
+/// Little/big-endian loads of plain scalar types from unaligned bytes.
+template <typename T>
+T Load(const char* p, bool swap) {
+  T v;
+  if (!swap) {
+    std::memcpy(&v, p, sizeof(T));
+  } else {
+    char b[sizeof(T)];
+    for (size_t i = 0; i < sizeof(T); ++i) b[i] = p[sizeof(T) - 1 - i];
+    std::memcpy(&v, b, sizeof(T));
+  }
+  return v;
+}
+template <typename T>
+void Store(std::string* out, T v, bool swap) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  if (swap)
+    for (size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
+  out->append(b, sizeof(T));
+}
+
+/// Shortest text that reads back as the same float.
+void AppendFloat(std::string* out, float v);
+
+}  // namespace evorec::io::detail

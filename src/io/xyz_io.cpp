@@ -1,0 +1,69 @@
+// XYZ/TXT text clouds: one point per line, "x y z" or "x y z nx ny nz" (blanks or commas);
+// other column counts keep x y z. '#' lines are comments. All lines need the same columns.
+#include <cmath>
+
+#include "io/formats.h"
+#include "io/io_util.h"
+
+namespace evorec::io::detail {
+
+Decoded DecodeXyz(const std::string& file, std::string_view data) {
+  Decoded out;
+  Cloud& cloud = out.cloud;
+  LineReader lines(data);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  size_t columns = 0;
+  std::vector<float> v;
+  cloud.points.reserve(data.size() / 24);
+  while (lines.Next(&line)) {
+    Split(line, &tok, true);
+    if (tok.empty() || tok[0].front() == '#') continue;
+    const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
+    if (columns == 0) {
+      columns = tok.size();
+      if (columns < 3)
+        DataError(file, at + "expected at least 3 numbers (x y z), found " +
+                            std::to_string(columns));
+    }
+    if (tok.size() != columns)
+      DataError(file, at + "expected " + std::to_string(columns) +
+                          " columns (as on the first data line), found " + std::to_string(tok.size()));
+    v.resize(columns);
+    for (size_t c = 0; c < columns; ++c)
+      if (!ParseNumber(tok[c], &v[c]))
+        DataError(file, at + "column " + std::to_string(c + 1) + ": expected a number, found " +
+                            Quote(tok[c]));
+    cloud.points.emplace_back(v[0], v[1], v[2]);
+    if (columns == 6) cloud.normals.emplace_back(v[3], v[4], v[5]);
+  }
+  // Six columns are normals only when they look like unit vectors (else e.g. x y z r g b).
+  bool unit = columns == 6;
+  for (const Point& n : cloud.normals) unit = unit && std::abs(n.norm() - 1.f) < 1e-2f;
+  if (!unit) cloud.normals.clear();
+  out.info.format = "xyz";
+  out.info.points = cloud.size();
+  out.info.fields = {"x", "y", "z"};
+  if (unit) {
+    out.info.fields.insert(out.info.fields.end(), {"nx", "ny", "nz"});
+  } else {
+    for (size_t c = 3; c < columns; ++c) out.info.fields.push_back("c" + std::to_string(c + 1));
+  }
+  return out;
+}
+
+std::string EncodeXyz(const Cloud& cloud) {
+  std::string s;
+  const bool normals = cloud.has_normals();
+  s.reserve(cloud.size() * (normals ? 60 : 30));
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    for (int c = 0; c < (normals ? 6 : 3); ++c) {
+      if (c) s += ' ';
+      AppendFloat(&s, c < 3 ? cloud.points[i][c] : cloud.normals[i][c - 3]);
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+}  // namespace evorec::io::detail
