@@ -36,6 +36,14 @@ struct BackendOptions {
   int device_index = 0;      ///< GPU / OpenCL device ordinal
 };
 
+/// Geometry and size of a squared-distance field (all zero when the strategy builds none).
+struct FieldInfo {
+  float origin[3] = {0, 0, 0};  ///< position of sample (0,0,0) in the cloud's frame (m)
+  float voxel = 0.0f;           ///< sample spacing (m)
+  int dims[3] = {0, 0, 0};      ///< samples along x, y, z
+  size_t bytes = 0;             ///< device memory of the field
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -60,6 +68,11 @@ class Backend {
 
   /// Bytes held on the device for clouds and fields.
   virtual size_t DeviceBytes() const = 0;
+
+  /// The field of reference `reference` (target-centric field strategy); built or not yet.
+  virtual FieldInfo ReferenceField(int reference) const { return {}; }
+  /// The field of the target/scene (reference-centric field strategy).
+  virtual FieldInfo TargetField() const { return {}; }
 };
 
 /// Creates the backend asked for. With kAuto: CUDA if a GPU is present, else OpenCL, else CPU;

@@ -1,0 +1,32 @@
+/* Plain-float structs and launch constants shared verbatim by the host (C++), OpenCL C and CUDA.
+   No float3 (16 bytes in OpenCL, 12 in CUDA), no vector types: the host static_asserts sizes. */
+#ifndef EVOREC_ABI_H
+#define EVOREC_ABI_H
+
+#define EVOREC_BLOCK 128                          /* threads per block / work-group (power of 2) */
+#define EVOREC_QPT 4                              /* query points per thread (register blocking) */
+#define EVOREC_TILE 512                           /* data points per local-memory tile */
+#define EVOREC_CHUNK (EVOREC_BLOCK * EVOREC_QPT)  /* query points per block */
+#define EVOREC_PARTIAL 3                          /* floats per (pose, chunk): sum, count, inliers */
+#define EVOREC_FAR 3.0e38f                        /* "no neighbour yet" squared distance */
+
+/* One evaluation job (a resolved pose): query points are mapped by (r, t) into the data
+   cloud's frame; the data cloud is searched (exact) or its field is sampled (field).
+   Offsets count float4 slots (points, normals) or floats (field) in the one static buffer. */
+typedef struct evorec_job {
+  float r[9];         /* row-major rotation applied to query points (and normals) */
+  float t[3];         /* translation applied after r */
+  int query_offset;   /* first query point, in float4 slots */
+  int query_count;    /* number of query points */
+  int normal_offset;  /* first query normal, in float4 slots; -1 when absent */
+  int data_offset;    /* first data point, in float4 slots */
+  int data_count;     /* number of data points */
+  int field_offset;   /* first field sample, in floats; -1 when no field */
+  int dims[3];        /* field samples along x, y, z (each >= 2) */
+  float origin[3];    /* position of sample (0, 0, 0) in the data frame */
+  float voxel;        /* sample spacing */
+  float inv_voxel;    /* 1 / voxel */
+  int pad[6];
+} evorec_job;
+
+#endif

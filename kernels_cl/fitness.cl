@@ -1,0 +1,164 @@
+/* The fitness kernels in a portable subset of OpenCL C (compiled for OpenCL, and for CUDA via
+   kernels_cuda/fitness.cu). A block handles EVOREC_CHUNK query points of one job: it writes
+   (sum of rho(d2), counted points, inliers) to partial[(job * chunks + chunk) * 3], and
+   evorec_reduce turns the chunks into one fitness and inlier count per job.
+   tau2: robust truncation (EVOREC_FAR: none); visibility: drop points whose posed normal
+   faces away from (vx, vy, vz). Needs a compat prelude, abi.h and fitness_math.h first. */
+
+/* Loads this thread's query points of job (posed into the data frame) and marks the valid ones. */
+EVOREC_FUNC void evorec_load_queries(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* job,
+                                     const float* m, int chunk, int lid, int visibility, float vx,
+                                     float vy, float vz, float* qx, float* qy, float* qz, int* valid) {
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    int i = chunk * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
+    valid[k] = i < job->query_count;
+    qx[k] = 0.0f;
+    qy[k] = 0.0f;
+    qz[k] = 0.0f;
+    if (valid[k]) {
+      int b = 4 * (job->query_offset + i);
+      evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx[k], &qy[k], &qz[k]);
+      if (visibility) {
+        int n = 4 * (job->normal_offset + i);
+        float nx, ny, nz;
+        evorec_rotate(m, buf[n], buf[n + 1], buf[n + 2], &nx, &ny, &nz);
+        valid[k] = evorec_visible(nx, ny, nz, qx[k], qy[k], qz[k], vx, vy, vz);
+      }
+    }
+  }
+}
+
+/* Sums (rho(d2), count, inliers) over the block and writes them as this chunk's partial. */
+EVOREC_FUNC void evorec_reduce_block(EVOREC_LOCAL float* rs, EVOREC_LOCAL float* rc,
+                                     EVOREC_LOCAL float* ri, int lid, const float* best,
+                                     const int* valid, float tau2, EVOREC_GLOBAL float* out) {
+  float s = 0.0f, c = 0.0f, in = 0.0f;
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    if (valid[k]) {
+      s += evorec_rho(best[k], tau2);
+      c += 1.0f;
+      in += best[k] <= tau2 ? 1.0f : 0.0f;
+    }
+  }
+  rs[lid] = s;
+  rc[lid] = c;
+  ri[lid] = in;
+  EVOREC_BARRIER();
+  for (int w = EVOREC_BLOCK / 2; w > 0; w >>= 1) {
+    if (lid < w) {
+      rs[lid] += rs[lid + w];
+      rc[lid] += rc[lid + w];
+      ri[lid] += ri[lid + w];
+    }
+    EVOREC_BARRIER();
+  }
+  if (lid == 0) {
+    out[0] = rs[0];
+    out[1] = rc[0];
+    out[2] = ri[0];
+  }
+}
+
+/* Exact: brute-force nearest neighbour over the data cloud, staged through local memory. */
+EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* jobs,
+                                 EVOREC_GLOBAL float* partial, int chunks, float tau2, int visibility,
+                                 float vx, float vy, float vz) {
+  EVOREC_LOCAL float sx[EVOREC_TILE];
+  EVOREC_LOCAL float sy[EVOREC_TILE];
+  EVOREC_LOCAL float sz[EVOREC_TILE];
+  EVOREC_LOCAL float rs[EVOREC_BLOCK];
+  EVOREC_LOCAL float rc[EVOREC_BLOCK];
+  EVOREC_LOCAL float ri[EVOREC_BLOCK];
+  const int j = EVOREC_GROUP_X(), chunk = EVOREC_GROUP_Y(), lid = EVOREC_LOCAL_ID();
+  EVOREC_GLOBAL const evorec_job* job = jobs + j;
+  EVOREC_GLOBAL float* out = partial + (j * chunks + chunk) * EVOREC_PARTIAL;
+  if (chunk * EVOREC_CHUNK >= job->query_count) { /* uniform over the block */
+    if (lid == 0) {
+      out[0] = 0.0f;
+      out[1] = 0.0f;
+      out[2] = 0.0f;
+    }
+    return;
+  }
+  float m[12];
+  for (int i = 0; i < 9; ++i) m[i] = job->r[i];
+  for (int i = 0; i < 3; ++i) m[9 + i] = job->t[i];
+  float qx[EVOREC_QPT], qy[EVOREC_QPT], qz[EVOREC_QPT], best[EVOREC_QPT];
+  int valid[EVOREC_QPT];
+  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, qx, qy, qz, valid);
+  for (int k = 0; k < EVOREC_QPT; ++k) best[k] = EVOREC_FAR;
+  const int doff = job->data_offset, dcount = job->data_count;
+  for (int base = 0; base < dcount; base += EVOREC_TILE) {
+    EVOREC_BARRIER();
+    for (int i = lid; i < EVOREC_TILE; i += EVOREC_BLOCK) {
+      if (base + i < dcount) {
+        int b = 4 * (doff + base + i);
+        sx[i] = buf[b];
+        sy[i] = buf[b + 1];
+        sz[i] = buf[b + 2];
+      }
+    }
+    EVOREC_BARRIER();
+    const int n = dcount - base < EVOREC_TILE ? dcount - base : EVOREC_TILE;
+    for (int i = 0; i < n; ++i) {
+      const float px = sx[i], py = sy[i], pz = sz[i];
+#pragma unroll
+      for (int k = 0; k < EVOREC_QPT; ++k) {
+        best[k] = evorec_minf(best[k], evorec_dist2(qx[k], qy[k], qz[k], px, py, pz));
+      }
+    }
+  }
+  evorec_reduce_block(rs, rc, ri, lid, best, valid, tau2, out);
+}
+
+/* Field: one trilinear lookup per query point in the data cloud's squared-distance grid. */
+EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* jobs,
+                                 EVOREC_GLOBAL float* partial, int chunks, float tau2, int visibility,
+                                 float vx, float vy, float vz) {
+  EVOREC_LOCAL float rs[EVOREC_BLOCK];
+  EVOREC_LOCAL float rc[EVOREC_BLOCK];
+  EVOREC_LOCAL float ri[EVOREC_BLOCK];
+  const int j = EVOREC_GROUP_X(), chunk = EVOREC_GROUP_Y(), lid = EVOREC_LOCAL_ID();
+  EVOREC_GLOBAL const evorec_job* job = jobs + j;
+  EVOREC_GLOBAL float* out = partial + (j * chunks + chunk) * EVOREC_PARTIAL;
+  if (chunk * EVOREC_CHUNK >= job->query_count) {
+    if (lid == 0) {
+      out[0] = 0.0f;
+      out[1] = 0.0f;
+      out[2] = 0.0f;
+    }
+    return;
+  }
+  float m[12];
+  for (int i = 0; i < 9; ++i) m[i] = job->r[i];
+  for (int i = 0; i < 3; ++i) m[9 + i] = job->t[i];
+  float qx[EVOREC_QPT], qy[EVOREC_QPT], qz[EVOREC_QPT], best[EVOREC_QPT];
+  int valid[EVOREC_QPT];
+  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, qx, qy, qz, valid);
+  EVOREC_GLOBAL const float* field = buf + job->field_offset;
+  const int nx = job->dims[0], ny = job->dims[1], nz = job->dims[2];
+  const float ox = job->origin[0], oy = job->origin[1], oz = job->origin[2];
+  const float h = job->voxel, ih = job->inv_voxel;
+#pragma unroll
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    best[k] = valid[k] ? evorec_field_sample(field, nx, ny, nz, ox, oy, oz, h, ih, qx[k], qy[k], qz[k])
+                       : 0.0f;
+  }
+  evorec_reduce_block(rs, rc, ri, lid, best, valid, tau2, out);
+}
+
+/* One thread per job: sums the chunks; fitness = sum / count, or empty_value with no points. */
+EVOREC_KERNEL void evorec_reduce(EVOREC_GLOBAL const float* partial, int chunks, int njobs,
+                                 float empty_value, EVOREC_GLOBAL float* result) {
+  const int j = EVOREC_GLOBAL_ID();
+  if (j >= njobs) return;
+  float s = 0.0f, c = 0.0f, in = 0.0f;
+  for (int k = 0; k < chunks; ++k) {
+    EVOREC_GLOBAL const float* p = partial + (j * chunks + k) * EVOREC_PARTIAL;
+    s += p[0];
+    c += p[1];
+    in += p[2];
+  }
+  result[2 * j] = c > 0.0f ? s / c : empty_value;
+  result[2 * j + 1] = in;
+}

@@ -1,0 +1,40 @@
+// Validation and job building common to all backends.
+#include "fitness/backend_base.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace evorec::fitness {
+
+void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, RunParams params,
+                           std::vector<float>& fitness, std::vector<uint32_t>& inliers) {
+  fitness.assign(queries.size(), 0.0f);
+  inliers.assign(queries.size(), 0);
+  if (queries.empty()) return;
+  params.field = strategy_ == Strategy::kField;
+  if (params.field) layout_.EnsureFields(reference_centric);
+  layout_.MakeJobs(queries, reference_centric, params.visibility != 0, jobs_, params.max_query);
+  Run(jobs_, params, fitness, inliers);
+}
+
+void BackendBase::EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) {
+  std::vector<uint32_t> unused;
+  Evaluate(queries, false, RunParams{}, fitness, unused);
+}
+
+void BackendBase::EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,
+                                           const ReferenceCentricOptions& options, std::vector<float>& fitness,
+                                           std::vector<uint32_t>& inliers) {
+  if (!(options.tau > 0) || !std::isfinite(options.tau)) {
+    Fail(ExitCode::kUsage, "fitness: tau must be a positive distance in metres, got " + std::to_string(options.tau));
+  }
+  RunParams p;
+  p.tau2 = options.tau * options.tau;
+  p.empty_value = p.tau2;
+  p.visibility = options.visibility ? 1 : 0;
+  for (int i = 0; i < 3; ++i) p.viewpoint[i] = options.viewpoint[i];
+  Evaluate(queries, true, p, fitness, inliers);
+}
+
+}  // namespace evorec::fitness

@@ -1,0 +1,52 @@
+// Shared front half of every backend: clouds go into a Layout, queries become jobs; a backend
+// only implements Run (upload what changed, launch, read back).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "fitness/backend.h"
+#include "fitness/layout.h"
+
+namespace evorec::fitness {
+
+/// What Run needs besides the jobs.
+struct RunParams {
+  bool field = false;       ///< field strategy (else exact)
+  float tau2 = EVOREC_FAR;  ///< robust truncation, squared
+  int visibility = 0;       ///< apply the visibility test
+  float viewpoint[3] = {0, 0, 0};
+  float empty_value = EVOREC_FAR;  ///< fitness when no point counts
+  int max_query = 0;        ///< largest query count over the jobs
+};
+
+class BackendBase : public Backend {
+ public:
+  explicit BackendBase(const BackendOptions& options)
+      : layout_(options.field_voxel, options.threads), strategy_(options.strategy) {}
+  Strategy strategy() const override { return strategy_; }
+  int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
+  void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
+  void EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
+  void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries, const ReferenceCentricOptions& options,
+                                std::vector<float>& fitness, std::vector<uint32_t>& inliers) override;
+  FieldInfo ReferenceField(int reference) const override {
+    return strategy_ == Strategy::kField ? layout_.ReferenceField(reference) : FieldInfo{};
+  }
+  FieldInfo TargetField() const override {
+    return strategy_ == Strategy::kField ? layout_.TargetField() : FieldInfo{};
+  }
+
+ protected:
+  /// Evaluates `jobs` with the static buffer of layout_; fills one fitness and inlier count each.
+  virtual void Run(const std::vector<evorec_job>& jobs, const RunParams& params, std::vector<float>& fitness,
+                   std::vector<uint32_t>& inliers) = 0;
+  Layout layout_;
+
+ private:
+  void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, RunParams params,
+                std::vector<float>& fitness, std::vector<uint32_t>& inliers);
+  Strategy strategy_;
+  std::vector<evorec_job> jobs_;
+};
+
+}  // namespace evorec::fitness

@@ -1,0 +1,12 @@
+// Host (C++) prelude for the shared kernel headers in kernels_cl/, so the CPU backend computes
+// with the very same per-point math as the OpenCL and CUDA kernels.
+#pragma once
+#include <cmath>
+
+#define EVOREC_GLOBAL
+#define EVOREC_FUNC static inline
+#define EVOREC_FLOOR(x) std::floor(x)
+#include "abi.h"
+#include "fitness_math.h"
+
+static_assert(sizeof(evorec_job) == 128, "evorec_job must be 32 plain 4-byte words on every side");

@@ -1,0 +1,111 @@
+// CPU backend. The exact path handles query points in groups of kLanes so the compiler keeps
+// them in vector registers and streams the data cloud once per group (the kernels' tiling).
+#include "fitness/backends.h"
+#include "fitness/backend_base.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
+namespace evorec::fitness {
+namespace {
+
+constexpr int kLanes = 8;
+
+class CpuBackend final : public BackendBase {
+ public:
+  explicit CpuBackend(const BackendOptions& options) : BackendBase(options) {
+    threads_ = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  }
+  std::string name() const override { return "cpu"; }
+  std::string device() const override { return "C++ (" + std::to_string(threads_) + " threads)"; }
+  size_t DeviceBytes() const override { return layout_.data().size() * sizeof(float); }
+
+ protected:
+  void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,
+           std::vector<uint32_t>& inliers) override {
+    std::atomic<size_t> next{0};
+    auto work = [&]() {
+      for (size_t j; (j = next.fetch_add(1)) < jobs.size();) {
+        uint32_t in = 0;
+        fitness[j] = One(jobs[j], p, in);
+        inliers[j] = in;
+      }
+    };
+    int n = static_cast<int>(std::min<size_t>(threads_, jobs.size()));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < n; ++t) pool.emplace_back(work);
+    work();
+    for (auto& th : pool) th.join();
+  }
+
+ private:
+  float One(const evorec_job& job, const RunParams& p, uint32_t& inliers) const {
+    const float* buf = layout_.data().data();
+    float m[12];
+    std::copy(job.r, job.r + 9, m);
+    std::copy(job.t, job.t + 3, m + 9);
+    double sum = 0;
+    uint32_t count = 0, in = 0;
+    auto accumulate = [&](float d2) {
+      sum += evorec_rho(d2, p.tau2);
+      ++count;
+      in += d2 <= p.tau2;
+    };
+    for (int base = 0; base < job.query_count; base += kLanes) {
+      float qx[kLanes], qy[kLanes], qz[kLanes], best[kLanes];
+      bool valid[kLanes];
+      for (int k = 0; k < kLanes; ++k) {
+        int i = base + k;
+        valid[k] = i < job.query_count;
+        qx[k] = qy[k] = qz[k] = 0;
+        best[k] = EVOREC_FAR;
+        if (!valid[k]) continue;
+        const float* q = buf + 4 * (static_cast<size_t>(job.query_offset) + i);
+        evorec_transform(m, q[0], q[1], q[2], &qx[k], &qy[k], &qz[k]);
+        if (p.visibility) {
+          const float* n = buf + 4 * (static_cast<size_t>(job.normal_offset) + i);
+          float nx, ny, nz;
+          evorec_rotate(m, n[0], n[1], n[2], &nx, &ny, &nz);
+          valid[k] = evorec_visible(nx, ny, nz, qx[k], qy[k], qz[k], p.viewpoint[0], p.viewpoint[1],
+                                    p.viewpoint[2]);
+        }
+      }
+      if (p.field) {
+        const float* field = buf + job.field_offset;
+        for (int k = 0; k < kLanes; ++k) {
+          if (valid[k]) {
+            best[k] = evorec_field_sample(field, job.dims[0], job.dims[1], job.dims[2], job.origin[0],
+                                          job.origin[1], job.origin[2], job.voxel, job.inv_voxel, qx[k],
+                                          qy[k], qz[k]);
+          }
+        }
+      } else {
+        const float* d = buf + 4 * static_cast<size_t>(job.data_offset);
+        for (int i = 0; i < job.data_count; ++i) {
+          const float px = d[4 * i], py = d[4 * i + 1], pz = d[4 * i + 2];
+          for (int k = 0; k < kLanes; ++k) {
+            float dx = qx[k] - px, dy = qy[k] - py, dz = qz[k] - pz;
+            float d2 = dx * dx + dy * dy + dz * dz;
+            best[k] = d2 < best[k] ? d2 : best[k];
+          }
+        }
+      }
+      for (int k = 0; k < kLanes; ++k) {
+        if (valid[k]) accumulate(best[k]);
+      }
+    }
+    inliers = in;
+    return count > 0 ? static_cast<float>(sum / count) : p.empty_value;
+  }
+
+  int threads_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> CreateCpuBackend(const BackendOptions& options) {
+  return std::make_unique<CpuBackend>(options);
+}
+
+}  // namespace evorec::fitness

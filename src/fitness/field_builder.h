@@ -1,0 +1,24 @@
+// Squared-distance fields: their geometry (bounds + margin, voxel) and an exact builder that
+// queries a kd-tree once per voxel, seeded by the previous voxel's neighbour.
+#pragma once
+#include <vector>
+
+#include "core/cloud.h"
+#include "fitness/backend.h"
+
+namespace evorec::fitness {
+
+/// Samples along the longest side of the padded box at the default resolution: 128^3 floats
+/// is 8 MiB, the budget for one reference's field.
+constexpr int kDefaultFieldSamples = 128;
+/// Margin around the cloud's bounds, as a fraction of the longest extent.
+constexpr double kFieldMarginFraction = 0.1;
+/// Largest field evorec builds (a scene of 1 m^3 at 2 mm with its margin is ~0.87 GB).
+constexpr size_t kMaxFieldBytes = size_t(2) << 30;
+
+/// Geometry of the field of `points` at `voxel` metres (0: the default resolution).
+FieldInfo PlanField(const std::vector<Point>& points, float voxel);
+/// Exact squared distance from each sample to the nearest point, x fastest, then y, then z.
+std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads);
+
+}  // namespace evorec::fitness

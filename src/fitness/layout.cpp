@@ -1,0 +1,165 @@
+// Packing of clouds and fields into the one static buffer, and the pose -> job resolution that is
+// identical for every backend (target-centric jobs map target points by M^-1 into the reference).
+#include "fitness/layout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "core/error.h"
+#include "fitness/field_builder.h"
+
+namespace evorec::fitness {
+namespace {
+// Kernels index the buffer with 32-bit ints and count points exactly in floats.
+constexpr size_t kMaxFloats = size_t(1) << 31;
+constexpr int kMaxPoints = 1 << 24;
+}  // namespace
+
+size_t Layout::AppendFloats(const float* values, size_t n) {
+  size_t at = data_.size();
+  size_t padded = (n + 3) / 4 * 4;
+  if (at + padded >= kMaxFloats) {
+    std::ostringstream m;
+    m << "fitness: clouds and fields need " << (at + padded) * 4 << " bytes, over the "
+      << kMaxFloats * 4 << "-byte limit of one device buffer; hint: use fewer or smaller clouds or a larger field voxel";
+    Fail(ExitCode::kTempFail, m.str());
+  }
+  data_.insert(data_.end(), values, values + n);
+  data_.resize(at + padded, 0.0f);
+  dirty_from_ = std::min(dirty_from_, at);
+  return at;
+}
+
+Layout::Entry Layout::Append(const Cloud& cloud, const char* what) {
+  if (cloud.empty()) Fail(ExitCode::kDataErr, std::string("fitness: the ") + what + " cloud is empty; expected at least one point");
+  if (cloud.size() >= static_cast<size_t>(kMaxPoints)) {
+    Fail(ExitCode::kDataErr, std::string("fitness: the ") + what + " cloud has " +
+                                 std::to_string(cloud.size()) + " points, more than the kernels' limit of " +
+                                 std::to_string(kMaxPoints) + "; hint: downsample it");
+  }
+  Entry e;
+  e.count = static_cast<int>(cloud.size());
+  e.has_normals = cloud.has_normals();
+  std::vector<float> packed(4 * cloud.size(), 0.0f);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    for (int k = 0; k < 3; ++k) packed[4 * i + k] = cloud.points[i][k];
+  }
+  e.points = AppendFloats(packed.data(), packed.size());
+  std::fill(packed.begin(), packed.end(), 0.0f);
+  if (e.has_normals) {
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      for (int k = 0; k < 3; ++k) packed[4 * i + k] = cloud.normals[i][k];
+    }
+  }
+  e.normals = AppendFloats(packed.data(), packed.size());
+  e.info = PlanField(cloud.points, voxel_);
+  return e;
+}
+
+int Layout::AddReference(const Cloud& reference) {
+  refs_.push_back(Append(reference, "reference"));
+  return static_cast<int>(refs_.size()) - 1;
+}
+
+void Layout::SetTarget(const Cloud& target) {
+  if (target_.count > 0) {
+    garbage_ += 8 * static_cast<size_t>(target_.count) + (target_.field >= 0 ? target_.info.bytes / 4 : 0);
+  }
+  target_ = Append(target, "target");
+  if (garbage_ > data_.size() / 2) Compact();
+}
+
+void Layout::Compact() {
+  std::vector<float> old;
+  old.swap(data_);
+  auto move = [&](Entry& e) {
+    e.points = AppendFloats(old.data() + e.points, 4 * static_cast<size_t>(e.count));
+    e.normals = AppendFloats(old.data() + e.normals, 4 * static_cast<size_t>(e.count));
+    if (e.field >= 0) e.field = static_cast<long>(AppendFloats(old.data() + e.field, e.info.bytes / 4));
+  };
+  for (Entry& e : refs_) move(e);
+  if (target_.count > 0) move(target_);
+  garbage_ = 0;
+  dirty_from_ = 0;
+}
+
+void Layout::BuildField(Entry& e) {
+  std::vector<Point> pts(e.count);
+  for (int i = 0; i < e.count; ++i) {
+    const float* p = data_.data() + e.points + 4 * static_cast<size_t>(i);
+    pts[i] = Point(p[0], p[1], p[2]);
+  }
+  std::vector<float> field = fitness::BuildField(pts, e.info, threads_);
+  e.field = static_cast<long>(AppendFloats(field.data(), field.size()));
+}
+
+void Layout::EnsureFields(bool reference_centric) {
+  if (reference_centric) {
+    if (target_.count > 0 && target_.field < 0) BuildField(target_);
+  } else {
+    for (Entry& e : refs_) {
+      if (e.field < 0) BuildField(e);
+    }
+  }
+}
+
+void Layout::MakeJobs(const std::vector<PoseQuery>& queries, bool reference_centric, bool visibility,
+                      std::vector<evorec_job>& jobs, int& max_query) const {
+  if (target_.count == 0) Fail(ExitCode::kSoftware, "fitness: evaluate called before SetTarget");
+  jobs.assign(queries.size(), evorec_job{});
+  max_query = 0;
+  for (size_t j = 0; j < queries.size(); ++j) {
+    const PoseQuery& q = queries[j];
+    if (q.reference < 0 || q.reference >= static_cast<int>(refs_.size())) {
+      Fail(ExitCode::kSoftware, "fitness: query " + std::to_string(j) + " names reference " +
+                                    std::to_string(q.reference) + ", but " +
+                                    std::to_string(refs_.size()) + " are uploaded");
+    }
+    const Entry& ref = refs_[q.reference];
+    const Entry& query = reference_centric ? ref : target_;
+    const Entry& data = reference_centric ? target_ : ref;
+    evorec_job& job = jobs[j];
+    if (reference_centric) {
+      for (int i = 0; i < 9; ++i) job.r[i] = q.R[i];
+      for (int i = 0; i < 3; ++i) job.t[i] = q.t[i];
+      if (visibility && !ref.has_normals) {
+        Fail(ExitCode::kDataErr, "fitness: reference " + std::to_string(q.reference) +
+                                     " has no normals, which the visibility test needs; hint: estimate normals or turn visibility off");
+      }
+    } else {
+      // M^-1: p_ref = R^T (p - t), computed in double from the float pose.
+      for (int r = 0; r < 3; ++r) {
+        double s = 0;
+        for (int c = 0; c < 3; ++c) {
+          job.r[3 * r + c] = q.R[3 * c + r];
+          s += static_cast<double>(q.R[3 * c + r]) * q.t[c];
+        }
+        job.t[r] = static_cast<float>(-s);
+      }
+    }
+    job.query_offset = static_cast<int>(query.points / 4);
+    job.query_count = query.count;
+    job.normal_offset = reference_centric ? static_cast<int>(query.normals / 4) : -1;
+    job.data_offset = static_cast<int>(data.points / 4);
+    job.data_count = data.count;
+    job.field_offset = static_cast<int>(data.field);
+    for (int i = 0; i < 3; ++i) {
+      job.dims[i] = data.info.dims[i];
+      job.origin[i] = data.info.origin[i];
+    }
+    job.voxel = data.info.voxel;
+    job.inv_voxel = 1.0f / data.info.voxel;
+    max_query = std::max(max_query, query.count);
+  }
+}
+
+FieldInfo Layout::ReferenceField(int reference) const {
+  if (reference < 0 || reference >= static_cast<int>(refs_.size())) return {};
+  return refs_[reference].info;
+}
+
+FieldInfo Layout::TargetField() const { return target_.count > 0 ? target_.info : FieldInfo{}; }
+
+}  // namespace evorec::fitness

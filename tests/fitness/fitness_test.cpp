@@ -1,0 +1,318 @@
+// Every backend x strategy against the double-precision oracle (oracle.h): exact within 1e-5
+// relative, field within the derived per-point bound; inliers, visibility, edge cases, and the
+// fitness landscape (minimum at the true pose, correlation with pose error).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <numeric>
+
+#include "core/error.h"
+#include "fitness/backend.h"
+#include "oracle.h"
+
+namespace evorec::fitness::test {
+namespace {
+
+struct Param {
+  BackendKind kind;
+  Strategy strategy;
+};
+
+std::string ParamName(const ::testing::TestParamInfo<Param>& info) {
+  const char* k = info.param.kind == BackendKind::kCpu ? "cpu" : info.param.kind == BackendKind::kOpenCL ? "opencl" : "cuda";
+  return std::string(k) + (info.param.strategy == Strategy::kExact ? "_exact" : "_field");
+}
+
+class FitnessTest : public ::testing::TestWithParam<Param> {
+ protected:
+  void SetUp() override {
+    options_.kind = GetParam().kind;
+    options_.strategy = GetParam().strategy;
+    try {
+      backend_ = CreateBackend(options_);
+    } catch (const Error& e) {
+      if (e.code() == ExitCode::kUnavailable) GTEST_SKIP() << "backend unavailable: " << e.what();
+      throw;
+    }
+    seed_ = std::random_device{}();
+    rng_.seed(seed_);
+    std::cout << "[ seed     ] " << seed_ << " on " << backend_->name() << " / " << backend_->device() << "\n";
+  }
+  bool field() const { return GetParam().strategy == Strategy::kField; }
+
+  // Object-like reference and a target that is a noisy, transformed part of it plus clutter.
+  void MakeScene(int n_ref, int n_target, int clutter) {
+    std::uniform_int_distribution<int> jitter(-37, 37);
+    reference_ = RandomObject(rng_, n_ref + jitter(rng_), 0.2);
+    other_ = RandomObject(rng_, n_ref / 2 + jitter(rng_), 0.15);
+    truth_ = RandomRigid(rng_, 3.0, 0.1);
+    Cloud moved = Transform(reference_, truth_);
+    std::normal_distribution<double> noise(0, 0.001);
+    std::uniform_real_distribution<double> box(-0.25, 0.25);
+    target_ = Cloud{};
+    for (int i = 0; i < n_target; ++i) {
+      size_t k = std::uniform_int_distribution<size_t>(0, moved.size() - 1)(rng_);
+      Eigen::Vector3f p = moved.points[k] + Eigen::Vector3f(noise(rng_), noise(rng_), noise(rng_));
+      target_.points.push_back(p);
+    }
+    for (int i = 0; i < clutter; ++i) {
+      target_.points.push_back((truth_.t + Eigen::Vector3d(box(rng_), box(rng_), box(rng_))).cast<float>());
+    }
+    ASSERT_EQ(backend_->AddReference(reference_), 0);
+    ASSERT_EQ(backend_->AddReference(other_), 1);
+    backend_->SetTarget(target_);
+  }
+  // Poses near the truth (of reference 0) and anywhere (of reference 1).
+  std::vector<PoseQuery> MakeQueries(int n) {
+    std::vector<PoseQuery> q;
+    for (int i = 0; i < n; ++i) {
+      if (i % 3 == 2) {
+        q.push_back(ToQuery(Compose(truth_, RandomRigid(rng_, 3.0, 0.05)), 1));
+      } else {
+        q.push_back(ToQuery(Compose(RandomRigid(rng_, 0.3, 0.02), truth_), 0));
+      }
+    }
+    return q;
+  }
+  const Cloud& Ref(int i) const { return i == 0 ? reference_ : other_; }
+
+  BackendOptions options_;
+  std::unique_ptr<Backend> backend_;
+  unsigned seed_ = 0;
+  std::mt19937 rng_;
+  Cloud reference_, other_, target_;
+  Rigid truth_;
+};
+
+TEST_P(FitnessTest, TargetCentricMatchesOracle) {
+  MakeScene(700, 500, 40);
+  std::vector<PoseQuery> queries = MakeQueries(12);
+  std::vector<float> fitness;
+  backend_->EvaluateTargetCentric(queries, fitness);
+  ASSERT_EQ(fitness.size(), queries.size());
+  for (size_t j = 0; j < queries.size(); ++j) {
+    const Cloud& ref = Ref(queries[j].reference);
+    if (!field()) {
+      double want = TargetCentric(ref, target_, queries[j]);
+      EXPECT_NEAR(fitness[j], want, 1e-5 * want) << "query " << j;
+      continue;
+    }
+    // Field: the mean of the per-point bounds, in the reference's frame (x = M^-1 p).
+    FieldInfo info = backend_->ReferenceField(queries[j].reference);
+    ASSERT_GT(info.voxel, 0.0f);
+    Rigid m = FromQuery(queries[j]);
+    std::vector<Eigen::Vector3d> cloud = Widen(ref);
+    double lo = 0, hi = 0, exact = 0;
+    for (const auto& p : target_.points) {
+      Eigen::Vector3d x = m.R.transpose() * (p.cast<double>() - m.t);
+      Slack s = FieldSlack(x, cloud, info);
+      lo += s.lower;
+      hi += s.upper;
+      exact += s.exact;
+    }
+    double n = static_cast<double>(target_.size());
+    EXPECT_GE(fitness[j], (exact + lo) / n) << "query " << j;
+    EXPECT_LE(fitness[j], (exact + hi) / n) << "query " << j;
+  }
+}
+
+TEST_P(FitnessTest, ReferenceCentricMatchesOracleWithInliersAndVisibility) {
+  MakeScene(600, 900, 300);
+  std::vector<PoseQuery> queries = MakeQueries(12);
+  for (bool visibility : {false, true}) {
+    ReferenceCentricOptions o;
+    o.tau = 0.004f;
+    o.visibility = visibility;
+    // A viewpoint 1 m from the object, so about half of each posed reference faces it.
+    for (int i = 0; i < 3; ++i) o.viewpoint[i] = static_cast<float>(truth_.t[i] + (i == 2 ? 1.0 : 0.0));
+    std::vector<float> fitness;
+    std::vector<uint32_t> inliers;
+    backend_->EvaluateReferenceCentric(queries, o, fitness, inliers);
+    ASSERT_EQ(fitness.size(), queries.size());
+    ASSERT_EQ(inliers.size(), queries.size());
+    int compared = 0;
+    for (size_t j = 0; j < queries.size(); ++j) {
+      const Cloud& ref = Ref(queries[j].reference);
+      RefResult want = ReferenceCentric(ref, target_, queries[j], o);
+      if (!field()) {
+        if (want.ambiguous) continue;  // a point on the visibility or tau edge
+        ++compared;
+        EXPECT_NEAR(fitness[j], want.fitness, 1e-5 * want.fitness) << "query " << j << " vis " << visibility;
+        EXPECT_EQ(inliers[j], want.inliers) << "query " << j << " vis " << visibility;
+        continue;
+      }
+      // Field: rho is monotone and 1-Lipschitz, so the per-point bounds carry over; an inlier
+      // can flip only where the bound straddles tau^2.
+      FieldInfo info = backend_->TargetField();
+      ASSERT_GT(info.voxel, 0.0f);
+      Rigid m = FromQuery(queries[j]);
+      std::vector<Eigen::Vector3d> scene = Widen(target_);
+      Eigen::Vector3d v(o.viewpoint[0], o.viewpoint[1], o.viewpoint[2]);
+      double tau2 = double(o.tau) * o.tau, lo = 0, hi = 0, sum = 0;
+      int visible = 0, sure_in = 0, maybe_in = 0;
+      bool edge = false;
+      for (size_t i = 0; i < ref.size(); ++i) {
+        Eigen::Vector3d x = m.R * ref.points[i].cast<double>() + m.t;
+        if (visibility) {
+          double dot = (m.R * ref.normals[i].cast<double>()).dot(v - x);
+          if (std::abs(dot) < 1e-4 * (v - x).norm()) edge = true;
+          if (dot <= 0) continue;
+        }
+        Slack s = FieldSlack(x, scene, info);
+        ++visible;
+        sum += std::min(s.exact, tau2);
+        lo += s.lower;
+        hi += s.upper;
+        sure_in += s.exact + s.upper <= tau2;
+        maybe_in += s.exact + s.lower <= tau2;
+      }
+      if (edge) continue;
+      ++compared;
+      ASSERT_GT(visible, 0);
+      EXPECT_GE(fitness[j], (sum + lo) / visible) << "query " << j;
+      EXPECT_LE(fitness[j], (sum + hi) / visible) << "query " << j;
+      EXPECT_GE(static_cast<int>(inliers[j]), sure_in) << "query " << j;
+      EXPECT_LE(static_cast<int>(inliers[j]), maybe_in) << "query " << j;
+    }
+    EXPECT_GE(compared, 8) << "too many poses on a visibility/tau edge";
+  }
+}
+
+TEST_P(FitnessTest, NoVisiblePointGivesWorstFitness) {
+  Cloud ref;
+  for (int i = 0; i < 50; ++i) {
+    ref.points.emplace_back(0.001f * i, 0.0005f * i, 0.0f);
+    ref.normals.emplace_back(0.0f, 0.0f, 1.0f);
+  }
+  Cloud scene = ref;
+  backend_->AddReference(ref);
+  backend_->SetTarget(scene);
+  ReferenceCentricOptions o;
+  o.tau = 0.01f;
+  o.visibility = true;
+  o.viewpoint[2] = -1.0f;  // behind every normal
+  std::vector<float> fitness;
+  std::vector<uint32_t> inliers;
+  backend_->EvaluateReferenceCentric({PoseQuery{}}, o, fitness, inliers);
+  EXPECT_FLOAT_EQ(fitness[0], o.tau * o.tau);
+  EXPECT_EQ(inliers[0], 0u);
+  o.viewpoint[2] = 1.0f;  // in front: all visible, all inliers, fitness ~0
+  backend_->EvaluateReferenceCentric({PoseQuery{}}, o, fitness, inliers);
+  EXPECT_EQ(inliers[0], 50u);
+  EXPECT_LT(fitness[0], 0.1f * o.tau * o.tau);
+}
+
+double Pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  double ma = std::accumulate(a.begin(), a.end(), 0.0) / a.size();
+  double mb = std::accumulate(b.begin(), b.end(), 0.0) / b.size();
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return sab / std::sqrt(saa * sbb);
+}
+
+TEST_P(FitnessTest, MinimumAtTruePoseAndGrowsWithPoseError) {
+  reference_ = RandomObject(rng_, 800, 0.2);
+  truth_ = RandomRigid(rng_, 3.0, 0.2);
+  backend_->AddReference(reference_);
+  backend_->SetTarget(Transform(reference_, truth_));
+  std::vector<PoseQuery> queries = {ToQuery(truth_, 0)};
+  std::vector<double> add;
+  for (int i = 0; i < 80; ++i) {
+    Rigid p = Compose(truth_, RandomRigid(rng_, 0.6, 0.05));
+    double e = 0;
+    for (const auto& q : reference_.points) e += (p.R * q.cast<double>() + p.t - (truth_.R * q.cast<double>() + truth_.t)).norm();
+    add.push_back(e / reference_.size());
+    queries.push_back(ToQuery(p, 0));
+  }
+  std::vector<float> fitness;
+  backend_->EvaluateTargetCentric(queries, fitness);
+  std::vector<double> f(fitness.begin() + 1, fitness.end());
+  for (size_t i = 0; i < f.size(); ++i) {
+    if (add[i] > 0.005) {
+      EXPECT_LT(fitness[0], f[i]) << "perturbation " << i << " (ADD " << add[i] << " m) beats the true pose";
+    }
+  }
+  double r = Pearson(f, add);
+  std::vector<double> add2(add.size());
+  for (size_t i = 0; i < add.size(); ++i) add2[i] = add[i] * add[i];
+  double r2 = Pearson(f, add2);
+  std::cout << "[ pearson  ] fitness vs ADD r = " << r << ", fitness vs ADD^2 r = " << r2
+            << ", F(true) = " << fitness[0] << "\n";
+  EXPECT_GT(r, 0.5);
+}
+
+TEST_P(FitnessTest, EdgeCases) {
+  Cloud one;
+  one.points.emplace_back(0.01f, 0.02f, 0.03f);
+  one.normals.emplace_back(0.0f, 0.0f, 1.0f);
+  Cloud target;
+  target.points.emplace_back(0.04f, 0.02f, 0.03f);
+  EXPECT_EQ(backend_->AddReference(one), 0);
+  backend_->SetTarget(target);
+  std::vector<float> fitness;
+  backend_->EvaluateTargetCentric({}, fitness);
+  EXPECT_TRUE(fitness.empty());
+  backend_->EvaluateTargetCentric({PoseQuery{}}, fitness);
+  ASSERT_EQ(fitness.size(), 1u);
+  // One point each, 3 cm apart (far outside the reference's tiny field box): exact is 9e-4.
+  auto expect = [&](const Cloud& t, double want) {
+    if (!field()) {
+      EXPECT_NEAR(fitness[0], want, 1e-5 * want + 1e-12);
+      return;
+    }
+    Slack s = FieldSlack(t.points[0].cast<double>(), Widen(one), backend_->ReferenceField(0));
+    EXPECT_GE(fitness[0], s.exact + s.lower);
+    EXPECT_LE(fitness[0], s.exact + s.upper);
+  };
+  expect(target, 9e-4);
+  PoseQuery bad;
+  bad.reference = 3;
+  try {
+    backend_->EvaluateTargetCentric({bad}, fitness);
+    FAIL() << "a query naming a missing reference must throw";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kSoftware);
+  }
+  EXPECT_THROW(backend_->AddReference(Cloud{}), Error);
+  // Replacing the target many times must keep results right (the buffer compacts).
+  for (int i = 0; i < 5; ++i) {
+    Cloud t;
+    t.points.emplace_back(0.01f, 0.02f + 0.01f * i, 0.03f);
+    backend_->SetTarget(t);
+    backend_->EvaluateTargetCentric({PoseQuery{}}, fitness);
+    expect(t, 1e-4 * i * i);
+  }
+  EXPECT_GT(backend_->DeviceBytes(), 0u);
+}
+
+std::vector<Param> AllParams() {
+  std::vector<Param> p;
+  for (BackendKind k : {BackendKind::kCpu, BackendKind::kOpenCL, BackendKind::kCuda}) {
+    for (Strategy s : {Strategy::kExact, Strategy::kField}) p.push_back({k, s});
+  }
+  return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, FitnessTest, ::testing::ValuesIn(AllParams()), ParamName);
+
+TEST(FitnessFactory, AutoPicksAndSaysWhich) {
+  std::string note;
+  BackendOptions o;
+  auto b = CreateBackend(o, &note);
+  ASSERT_TRUE(b);
+  EXPECT_NE(note.find("backend auto: " + b->name()), std::string::npos) << note;
+  std::cout << "[ auto     ] " << note << "\n";
+  std::string pick;
+  auto devices = ListDevices(&pick);
+  EXPECT_FALSE(devices.empty());
+  EXPECT_NE(pick.find(b->name()), std::string::npos) << pick;
+  for (const auto& d : devices) std::cout << "[ device   ] " << d.backend << ": " << d.name << " — " << d.detail << "\n";
+}
+
+}  // namespace
+}  // namespace evorec::fitness::test
