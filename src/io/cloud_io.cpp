@@ -79,8 +79,9 @@ Format FormatFor(const std::string& path, bool mesh) {
 
 }  // namespace
 
-FileContents ReadAny(const std::string& path) {
-  const std::string data = ReadFile(path);
+FileContents ReadAny(const std::string& path) { return ParseBytes(path, ReadFile(path)); }
+
+FileContents ParseBytes(const std::string& path, const std::string& data) {
   const std::string name = path == "-" ? "stdin" : path;
   if (data.empty())
     DataError(name, "empty file (0 bytes); expected a point cloud or mesh");
@@ -95,7 +96,7 @@ FileContents ReadAny(const std::string& path) {
                           (sniffed.empty() ? "" : " (content looks like " + sniffed + ")") +
                           "; expected PCD, PLY, XYZ/TXT, OBJ or STL");
     kind = by_content;
-  } else if (!sniffed.empty() && by_content != by_ext) {
+  } else if (!sniffed.empty() && sniffed != "binary data" && by_content != by_ext) {
     DataError(name, std::string("expected ") + KindName(by_ext) + " (extension ." + ext +
                         ") but the content is " + sniffed +
                         "; hint: rename or convert the file");

@@ -37,6 +37,8 @@ struct FileContents {
 /// against the content (a mismatch is an error naming what the content is), or from the content
 /// alone when the extension says nothing.
 FileContents ReadAny(const std::string& path);
+/// Decodes `bytes` as ReadAny would a file named `name` (its extension picks the format).
+FileContents ParseBytes(const std::string& name, const std::string& bytes);
 
 /// Reads a cloud ("-" reads stdin); meshes yield their vertices. Non-finite points are kept
 /// (callers drop them and report counts).

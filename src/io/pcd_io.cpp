@@ -201,7 +201,8 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
 
   if (data_kind == "ascii") {
     out.info.format = "pcd ascii";
-    CheckFits(file, "points", points, 2 * values_per_point, body.size() + 1, file_size);
+    // At least one character per value; the exact minimum is not needed to stop a lying header.
+    CheckFits(file, "points", points, values_per_point, body.size(), file_size);
     cloud.points.reserve(points);
     if (has_normals) cloud.normals.reserve(points);
     // Column of each value in a line.

@@ -222,7 +222,8 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
   if (ascii) {
     std::vector<double> row;
     for (const PlyElement& e : elements) {
-      CheckFits(file, (e.name + " rows").c_str(), e.count, 2 * e.props.size(), body.size() + 1,
+      // At least one character per value.
+      CheckFits(file, (e.name + " rows").c_str(), e.count, e.props.size(), body.size(),
                 file_size, "element " + e.name + ": ");
       const bool is_vertex = &e == vertex;
       const bool is_face = e.name == "face";
