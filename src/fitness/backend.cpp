@@ -40,6 +40,10 @@ std::unique_ptr<Backend> CreateBackend(const BackendOptions& options, std::strin
         skipped += "cuda: " + std::string(e.what()) + "; ";
       }
     } else {
+      // One warning per process: a build with CUDA on a machine without a usable GPU.
+      static bool warned = false;
+      if (!warned) log::Warn("backend auto: CUDA unavailable (" + why + "); falling back");
+      warned = true;
       skipped += "cuda: " + why + "; ";
     }
   }

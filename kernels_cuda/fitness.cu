@@ -1,0 +1,32 @@
+// CUDA build of the fitness kernels: the CUDA prelude, then the very same kernels_cl/ sources the
+// OpenCL backend compiles at run time; nvcc compiles them ahead of time (sm_90 + PTX).
+#include <cuda_runtime.h>
+
+#include "compat_cuda.cuh"
+// clang-format off
+#include "abi.h"
+#include "fitness_math.h"
+#include "fitness.cl"
+// clang-format on
+#include "launch.h"
+
+cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf, const evorec_job* jobs,
+                                float* partial, float tau2, int visibility, const float* viewpoint,
+                                cudaStream_t stream) {
+  dim3 grid(static_cast<unsigned>(njobs), static_cast<unsigned>(chunks));
+  if (field) {
+    evorec_field<<<grid, EVOREC_BLOCK, 0, stream>>>(buf, jobs, partial, chunks, tau2, visibility, viewpoint[0],
+                                                    viewpoint[1], viewpoint[2]);
+  } else {
+    evorec_exact<<<grid, EVOREC_BLOCK, 0, stream>>>(buf, jobs, partial, chunks, tau2, visibility, viewpoint[0],
+                                                    viewpoint[1], viewpoint[2]);
+  }
+  return cudaGetLastError();
+}
+
+cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
+                               cudaStream_t stream) {
+  const int threads = 64;
+  evorec_reduce<<<(njobs + threads - 1) / threads, threads, 0, stream>>>(partial, chunks, njobs, empty_value, result);
+  return cudaGetLastError();
+}

@@ -1,0 +1,14 @@
+// Host-side launchers of the CUDA build of the portable kernels (kernels_cl/fitness.cl); each
+// returns the launch's cudaError_t so the backend can name the failing kernel.
+#pragma once
+#include <cuda_runtime_api.h>
+
+#include "abi.h"
+
+/// evorec_exact (field = false) or evorec_field over a grid of njobs x chunks blocks.
+cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf, const evorec_job* jobs,
+                                float* partial, float tau2, int visibility, const float* viewpoint,
+                                cudaStream_t stream);
+/// evorec_reduce: one thread per job, writes (fitness, inliers) pairs to result.
+cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
+                               cudaStream_t stream);

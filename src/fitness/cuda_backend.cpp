@@ -1,0 +1,225 @@
+// CUDA backend: the packed clouds and fields in one device buffer, jobs and results through
+// pinned host memory on one stream; every runtime call is checked and named in the error.
+#include <cuda_runtime_api.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/fault.h"
+#include "core/log.h"
+#include "fitness/backend_base.h"
+#include "fitness/backends.h"
+#include "launch.h"
+
+namespace evorec::fitness {
+namespace {
+
+void Check(cudaError_t e, const char* what) {
+  if (e != cudaSuccess) {
+    Fail(ExitCode::kSoftware, std::string("CUDA: ") + what + " failed: " + cudaGetErrorName(e) + " (" +
+                                  cudaGetErrorString(e) + ")");
+  }
+}
+
+/// An owned device allocation.
+class DeviceBuffer {
+ public:
+  DeviceBuffer() = default;
+  DeviceBuffer(const DeviceBuffer&) = delete;
+  DeviceBuffer& operator=(const DeviceBuffer&) = delete;
+  ~DeviceBuffer() { Reset(); }
+  void Reset() {
+    if (ptr_) cudaFree(ptr_);
+    ptr_ = nullptr;
+    bytes_ = 0;
+  }
+  /// False when the device is out of memory (or the fault site fires); other errors throw.
+  bool Allocate(size_t bytes) {
+    Reset();
+    if (FaultHit("device_alloc")) return false;
+    cudaError_t e = cudaMalloc(&ptr_, std::max<size_t>(bytes, 4));
+    if (e == cudaErrorMemoryAllocation) {
+      cudaGetLastError();  // clear the sticky-free error so later calls do not report it
+      ptr_ = nullptr;
+      return false;
+    }
+    Check(e, "cudaMalloc");
+    bytes_ = bytes;
+    return true;
+  }
+  template <typename T>
+  T* as() const { return static_cast<T*>(ptr_); }
+  size_t bytes() const { return bytes_; }
+
+ private:
+  void* ptr_ = nullptr;
+  size_t bytes_ = 0;
+};
+
+/// Pinned host memory, grown on demand.
+class PinnedBuffer {
+ public:
+  ~PinnedBuffer() {
+    if (ptr_) cudaFreeHost(ptr_);
+  }
+  void* Reserve(size_t bytes) {
+    if (bytes > bytes_) {
+      if (ptr_) cudaFreeHost(ptr_);
+      ptr_ = nullptr;
+      Check(cudaMallocHost(&ptr_, bytes), "cudaMallocHost");
+      bytes_ = bytes;
+    }
+    return ptr_;
+  }
+
+ private:
+  void* ptr_ = nullptr;
+  size_t bytes_ = 0;
+};
+
+class CudaBackend final : public BackendBase {
+ public:
+  explicit CudaBackend(const BackendOptions& options) : BackendBase(options), device_(options.device_index) {
+    Check(cudaSetDevice(device_), "cudaSetDevice");
+    cudaDeviceProp prop{};
+    Check(cudaGetDeviceProperties(&prop, device_), "cudaGetDeviceProperties");
+    name_ = prop.name;
+    Check(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking), "cudaStreamCreateWithFlags");
+  }
+  ~CudaBackend() override {
+    if (stream_) cudaStreamDestroy(stream_);
+  }
+  std::string name() const override { return "cuda"; }
+  std::string device() const override { return name_; }
+  size_t DeviceBytes() const override { return static_buf_.bytes(); }
+
+ protected:
+  void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,
+           std::vector<uint32_t>& inliers) override {
+    Check(cudaSetDevice(device_), "cudaSetDevice");
+    Upload();
+    const int chunks = (p.max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
+    size_t done = 0;
+    while (done < jobs.size()) {
+      size_t n = std::min(jobs.size() - done, batch_);
+      if (!Scratch(n, chunks)) {
+        if (n == 1) {
+          std::ostringstream m;
+          m << "CUDA: cannot allocate the scratch buffers of even one pose ("
+            << sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float) << " bytes) on " << name_
+            << " (stage: evaluate)";
+          Fail(ExitCode::kTempFail, m.str());
+        }
+        batch_ = std::max<size_t>(1, n / 2);
+        log::Warn("CUDA: out of device memory for " + std::to_string(n) + " poses; retrying in batches of " +
+                  std::to_string(batch_));
+        continue;
+      }
+      auto* host_jobs = static_cast<evorec_job*>(pinned_jobs_.Reserve(n * sizeof(evorec_job)));
+      std::copy(jobs.begin() + done, jobs.begin() + done + n, host_jobs);
+      Check(cudaMemcpyAsync(jobs_buf_.as<void>(), host_jobs, n * sizeof(evorec_job), cudaMemcpyHostToDevice, stream_),
+            "cudaMemcpyAsync (jobs)");
+      const char* kernel = p.field ? "evorec_field" : "evorec_exact";
+      cudaError_t e = FaultHit("kernel_launch")
+                          ? cudaErrorLaunchFailure
+                          : EvorecLaunchFitness(p.field, static_cast<int>(n), chunks, static_buf_.as<float>(),
+                                                jobs_buf_.as<evorec_job>(), partial_buf_.as<float>(), p.tau2,
+                                                p.visibility, p.viewpoint, stream_);
+      LaunchCheck(e, kernel);
+      LaunchCheck(EvorecLaunchReduce(partial_buf_.as<float>(), chunks, static_cast<int>(n), p.empty_value,
+                                     result_buf_.as<float>(), stream_),
+                  "evorec_reduce");
+      auto* out = static_cast<float*>(pinned_out_.Reserve(2 * n * sizeof(float)));
+      Check(cudaMemcpyAsync(out, result_buf_.as<void>(), 2 * n * sizeof(float), cudaMemcpyDeviceToHost, stream_),
+            "cudaMemcpyAsync (results)");
+      cudaError_t s = cudaStreamSynchronize(stream_);
+      if (s != cudaSuccess) LaunchCheck(s, kernel);
+      for (size_t i = 0; i < n; ++i) {
+        fitness[done + i] = out[2 * i];
+        inliers[done + i] = static_cast<uint32_t>(out[2 * i + 1]);
+      }
+      done += n;
+    }
+  }
+
+ private:
+  void LaunchCheck(cudaError_t e, const char* kernel) {
+    if (e != cudaSuccess) {
+      Fail(ExitCode::kSoftware, std::string("CUDA: kernel ") + kernel + " failed on " + name_ + ": " +
+                                    cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")");
+    }
+  }
+  void Upload() {
+    const std::vector<float>& data = layout_.data();
+    size_t from = layout_.dirty_from();
+    if (from >= data.size() && static_buf_.bytes() > 0) return;
+    size_t bytes = data.size() * sizeof(float);
+    if (bytes > static_buf_.bytes()) {
+      if (!static_buf_.Allocate(bytes + bytes / 2) && !static_buf_.Allocate(bytes)) {
+        size_t free_b = 0, total_b = 0;
+        cudaMemGetInfo(&free_b, &total_b);
+        std::ostringstream m;
+        m << "CUDA: cannot allocate " << bytes << " bytes on " << name_ << " for the clouds and fields (stage: upload; "
+          << free_b << " of " << total_b << " bytes free); hint: fewer references or a larger field voxel";
+        Fail(ExitCode::kTempFail, m.str());
+      }
+      from = 0;
+    }
+    Check(cudaMemcpy(static_buf_.as<float>() + from, data.data() + from, (data.size() - from) * sizeof(float),
+                     cudaMemcpyHostToDevice),
+          "cudaMemcpy (clouds and fields)");
+    layout_.MarkUploaded();
+  }
+  bool Scratch(size_t n, int chunks) {
+    size_t jb = n * sizeof(evorec_job), pb = n * chunks * EVOREC_PARTIAL * sizeof(float), rb = 2 * n * sizeof(float);
+    if (jobs_buf_.bytes() >= jb && partial_buf_.bytes() >= pb && result_buf_.bytes() >= rb) return true;
+    return jobs_buf_.Allocate(jb) && partial_buf_.Allocate(pb) && result_buf_.Allocate(rb);
+  }
+
+  int device_;
+  std::string name_;
+  cudaStream_t stream_ = nullptr;
+  size_t batch_ = size_t(1) << 20;
+  DeviceBuffer static_buf_, jobs_buf_, partial_buf_, result_buf_;
+  PinnedBuffer pinned_jobs_, pinned_out_;
+};
+
+}  // namespace
+
+std::vector<DeviceInfo> ListCudaDevices(std::string* why) {
+  int count = 0;
+  cudaError_t e = cudaGetDeviceCount(&count);
+  if (e != cudaSuccess || count == 0) {
+    if (why) *why = e != cudaSuccess ? std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e) : "no CUDA device";
+    cudaGetLastError();
+    return {};
+  }
+  std::vector<DeviceInfo> out;
+  for (int i = 0; i < count; ++i) {
+    cudaDeviceProp p{};
+    Check(cudaGetDeviceProperties(&p, i), "cudaGetDeviceProperties");
+    std::ostringstream d;
+    d << "sm_" << p.major << p.minor << ", " << p.multiProcessorCount << " SMs, " << (p.totalGlobalMem >> 20)
+      << " MiB, L2 " << (p.l2CacheSize >> 20) << " MiB";
+    out.push_back({"cuda", p.name, d.str()});
+  }
+  return out;
+}
+
+std::unique_ptr<Backend> CreateCudaBackend(const BackendOptions& options) {
+  int count = 0;
+  cudaError_t e = cudaGetDeviceCount(&count);
+  if (e != cudaSuccess) {
+    cudaGetLastError();
+    Fail(ExitCode::kUnavailable, std::string("backend cuda unavailable: cudaGetDeviceCount failed: ") +
+                                     cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")");
+  }
+  if (options.device_index < 0 || options.device_index >= count) {
+    Fail(ExitCode::kUnavailable, "backend cuda unavailable: device " + std::to_string(options.device_index) +
+                                     " asked for, " + std::to_string(count) + " found");
+  }
+  return std::make_unique<CudaBackend>(options);
+}
+
+}  // namespace evorec::fitness
