@@ -17,16 +17,19 @@
  *   EVOREC_RNG_DE_PICK 5  DE: dim 0 -> r1, dim 1 -> r2, dim 2 -> crossover start
  *   EVOREC_RNG_DE_EXP  6  DE exponential crossover: dim L (1..5) decides whether L+1 genes copy
  *   EVOREC_RNG_JDE     7  jDE: dim 0 F-reset test, 1 new F, 2 Cr-reset test, 3 new Cr
- * Uniform reals use the top 24 bits of a word, ((w >> 8) + 0.5) * 2^-24, which is exact in
+ * Uniform reals use the top 23 bits of a word, ((w >> 9) + 0.5) * 2^-23, which is exact in
  * float and double, so the host (double) and a float device see identical uniforms.
  *
- * A prelude may define EVOREC_INLINE, EVOREC_GLOBAL (address space of state arrays) and
- * EVOREC_REAL_FLOAT (evorec_real = float; default double) before including this file. */
+ * A prelude may define EVOREC_INLINE (else EVOREC_FUNC, else static inline), EVOREC_GLOBAL
+ * (address space of state arrays) and EVOREC_REAL_FLOAT (evorec_real = float; default double)
+ * before including this file. */
 #ifndef EVOREC_OPTIM_MATH_H
 #define EVOREC_OPTIM_MATH_H
 
 #ifndef EVOREC_INLINE
-#if defined(__CUDACC__)
+#if defined(EVOREC_FUNC) /* the fitness kernels' preludes (compat_opencl.h, compat_cuda.cuh) */
+#define EVOREC_INLINE EVOREC_FUNC
+#elif defined(__CUDACC__)
 #define EVOREC_INLINE static __host__ __device__ inline
 #else
 #define EVOREC_INLINE static inline
@@ -120,16 +123,17 @@ EVOREC_INLINE evorec_u32 evorec_draw(evorec_u64 seed, evorec_u32 swarm, evorec_u
   return out[dim & 3u];
 }
 
-/* Uniform in (0, 1) from the top 24 bits; the same value in float and double. */
+/* Uniform in (0, 1) from the top 23 bits: (k + 1/2) 2^-23 has at most 24 significant bits, so
+ * it is the same value in float and double. */
 EVOREC_INLINE float evorec_u01_float(evorec_u32 w) {
-  return ((float)(w >> 8) + 0.5f) * 5.9604644775390625e-08f;
+  return ((float)(w >> 9) + 0.5f) * 1.1920928955078125e-07f;
 }
 EVOREC_INLINE evorec_real evorec_u01(evorec_u32 w) {
-  return ((evorec_real)(w >> 8) + EVOREC_R(0.5)) * EVOREC_R(5.9604644775390625e-08);
+  return ((evorec_real)(w >> 9) + EVOREC_R(0.5)) * EVOREC_R(1.1920928955078125e-07);
 }
 #if !defined(__OPENCL_VERSION__) || defined(cl_khr_fp64)
 EVOREC_INLINE double evorec_u01_double(evorec_u32 w) {
-  return ((double)(w >> 8) + 0.5) * 5.9604644775390625e-08;
+  return ((double)(w >> 9) + 0.5) * 1.1920928955078125e-07;
 }
 /* Uniform in [0, 1) with 53 random bits from two words (w0 gives the high bits). */
 EVOREC_INLINE double evorec_u01_double53(evorec_u32 w0, evorec_u32 w1) {
