@@ -1,0 +1,243 @@
+// Loads a model folder: models.json entries (or every model file, sorted by name), meshes
+// sampled, clouds cleaned and capped, units scaled to metres, normals estimated when missing.
+#include "io/model_db.h"
+
+#include <sys/stat.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+#include "io/io_util.h"
+#include "io/normals.h"
+#include "io/random.h"
+
+namespace evorec::io {
+namespace {
+namespace fs = std::filesystem;
+
+struct Entry {
+  std::string name, file;
+  double scale = 1.0;
+  bool symmetric = false;
+  size_t points = 0;  // 0: the options' default
+};
+
+bool IsModelFile(const std::string& name) {
+  const std::string ext = detail::Extension(name);
+  return ext == "pcd" || ext == "ply" || ext == "obj" || ext == "stl" || ext == "xyz" || ext == "txt";
+}
+
+std::string Stem(const std::string& file) {
+  std::string base = fs::path(file).filename().string();
+  const size_t dot = base.rfind('.');
+  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
+}
+
+uint64_t NameSeed(uint64_t seed, const std::string& name) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
+  return SplitMix64(seed ^ h).Next();
+}
+
+[[noreturn]] void JsonError(const std::string& json_path, const std::string& key,
+                            const std::string& message) {
+  Fail(ExitCode::kDataErr, json_path + ": " + key + ": " + message);
+}
+
+std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std::string>* warnings) {
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(ReadFile(json_path));
+  } catch (const nlohmann::json::parse_error& e) {
+    Fail(ExitCode::kDataErr, json_path + ": not valid JSON: " + e.what() +
+                                 "; hint: expected {\"models\": [{\"name\": ..., \"file\": ...}]}");
+  }
+  if (!root.is_object() || !root.contains("models") || !root["models"].is_array())
+    JsonError(json_path, "models", "expected a top-level object with a \"models\" array");
+  std::vector<Entry> entries;
+  const auto& models = root["models"];
+  for (size_t i = 0; i < models.size(); ++i) {
+    const auto& m = models[i];
+    const std::string at = "models[" + std::to_string(i) + "]";
+    if (!m.is_object()) JsonError(json_path, at, "expected an object, found " + std::string(m.type_name()));
+    Entry e;
+    for (auto it = m.begin(); it != m.end(); ++it) {
+      const std::string key = at + "." + it.key();
+      const auto& v = it.value();
+      if (it.key() == "file") {
+        if (!v.is_string() || v.get<std::string>().empty())
+          JsonError(json_path, key, "expected a file name (string), found " + v.dump());
+        e.file = v.get<std::string>();
+      } else if (it.key() == "name") {
+        if (!v.is_string() || v.get<std::string>().empty())
+          JsonError(json_path, key, "expected a non-empty string, found " + v.dump());
+        e.name = v.get<std::string>();
+      } else if (it.key() == "units") {
+        const std::string u = v.is_string() ? v.get<std::string>() : "";
+        if (u == "m") e.scale = 1.0;
+        else if (u == "cm") e.scale = 0.01;
+        else if (u == "mm") e.scale = 0.001;
+        else JsonError(json_path, key, "expected \"m\", \"cm\" or \"mm\", found " + v.dump());
+      } else if (it.key() == "symmetric") {
+        if (!v.is_boolean()) JsonError(json_path, key, "expected true or false, found " + v.dump());
+        e.symmetric = v.get<bool>();
+      } else if (it.key() == "points") {
+        if (!v.is_number_integer() || v.get<int64_t>() < 3 || v.get<int64_t>() > 100000000)
+          JsonError(json_path, key, "expected an integer from 3 to 100000000, found " + v.dump());
+        e.points = size_t(v.get<int64_t>());
+      } else {
+        warnings->push_back(json_path + ": " + key + ": unknown key ignored");
+      }
+    }
+    if (e.file.empty()) JsonError(json_path, at + ".file", "missing (every model needs its file)");
+    if (e.name.empty()) e.name = Stem(e.file);
+    for (const Entry& other : entries)
+      if (other.name == e.name) JsonError(json_path, at + ".name", "duplicated model name \"" + e.name + "\"");
+    entries.push_back(e);
+  }
+  if (entries.empty()) JsonError(json_path, "models", "the array is empty; list at least one model");
+  return entries;
+}
+
+std::vector<Entry> ScanFolder(const std::string& folder) {
+  std::vector<Entry> entries;
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string base = it->path().filename().string();
+    if (base.empty() || base[0] == '.' || !IsModelFile(base)) continue;
+    std::error_code ec2;
+    if (!fs::is_regular_file(it->path(), ec2)) continue;  // follows symlinks
+    entries.push_back({Stem(base), base});
+  }
+  if (ec) Fail(ExitCode::kNoInput, folder + ": cannot list the folder: " + ec.message());
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.name != b.name ? a.name < b.name : a.file < b.file; });
+  for (size_t i = 1; i < entries.size(); ++i)
+    if (entries[i].name == entries[i - 1].name)
+      Fail(ExitCode::kDataErr, folder + ": two model files are named \"" + entries[i].name + "\" (" +
+                                   entries[i - 1].file + ", " + entries[i].file +
+                                   "); hint: remove one or name them in a models.json");
+  return entries;
+}
+
+// Random subset of `keep` points, in their original order (deterministic for a seed).
+void Downsample(Cloud& cloud, size_t keep, uint64_t seed) {
+  const size_t n = cloud.size();
+  if (keep == 0 || n <= keep) return;
+  std::vector<uint32_t> idx(n);
+  for (size_t i = 0; i < n; ++i) idx[i] = uint32_t(i);
+  SplitMix64 rng(seed);
+  for (size_t i = 0; i < keep; ++i) std::swap(idx[i], idx[i + rng.Below(n - i)]);
+  idx.resize(keep);
+  std::sort(idx.begin(), idx.end());
+  Cloud out;
+  out.sensor_origin = cloud.sensor_origin;
+  for (uint32_t i : idx) {
+    out.points.push_back(cloud.points[i]);
+    if (cloud.has_normals()) out.normals.push_back(cloud.normals[i]);
+  }
+  cloud = std::move(out);
+}
+
+// < 3 points, all identical, or on one line: no pose can be recovered from it.
+void CheckUsable(const std::string& path, const Cloud& cloud) {
+  if (cloud.size() < 3)
+    Fail(ExitCode::kDataErr, path + ": model unusable: " + std::to_string(cloud.size()) +
+                                 " finite points, need at least 3 not on one line");
+  const Eigen::Vector3d c = Centroid(cloud.points);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Point& p : cloud.points) {
+    const Eigen::Vector3d d = p.cast<double>() - c;
+    cov += d * d.transpose();
+  }
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();
+  if (!(ev[2] > 0))
+    Fail(ExitCode::kDataErr, path + ": model unusable: all " + std::to_string(cloud.size()) +
+                                 " points are identical");
+  if (ev[1] <= 1e-10 * ev[2])
+    Fail(ExitCode::kDataErr, path + ": model unusable: all points lie on one line (collinear)");
+}
+
+Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOptions& options,
+                std::vector<std::string>* warnings) {
+  Model m;
+  m.name = e.name;
+  m.file = fs::path(e.file).is_absolute() ? e.file : (fs::path(folder) / e.file).string();
+  m.symmetric = e.symmetric;
+  FileContents contents = ReadAny(m.file);
+  const uint64_t seed = NameSeed(options.seed, e.name);
+  if (!contents.faces.empty()) {
+    const size_t count = e.points ? e.points : options.mesh_points;
+    Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces)};
+    try {
+      m.cloud = SampleMesh(mesh, count, seed);
+    } catch (const Error& err) {
+      Fail(err.code(), m.file + ": " + err.what());
+    }
+    DropNonFinite(m.cloud);
+  } else {
+    m.cloud = std::move(contents.cloud);
+    const DropCounts dropped = DropNonFinite(m.cloud);
+    if (dropped.nan + dropped.inf > 0)
+      warnings->push_back("model " + e.name + ": dropped " + std::to_string(dropped.nan) + " NaN and " +
+                          std::to_string(dropped.inf) + " Inf points");
+    size_t cap = options.max_points;
+    if (e.points) cap = cap ? std::min(cap, e.points) : e.points;
+    Downsample(m.cloud, cap, seed);
+  }
+  if (e.scale != 1.0)
+    for (Point& p : m.cloud.points) p = (p.cast<double>() * e.scale).cast<float>();
+  CheckUsable(m.file, m.cloud);
+  m.centroid = Centroid(m.cloud.points);
+  m.diameter = Diameter(m.cloud.points);
+  bool normals_ok = m.cloud.has_normals();
+  for (size_t i = 0; normals_ok && i < m.cloud.size(); ++i) {
+    const float len = m.cloud.normals[i].norm();
+    normals_ok = std::isfinite(len) && len > 0.5f;
+    if (normals_ok) m.cloud.normals[i] /= len;
+  }
+  if (!normals_ok) {
+    const NormalStats s = EstimateNormals(m.cloud, m.centroid);
+    if (s.duplicates > 0)
+      warnings->push_back("model " + e.name + ": " + std::to_string(s.duplicates) + " of " +
+                          std::to_string(m.cloud.size()) + " points are duplicates");
+    if (s.degenerate > 0)
+      warnings->push_back("model " + e.name + ": " + std::to_string(s.degenerate) +
+                          " points have no well-defined normal (too few distinct neighbours); "
+                          "they point away from the centroid");
+  }
+  return m;
+}
+
+}  // namespace
+
+const Model* ModelDatabase::Find(const std::string& name) const {
+  for (const Model& m : models)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+ModelDatabase LoadModelDatabase(const std::string& folder, const ModelLoadOptions& options) {
+  struct stat st;
+  if (::stat(folder.c_str(), &st) != 0)
+    Fail(ExitCode::kNoInput, folder + ": models folder not found; hint: create one with "
+                                      "`evorec-scene models --out DIR`");
+  if (!S_ISDIR(st.st_mode))
+    Fail(ExitCode::kNoInput, folder + ": expected a models folder, found a file");
+  ModelDatabase db;
+  db.folder = folder;
+  const std::string json = (fs::path(folder) / "models.json").string();
+  const std::vector<Entry> entries =
+      ::stat(json.c_str(), &st) == 0 ? ParseModelsJson(json, &db.warnings) : ScanFolder(folder);
+  if (entries.empty())
+    Fail(ExitCode::kNoInput, folder + ": no model files (.pcd .ply .obj .stl .xyz .txt) in the folder");
+  for (const Entry& e : entries) db.models.push_back(LoadModel(folder, e, options, &db.warnings));
+  return db;
+}
+
+}  // namespace evorec::io
