@@ -72,7 +72,7 @@ Scales Resolve(const FpfhOptions& o, double diameter) {
   s.max_correspondence = o.max_correspondence > 0 ? o.max_correspondence : 2.0 * s.voxel;
   s.icp_max_correspondence = o.icp_max_correspondence > 0 ? o.icp_max_correspondence : 2.0 * s.voxel;
   s.iterations = o.iterations > 0 ? o.iterations
-                                  : (o.variant == FpfhVariant::kSacIa ? 1000 : 20000);
+                                  : (o.variant == FpfhVariant::kSacIa ? 1000 : 5000);
   return s;
 }
 

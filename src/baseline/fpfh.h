@@ -28,7 +28,7 @@ struct FpfhOptions {
   double feature_radius = 0.0;           ///< FPFH radius; 0 = 5 voxels
   double min_sample_distance = 0.0;      ///< SAC-IA: min distance between samples; 0 = d / 10
   double max_correspondence = 0.0;       ///< inlier distance of the consensus (not squared); 0 = 2 voxels
-  int iterations = 0;                    ///< consensus hypotheses; 0 = 1000 (SAC-IA) or 20000 (prerejective)
+  int iterations = 0;                    ///< consensus hypotheses; 0 = 1000 (SAC-IA) or 5000 (prerejective)
   int samples = 3;                       ///< correspondences per hypothesis
   int correspondence_randomness = 5;     ///< a sample's match is drawn from its k nearest features
   double similarity_threshold = 0.9;     ///< prerejective: polygon edge-length similarity in [0, 1)
@@ -64,8 +64,10 @@ struct FpfhResult {
 };
 
 /// Aligns `model` to `target`. Both are centred in double precision internally and the reported
-/// pose is in their file frames. Non-finite points are ignored. Error kDataErr when either cloud
-/// has too few finite points, kUsage for an option out of range.
+/// pose is in their file frames. Non-finite points are ignored. Both PCL consensus classes draw
+/// from std::rand, so this reseeds it (srand) and is repeatable only while no other thread calls
+/// std::rand meanwhile. Error kDataErr when either cloud has too few finite points, kUsage for an
+/// option out of range.
 FpfhResult AlignFpfh(const Cloud& model, const Cloud& target, const FpfhOptions& options = {});
 
 /// A reference object for recognition.

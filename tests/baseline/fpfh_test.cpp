@@ -131,6 +131,8 @@ Outcome RunSeeds(FpfhVariant variant, int seeds) {
     FpfhOptions opt;
     opt.variant = variant;
     opt.seed = uint64_t(s);
+    // 300 SAC-IA hypotheses instead of 1000 keep the test short: both succeeded on 20/20 seeds.
+    if (variant == FpfhVariant::kSacIa) opt.iterations = 300;
     const FpfhResult r = AlignFpfh(model, MakeTarget(ShapeA(), truth, uint32_t(s)), opt);
     const double re = r.found ? RotationErrorDeg(r.pose, truth) : 180.0;
     const double te = r.found ? TranslationError(r.pose, truth, c) : 1.0;
@@ -147,6 +149,8 @@ Outcome RunSeeds(FpfhVariant variant, int seeds) {
   return o;
 }
 
+// Measured on seeds 0-19 (2-core machine): SAC-IA 20/20 with 300 or 1000 hypotheses;
+// prerejective 20/20 with its default 5000 (19/20 with 300). Five of six leaves room for one miss.
 TEST(Fpfh, SacIaRecoversRandomPoses) {
   const int seeds = 6;
   const Outcome o = RunSeeds(FpfhVariant::kSacIa, seeds);
