@@ -12,6 +12,25 @@ namespace {
 
 constexpr int kLanes = 8;
 
+// The brute-force inner loop, cloned for wider vector units and picked at run time, since the
+// portable build targets baseline x86-64.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void NearestLanes(const float* d, int count, const float* qx, const float* qy, const float* qz, float* best) {
+  float b[kLanes];
+  for (int k = 0; k < kLanes; ++k) b[k] = best[k];
+  for (int i = 0; i < count; ++i) {
+    const float px = d[4 * i], py = d[4 * i + 1], pz = d[4 * i + 2];
+    for (int k = 0; k < kLanes; ++k) {
+      float dx = qx[k] - px, dy = qy[k] - py, dz = qz[k] - pz;
+      float d2 = dx * dx + dy * dy + dz * dz;
+      b[k] = d2 < b[k] ? d2 : b[k];
+    }
+  }
+  for (int k = 0; k < kLanes; ++k) best[k] = b[k];
+}
+
 class CpuBackend final : public BackendBase {
  public:
   explicit CpuBackend(const BackendOptions& options) : BackendBase(options) {
@@ -81,15 +100,7 @@ class CpuBackend final : public BackendBase {
           }
         }
       } else {
-        const float* d = buf + 4 * static_cast<size_t>(job.data_offset);
-        for (int i = 0; i < job.data_count; ++i) {
-          const float px = d[4 * i], py = d[4 * i + 1], pz = d[4 * i + 2];
-          for (int k = 0; k < kLanes; ++k) {
-            float dx = qx[k] - px, dy = qy[k] - py, dz = qz[k] - pz;
-            float d2 = dx * dx + dy * dy + dz * dz;
-            best[k] = d2 < best[k] ? d2 : best[k];
-          }
-        }
+        NearestLanes(buf + 4 * static_cast<size_t>(job.data_offset), job.data_count, qx, qy, qz, best);
       }
       for (int k = 0; k < kLanes; ++k) {
         if (valid[k]) accumulate(best[k]);

@@ -15,6 +15,32 @@ namespace {
 // Kernels index the buffer with 32-bit ints and count points exactly in floats.
 constexpr size_t kMaxFloats = size_t(1) << 31;
 constexpr int kMaxPoints = 1 << 24;
+
+uint32_t Spread10(uint32_t v) {  // 10 bits -> every third bit of 30
+  v &= 0x3ff;
+  v = (v | (v << 16)) & 0x030000ff;
+  v = (v | (v << 8)) & 0x0300f00f;
+  v = (v | (v << 4)) & 0x030c30c3;
+  v = (v | (v << 2)) & 0x09249249;
+  return v;
+}
+
+/// Point order along a Morton curve. The fitness is a sum over points, so the order is free;
+/// neighbouring query points then hit neighbouring voxels and cache lines (a rigid map keeps
+/// neighbours together), which is what makes field lookups cheap.
+std::vector<size_t> MortonOrder(const std::vector<Point>& points) {
+  Bounds b = ComputeBounds(points);
+  Eigen::Vector3d ext = b.Extent().cwiseMax(1e-9);
+  std::vector<std::pair<uint32_t, size_t>> keyed(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector3d u = (points[i].cast<double>() - b.min).cwiseQuotient(ext) * 1023.0;
+    keyed[i] = {Spread10(uint32_t(u.x())) | (Spread10(uint32_t(u.y())) << 1) | (Spread10(uint32_t(u.z())) << 2), i};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<size_t> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = keyed[i].second;
+  return order;
+}
 }  // namespace
 
 size_t Layout::AppendFloats(const float* values, size_t n) {
@@ -42,15 +68,16 @@ Layout::Entry Layout::Append(const Cloud& cloud, const char* what) {
   Entry e;
   e.count = static_cast<int>(cloud.size());
   e.has_normals = cloud.has_normals();
+  std::vector<size_t> order = MortonOrder(cloud.points);
   std::vector<float> packed(4 * cloud.size(), 0.0f);
   for (size_t i = 0; i < cloud.size(); ++i) {
-    for (int k = 0; k < 3; ++k) packed[4 * i + k] = cloud.points[i][k];
+    for (int k = 0; k < 3; ++k) packed[4 * i + k] = cloud.points[order[i]][k];
   }
   e.points = AppendFloats(packed.data(), packed.size());
   std::fill(packed.begin(), packed.end(), 0.0f);
   if (e.has_normals) {
     for (size_t i = 0; i < cloud.size(); ++i) {
-      for (int k = 0; k < 3; ++k) packed[4 * i + k] = cloud.normals[i][k];
+      for (int k = 0; k < 3; ++k) packed[4 * i + k] = cloud.normals[order[i]][k];
     }
   }
   e.normals = AppendFloats(packed.data(), packed.size());

@@ -1,0 +1,4 @@
+# evorec-bench: throughput tables, one source file per table (bench_<name>.cpp), registered in main.cpp.
+add_executable(evorec-bench main.cpp bench_fitness.cpp)
+target_link_libraries(evorec-bench PRIVATE evorec_fitness CLI11::CLI11)
+evorec_target(evorec-bench)
