@@ -1,0 +1,60 @@
+#include "scene/degrade.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <tuple>
+
+namespace evorec::scene {
+
+std::vector<size_t> OcclusionKeep(const Points& points, int axis, double fraction) {
+  std::vector<size_t> order(points.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return points[a][axis] < points[b][axis]; });
+  const size_t remove = size_t(std::llround(std::clamp(fraction, 0.0, 1.0) * double(points.size())));
+  order.resize(points.size() - remove);
+  std::sort(order.begin(), order.end());  // keep the original order of the survivors
+  return order;
+}
+
+std::vector<size_t> DropoutKeep(size_t count, double fraction, Rng& rng) {
+  std::vector<size_t> keep;
+  for (size_t i = 0; i < count; ++i)
+    if (rng.Uniform() >= fraction) keep.push_back(i);
+  return keep;
+}
+
+void AddUniformNoise(Points& points, double range, Rng& rng) {
+  for (auto& p : points)
+    for (int k = 0; k < 3; ++k) p[k] += rng.Uniform(-range, range);
+}
+
+void AddRayNoise(Points& points, const Eigen::Vector3d& origin, double sigma, Rng& rng) {
+  for (auto& p : points) {
+    const Eigen::Vector3d d = p - origin;
+    const double n = d.norm();
+    const double g = rng.Gaussian() * sigma;
+    if (n > 0.0) p += d / n * g;
+  }
+}
+
+Points VoxelDownsample(const Points& points, double voxel) {
+  // std::map orders voxels by key, so the output order does not depend on hashing.
+  std::map<std::tuple<int64_t, int64_t, int64_t>, std::pair<Eigen::Vector3d, size_t>> cells;
+  for (const auto& p : points) {
+    const auto key = std::make_tuple(int64_t(std::floor(p.x() / voxel)), int64_t(std::floor(p.y() / voxel)),
+                                     int64_t(std::floor(p.z() / voxel)));
+    auto& cell = cells[key];
+    if (cell.second == 0) cell.first.setZero();
+    cell.first += p;
+    ++cell.second;
+  }
+  Points out;
+  out.reserve(cells.size());
+  for (const auto& [key, cell] : cells) out.push_back(cell.first / double(cell.second));
+  return out;
+}
+
+}  // namespace evorec::scene

@@ -1,0 +1,27 @@
+#include "scene/load.h"
+
+#include "io/cloud_io.h"
+#include "io/model_db.h"
+
+namespace evorec::scene {
+
+std::vector<SceneModel> LoadSceneModels(const std::string& dir) {
+  io::ModelLoadOptions options;
+  options.mesh_points = 1000;  // only names, files and flags are used here
+  const io::ModelDatabase db = io::LoadModelDatabase(dir, options);
+  std::vector<SceneModel> out;
+  for (const io::Model& m : db.models) {
+    SceneModel s;
+    s.name = m.name;
+    s.symmetric = m.symmetric;
+    if (io::FileHasFaces(m.file)) {
+      s.mesh = io::ReadMesh(m.file);
+    } else {
+      s.mesh.vertices = m.cloud.points;
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace evorec::scene

@@ -1,0 +1,126 @@
+// `evorec-scene target`: one posed model, seen (optionally) by the virtual range sensor, then
+// degraded in a fixed order: visibility, occlusion cut, dropout, noise, voxel grid.
+#include "scene/target.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/error.h"
+#include "core/version.h"
+#include "scene/degrade.h"
+#include "scene/random.h"
+#include "scene/sampling.h"
+#include "scene/scene_common.h"
+
+namespace evorec::scene {
+
+Eigen::Vector3d SurfaceCentroid(const Mesh& mesh) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>(), b = mesh.vertices[f[1]].cast<double>(),
+                          c = mesh.vertices[f[2]].cast<double>();
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    sum += w * (a + b + c) / 3.0;
+    area += w;
+  }
+  return area > 0 ? Eigen::Vector3d(sum / area) : Eigen::Vector3d::Zero();
+}
+
+void PutPose(nlohmann::ordered_json& j, const Pose& pose) {
+  std::vector<double> R, T;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R.push_back(pose.R(r, c));
+  const Eigen::Matrix4d M = pose.Matrix();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T.push_back(M(r, c));
+  j["R"] = R;
+  j["t"] = {pose.t.x(), pose.t.y(), pose.t.z()};
+  j["T"] = T;
+}
+
+Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
+  CheckCommon(o.points, o.noise, o.dropout, o.voxel);
+  if (!(o.occlusion >= 0.0 && o.occlusion < 1.0))
+    Fail(ExitCode::kUsage, "--occlusion " + std::to_string(o.occlusion) + ": expected a fraction in [0, 1)");
+  if (o.occlusion_axis < 0 || o.occlusion_axis > 2) Fail(ExitCode::kUsage, "--occlusion-axis: expected x, y or z");
+  if (!(o.translation >= 0.0 && std::isfinite(o.translation)))
+    Fail(ExitCode::kUsage, "--translation: expected a distance >= 0 in metres");
+  if (o.sensor && model.mesh.faces.empty())
+    Fail(ExitCode::kDataErr, "model " + model.name +
+                                 " has no faces: the sensor simulation needs a mesh; drop --sensor");
+
+  // Separate streams: changing the noise level or the sensor never changes the pose or samples.
+  Rng pose_rng(StreamSeed(o.seed, 1)), sample_rng(StreamSeed(o.seed, 2)),
+      drop_rng(StreamSeed(o.seed, 3)), noise_rng(StreamSeed(o.seed, 4));
+  const Eigen::Vector3d c = SurfaceCentroid(model.mesh);
+  Pose pose;
+  if (o.pose) {
+    pose = *o.pose;
+  } else {
+    // A uniform rotation about the model's centroid, then a shift of up to +-translation.
+    pose.R = pose_rng.Rotation();
+    Eigen::Vector3d shift;
+    for (int k = 0; k < 3; ++k) shift[k] = pose_rng.Uniform(-o.translation, o.translation);
+    pose.t = c + shift - pose.R * c;
+  }
+
+  Points points;
+  if (model.mesh.faces.empty()) {
+    // A cloud-only model: draw the points (with replacement) from its cloud.
+    for (size_t i = 0; i < o.points && !model.mesh.vertices.empty(); ++i)
+      points.push_back(model.mesh.vertices[sample_rng.Index(model.mesh.vertices.size())].cast<double>());
+  } else {
+    points = SampleSurface(model.mesh, o.points, sample_rng).points;
+  }
+  if (points.empty()) Fail(ExitCode::kDataErr, "model " + model.name + " has no surface to sample");
+  for (auto& p : points) p = pose * p;
+
+  RangeSensor sensor = o.sensor_params;
+  sensor.origin = o.sensor_origin ? *o.sensor_origin : c + Eigen::Vector3d(0, 0, o.sensor_distance);
+  sensor.look_at = c;
+  sensor.up = Eigen::Vector3d::UnitY();
+  if (o.sensor) {
+    SensorImage image(sensor);
+    image.AddTriangles(Transformed(model.mesh, pose), model.mesh.faces, 0);
+    const std::vector<uint32_t> owners(points.size(), 0);
+    points = Select(points, VisibleIndices(image, points, QueryAll(image, points, owners), o.range_image));
+  }
+  points = Select(points, OcclusionKeep(points, o.occlusion_axis, o.occlusion));
+  points = Select(points, DropoutKeep(points.size(), o.dropout, drop_rng));
+  const size_t visible = points.size();
+  AddNoise(points, o.noise, o.noise_kind, sensor.origin, noise_rng);
+  if (o.voxel > 0) points = VoxelDownsample(points, o.voxel);
+
+  Scene scene;
+  for (const auto& p : points) scene.cloud.points.push_back(p.cast<float>());
+  if (o.sensor) scene.cloud.sensor_origin = sensor.origin;
+  auto& j = scene.truth;
+  j["cloud"] = o.cloud_name;
+  j["generator"] = std::string("evorec-scene ") + kVersion + " target";
+  j["seed"] = o.seed;
+  j["models"] = o.models_ref;
+  j["points"] = scene.cloud.size();
+  j["sensor"] = o.sensor ? SensorJson(sensor) : nlohmann::ordered_json();
+  j["noise_origin"] = {sensor.origin.x(), sensor.origin.y(), sensor.origin.z()};
+  nlohmann::ordered_json d;
+  d["sampled_points"] = o.points;
+  d["range_image"] = o.sensor && o.range_image;
+  d["noise"] = o.noise;
+  d["noise_kind"] = o.noise_kind == NoiseKind::kUniform ? "uniform" : "gaussian";
+  d["occlusion"] = o.occlusion;
+  d["occlusion_axis"] = std::string(1, "xyz"[o.occlusion_axis]);
+  d["dropout"] = o.dropout;
+  d["voxel"] = o.voxel;
+  j["degradations"] = d;
+  nlohmann::ordered_json obj;
+  obj["model"] = model.name;
+  PutPose(obj, pose);
+  obj["visible_fraction"] = double(visible) / double(o.points);
+  obj["visible_points"] = visible;
+  j["objects"] = nlohmann::ordered_json::array({obj});
+  return scene;
+}
+
+}  // namespace evorec::scene

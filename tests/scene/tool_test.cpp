@@ -1,0 +1,73 @@
+// The evorec-scene binary: files byte-identical for the same seed, refusal to overwrite.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ToolPath() { return std::string(EVOREC_BINARY_DIR) + "/tools/scene/evorec-scene"; }
+
+int RunTool(const std::string& args) {
+  const int rc = std::system((ToolPath() + " -q " + args + " 2>/dev/null").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class ToolCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("evorec_scene_tool_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ASSERT_EQ(RunTool("models --out " + (dir_ / "models").string()), 0);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(ToolCli, ModelsRefuseToOverwriteWithoutForce) {
+  EXPECT_EQ(RunTool("models --out " + (dir_ / "models").string()), 73);
+  EXPECT_EQ(RunTool("models --force --out " + (dir_ / "models").string()), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "models" / "models.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "models" / "mug.ply"));
+}
+
+TEST_F(ToolCli, TargetAndClutterFilesAreByteIdenticalForTheSameSeed) {
+  const std::string m = " --models " + (dir_ / "models").string();
+  for (const char* tag : {"a", "b"}) {
+    const fs::path d = dir_ / tag;
+    fs::create_directories(d);
+    ASSERT_EQ(RunTool("target" + m + " --model mug --seed 3 --noise 0.002 --occlusion 0.2 --sensor --out " +
+                  (d / "t.pcd").string() + " --truth " + (d / "t.json").string()), 0);
+    ASSERT_EQ(RunTool("clutter" + m + " --objects 4 --points 1000 --plane --seed 3 --out " +
+                  (d / "c.pcd").string() + " --truth " + (d / "c.json").string()), 0);
+  }
+  for (const char* f : {"t.pcd", "t.json", "c.pcd", "c.json"}) {
+    const std::string a = Slurp(dir_ / "a" / f), b = Slurp(dir_ / "b" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, b) << f;
+  }
+}
+
+TEST_F(ToolCli, BadOptionsAreUsageErrors) {
+  const std::string m = " --models " + (dir_ / "models").string();
+  const std::string out = " --out " + (dir_ / "x.pcd").string() + " --truth " + (dir_ / "x.json").string();
+  EXPECT_EQ(RunTool("target" + m + " --model nope" + out), 64);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --occlusion 1.5" + out), 64);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --pose \"1 2 3\"" + out), 64);
+  EXPECT_EQ(RunTool("target --models " + (dir_ / "missing").string() + " --model mug" + out), 66);
+  EXPECT_FALSE(fs::exists(dir_ / "x.pcd"));
+}
+
+}  // namespace

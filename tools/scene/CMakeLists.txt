@@ -1,0 +1,3 @@
+add_executable(evorec-scene main.cpp)
+target_link_libraries(evorec-scene PRIVATE evorec_scene evorec_io CLI11::CLI11)
+evorec_target(evorec-scene)
