@@ -6,6 +6,7 @@ set(EVOREC_CUDA AUTO CACHE STRING "Build the CUDA fitness backend: AUTO, ON or O
 set_property(CACHE EVOREC_CUDA PROPERTY STRINGS AUTO ON OFF)
 option(EVOREC_PCL "Build the PCL-based parts (FPFH baseline, PCL preprocessing)" ON)
 option(EVOREC_TESTS "Build the tests" ON)
+set(EVOREC_SKIP_LAYERS "" CACHE STRING "Layers (src/ folders) to leave out, e.g. \"detect;baseline\"")
 option(EVOREC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # Where header-only dependencies (Eigen, nlohmann/json, CLI11) and GoogleTest's sources live on
 # machines without Debian's packages (the GPU machine); empty means "use find_package only".

@@ -13,7 +13,7 @@ function(evorec_test name)
 endfunction()
 
 foreach(layer core io fitness optim recognize scene eval baseline detect cli)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt AND NOT layer IN_LIST EVOREC_SKIP_LAYERS)
     add_subdirectory(${layer})
   endif()
 endforeach()

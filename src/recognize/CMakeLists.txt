@@ -1,0 +1,3 @@
+add_library(evorec_recognize recognizer.cpp icp.cpp)
+target_link_libraries(evorec_recognize PUBLIC evorec_core evorec_io evorec_fitness evorec_optim)
+evorec_target(evorec_recognize)

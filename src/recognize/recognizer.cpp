@@ -1,0 +1,148 @@
+#include "recognize/recognizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "optim/encoding.h"
+#include "recognize/icp.h"
+
+namespace evorec::recognize {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+fitness::PoseQuery ToQuery(int reference, const Pose& pose) {
+  fitness::PoseQuery q;
+  q.reference = reference;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(pose.R(r, c));
+    q.t[r] = float(pose.t[r]);
+  }
+  return q;
+}
+
+}  // namespace
+
+std::vector<Point> Subsample(const std::vector<Point>& points, size_t max_points) {
+  if (max_points == 0 || points.size() <= max_points) return points;
+  std::vector<Point> out;
+  out.reserve(max_points);
+  // An irrational stride visits the cloud evenly without aliasing with scan-line structure.
+  const double step = double(points.size()) / double(max_points);
+  for (size_t i = 0; i < max_points; ++i) out.push_back(points[size_t(double(i) * step)]);
+  return out;
+}
+
+Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
+                       RecognizerOptions options)
+    : db_(db), backend_(backend), options_(std::move(options)) {
+  if (db.models.empty()) Fail(ExitCode::kDataErr, "model database '" + db.folder + "' is empty");
+  for (const io::Model& m : db.models) {
+    Reference ref;
+    ref.centroid = m.centroid;
+    ref.diameter = m.diameter;
+    Cloud centred = Translated(m.cloud, m.centroid);
+    ref.points = Subsample(centred.points, options_.max_reference_points);
+    ref.index = std::make_shared<const NearestIndex>(ref.points);
+    Cloud upload;
+    upload.points = ref.points;
+    backend_.AddReference(upload);
+    references_.push_back(std::move(ref));
+  }
+}
+
+RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress& progress) {
+  RecognizeResult result;
+  auto t0 = std::chrono::steady_clock::now();
+  Cloud target = input;
+  result.dropped = DropNonFinite(target);
+  if (target.size() < 3)
+    Fail(ExitCode::kDataErr, "target has " + std::to_string(target.size()) +
+                                 " finite points; at least 3 are needed");
+  const Eigen::Vector3d target_centroid = Centroid(target.points);
+  Cloud centred = Translated(target, target_centroid);
+  centred.points = Subsample(centred.points, options_.max_target_points);
+  centred.normals.clear();
+  backend_.SetTarget(centred);
+  result.timing.prepare = MsSince(t0);
+
+  // One box per (reference, swarm); rows of the batch are box-major.
+  const int n_refs = int(references_.size());
+  const int swarms = std::max(1, options_.swarms);
+  const int pop = options_.search.population;
+  const std::vector<optim::Box> boxes(size_t(n_refs) * swarms,
+                                      optim::RigidBox(options_.translation_range));
+  std::vector<fitness::PoseQuery> queries;
+  std::vector<float> values;
+  auto batch = [&](const std::vector<optim::Vec>& x, std::vector<double>& f) {
+    queries.resize(x.size());
+    for (size_t i = 0; i < x.size(); ++i)
+      queries[i] = ToQuery(int(i / size_t(pop)) / swarms, optim::DecodeRigid(x[i]));
+    backend_.EvaluateTargetCentric(queries, values);
+    f.assign(values.begin(), values.end());
+  };
+  t0 = std::chrono::steady_clock::now();
+  const optim::RunResult run = optim::Optimize(options_.search, boxes, batch, progress);
+  result.timing.search = MsSince(t0);
+  result.status = run.status;
+  result.generations = run.generations;
+  result.evaluations = run.evaluations;
+
+  // Best swarm per reference, in centroid frames.
+  std::vector<Candidate> cands(n_refs);
+  std::vector<Pose> centred_pose(n_refs);
+  for (int r = 0; r < n_refs; ++r) {
+    const optim::SwarmResult* best = nullptr;
+    for (int s = 0; s < swarms; ++s) {
+      const auto& sw = run.swarms[size_t(r) * swarms + s];
+      if (!best || sw.best_f < best->best_f) best = &sw;
+    }
+    cands[r].model = db_.models[r].name;
+    cands[r].model_index = r;
+    cands[r].fitness = best->best_f;
+    centred_pose[r] = optim::DecodeRigid(best->best_x);
+  }
+
+  // Rank on the exact fitness (the search may have used the field's approximation), then ICP
+  // the most promising references, so a near-miss of the search cannot lose the ranking to a
+  // reference that merely converged better.
+  t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < n_refs; ++r)
+    cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
+  if (options_.refine && result.status != optim::Status::kInterrupted) {
+    std::vector<int> order(n_refs);
+    for (int i = 0; i < n_refs; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return cands[a].fitness < cands[b].fitness; });
+    const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
+    for (int i = 0; i < k; ++i) {
+      const int r = order[i];
+      const IcpResult icp = RefineIcp(*references_[r].index, references_[r].points, centred.points,
+                                      centred_pose[r]);
+      centred_pose[r] = icp.pose;
+      cands[r].fitness = icp.fitness;
+      cands[r].refined = true;
+    }
+  }
+  result.timing.refine = MsSince(t0);
+
+  for (int r = 0; r < n_refs; ++r) {
+    // Undo the centroid frames: p_target = R (p_model - c_R) + t + c_T.
+    const Pose& m = centred_pose[r];
+    Candidate& c = cands[r];
+    c.pose.R = m.R;
+    c.pose.t = m.t + target_centroid - m.R * references_[r].centroid;
+    c.rmse = std::sqrt(std::max(0.0, c.fitness));
+    c.score = std::exp(-c.rmse / std::max(1e-9, 0.01 * references_[r].diameter));
+  }
+  std::stable_sort(cands.begin(), cands.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.fitness < b.fitness; });
+  result.candidates = std::move(cands);
+  return result;
+}
+
+}  // namespace evorec::recognize

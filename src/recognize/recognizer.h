@@ -1,0 +1,79 @@
+// The paper's single-object recognizer: one optimization per reference model, all advanced in
+// lockstep over one batched backend, ranked by the best target-centric fitness.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+#include "core/nearest.h"
+#include "core/pose.h"
+#include "fitness/backend.h"
+#include "io/model_db.h"
+#include "optim/optimizer.h"
+
+namespace evorec::recognize {
+
+struct RecognizerOptions {
+  optim::Params search = optim::Params::Defaults(optim::Method::kPsoGlobal);
+  int swarms = 1;                   ///< independent swarms (restarts run in parallel) per reference
+  double translation_range = 0.1;   ///< ± box around the target centroid (m), the paper's 10 cm
+  size_t max_target_points = 4000;  ///< deterministic subsample above this
+  size_t max_reference_points = 4000;
+  bool refine = true;               ///< ICP on the exact fitness after the search
+  int refine_candidates = 3;        ///< top references (by exact fitness) refined before ranking
+};
+
+/// One reference's best alignment; `pose` maps model-file coordinates to target coordinates.
+struct Candidate {
+  std::string model;
+  int model_index = 0;
+  Pose pose;
+  double fitness = 0;  ///< mean squared nearest distance (m^2), lower is better
+  double rmse = 0;     ///< sqrt(fitness)
+  double score = 0;    ///< in [0,1], higher is better: exp(-rmse / (0.01 * diameter))
+  bool refined = false;
+};
+
+struct TimingMs {
+  double prepare = 0, search = 0, refine = 0;
+};
+
+struct RecognizeResult {
+  std::vector<Candidate> candidates;  ///< every reference, best first
+  optim::Status status = optim::Status::kOk;
+  int generations = 0;
+  uint64_t evaluations = 0;
+  TimingMs timing;
+  DropCounts dropped;
+  std::vector<std::string> warnings;
+  double margin() const {  ///< runner-up fitness minus winner fitness (m^2)
+    return candidates.size() < 2 ? 0.0 : candidates[1].fitness - candidates[0].fitness;
+  }
+};
+
+class Recognizer {
+ public:
+  /// Uploads every model of `db` to `backend` (centred in double precision).
+  Recognizer(const io::ModelDatabase& db, fitness::Backend& backend, RecognizerOptions options);
+  /// Throws Error(kDataErr) for a target with fewer than 3 finite points.
+  RecognizeResult Recognize(const Cloud& target, const optim::Progress& progress = {});
+
+ private:
+  struct Reference {
+    std::vector<Point> points;  ///< centred at the model centroid
+    Eigen::Vector3d centroid;
+    double diameter = 0;
+    std::shared_ptr<const NearestIndex> index;  ///< over `points`, for exact fitness and ICP
+  };
+  const io::ModelDatabase& db_;
+  fitness::Backend& backend_;
+  RecognizerOptions options_;
+  std::vector<Reference> references_;
+};
+
+/// Deterministic subsample of at most `max_points` points (a fixed stride walk).
+std::vector<Point> Subsample(const std::vector<Point>& points, size_t max_points);
+
+}  // namespace evorec::recognize
