@@ -1,0 +1,88 @@
+// WriteFileAtomic/ReadFile/SameFile: refusals (73), replacement through symlinks, modes, stdout.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+#include "io_test_util.h"
+
+namespace evorec::io {
+namespace {
+using testing::Slurp;
+using testing::TempDir;
+using testing::Throws;
+using testing::WriteBytes;
+
+size_t FilesIn(const std::string& dir) {
+  size_t n = 0;
+  for (auto& e : std::filesystem::directory_iterator(dir)) (void)e, ++n;
+  return n;
+}
+
+TEST(AtomicFile, WritesReplacesAndReads) {
+  TempDir dir;
+  WriteFileAtomic(dir / "a.txt", "first");
+  EXPECT_EQ(ReadFile(dir / "a.txt"), "first");
+  WriteFileAtomic(dir / "a.txt", "second, longer");
+  EXPECT_EQ(ReadFile(dir / "a.txt"), "second, longer");
+  WriteFileAtomic(dir / "empty.txt", "");
+  EXPECT_EQ(ReadFile(dir / "empty.txt"), "");
+  EXPECT_EQ(FilesIn(dir.path()), 2u);  // no temporary files left behind
+  struct stat st;
+  ASSERT_EQ(::stat((dir / "a.txt").c_str(), &st), 0);
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask);
+  ::chmod((dir / "a.txt").c_str(), 0640);
+  WriteFileAtomic(dir / "a.txt", "third");
+  ASSERT_EQ(::stat((dir / "a.txt").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);  // an existing file keeps its mode
+}
+
+TEST(AtomicFile, Case25RefusesWithCantCreate) {
+  TempDir dir;
+  WriteFileAtomic(dir / "in.pcd", "input");
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "in.pcd", "x", true, {dir / "in.pcd"}); },
+                     ExitCode::kCantCreate, "same file as input"));
+  ASSERT_EQ(::symlink((dir / "in.pcd").c_str(), (dir / "alias.pcd").c_str()), 0);
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "alias.pcd", "x", true, {dir / "in.pcd"}); },
+                     ExitCode::kCantCreate, "same file as input"));
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "./in.pcd", "x", true, {dir / "in.pcd"}); },
+                     ExitCode::kCantCreate, "same file as input"));
+  EXPECT_EQ(ReadFile(dir / "in.pcd"), "input");
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "in.pcd", "x", false); }, ExitCode::kCantCreate, "exists"));
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir.path(), "x"); }, ExitCode::kCantCreate, "is a directory"));
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "no/such/folder/out.pcd", "x"); }, ExitCode::kCantCreate,
+                     "cannot create a file in folder"));
+  // /proc refuses new files even for root.
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic("/proc/evorec_out.pcd", "x"); }, ExitCode::kCantCreate,
+                     "cannot create a file in folder /proc"));
+  EXPECT_TRUE(Throws([&] { WriteCloud(dir / "out.unknown", Cloud{{{1, 2, 3}}, {}, {}}); }, ExitCode::kUsage,
+                     "unknown output extension"));
+  EXPECT_TRUE(SameFile(dir / "in.pcd", dir / "alias.pcd"));
+  EXPECT_FALSE(SameFile(dir / "in.pcd", dir / "missing.pcd"));
+  EXPECT_FALSE(SameFile("-", "-"));
+}
+
+TEST(AtomicFile, UnwritableFolder) {
+  TempDir dir;
+  std::filesystem::create_directory(dir / "ro");
+  WriteFileAtomic(dir / "ro/old.pcd", "old");
+  ::chmod((dir / "ro").c_str(), 0555);
+  if (::geteuid() == 0) GTEST_SKIP() << "running as root: folder permissions are not enforced";
+  EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "ro/old.pcd", "new"); }, ExitCode::kCantCreate,
+                     "Permission denied"));
+  EXPECT_EQ(ReadFile(dir / "ro/old.pcd"), "old");
+}
+
+TEST(AtomicFile, DashWritesStdout) {
+  ::testing::internal::CaptureStdout();
+  WriteFileAtomic("-", "to stdout\n");
+  EXPECT_EQ(::testing::internal::GetCapturedStdout(), "to stdout\n");
+}
+
+}  // namespace
+}  // namespace evorec::io
