@@ -20,6 +20,15 @@
  * Uniform reals use the top 23 bits of a word, ((w >> 9) + 0.5) * 2^-23, which is exact in
  * float and double, so the host (double) and a float device see identical uniforms.
  *
+ * The host loop (src/optim/optimizer.cpp) that a device loop reproduces, per swarm s:
+ *   g = 0: evorec_init_particle for every particle i (DE: no velocity); evaluate; pbest = x.
+ *   g >= 1: PSO: nbest = argmin of pbest_f (global) or evorec_ring_best (ring), both from
+ *     generation g-1; evorec_pso_particle; evaluate; pbest_i = x_i where f_i < pbest_f_i.
+ *     DE: best = evorec_argmin of f from g-1; (adaptive: evorec_jde_adapt) evorec_de_trial
+ *     into a separate buffer; evaluate; x_i = trial_i where f_trial <= f_i (and jDE keeps the
+ *     tried F, Cr). NaN fitness counts as +infinity. Adaptive PSO inertia:
+ *     omega_g = omega_start + (omega_end - omega_start) (g - 1) / max(1, generations - 1).
+ *
  * A prelude may define EVOREC_INLINE (else EVOREC_FUNC, else static inline), EVOREC_GLOBAL
  * (address space of state arrays) and EVOREC_REAL_FLOAT (evorec_real = float; default double)
  * before including this file. */
