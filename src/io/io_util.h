@@ -3,7 +3,10 @@
 #pragma once
 #include <charconv>
 #include <cstdint>
+#include <cmath>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,13 +36,43 @@ inline bool Mul(size_t a, size_t b, size_t* out) { return !__builtin_mul_overflo
 void CheckFits(const std::string& file, const char* what, uint64_t count, uint64_t record_bytes,
                uint64_t available, uint64_t file_size, const std::string& where = "");
 
-/// Strict parse of a whole token; a leading '+' is accepted.
+/// double -> float without undefined behaviour: beyond the float range gives +-inf.
+inline float ToFloat(double d) {
+  if (d > 3.4028234663852886e38) return std::numeric_limits<float>::infinity();
+  if (d < -3.4028234663852886e38) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(d);
+}
+
+/// Strict parse of a whole token; a leading '+' is accepted. Floating values beyond the
+/// type's range become +-inf (or 0 for underflow) instead of failing.
 template <typename T>
 bool ParseNumber(std::string_view s, T* value) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   if (s.empty()) return false;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *value);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+  const char* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, *value);
+  if (r.ec == std::errc() && r.ptr == end) return true;
+  if constexpr (std::is_floating_point_v<T>) {
+    if (r.ec == std::errc::result_out_of_range && r.ptr == end) {
+      long double wide;
+      const auto w = std::from_chars(s.data(), end, wide);
+      if (w.ptr != end) return false;
+      const bool negative = s.front() == '-';
+      if (w.ec == std::errc()) {
+        const long double lim = std::numeric_limits<T>::max();
+        *value = wide > lim    ? std::numeric_limits<T>::infinity()
+                 : wide < -lim ? -std::numeric_limits<T>::infinity()
+                               : static_cast<T>(wide);  // an underflow rounds to 0
+      } else {
+        // Out of range even for long double: decide by the exponent's sign.
+        const bool tiny = s.find("e-") != std::string_view::npos || s.find("E-") != std::string_view::npos;
+        *value = tiny ? T(0) : std::numeric_limits<T>::infinity();
+      }
+      if (negative) *value = -std::abs(*value);
+      return true;
+    }
+  }
+  return false;
 }
 
 /// Splits on blanks (space, tab, and ',' when `commas`) into `out` (cleared first).

@@ -192,7 +192,7 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
       auto get = [&](int fi) {
         const PcdField& f = fields[size_t(fi)];
         const char* p = base + offset_of(f, i);
-        return f.type == 'F' && f.size == 4 ? Load<float>(p, false) : float(LoadScalar(p, f.type, f.size));
+        return f.type == 'F' && f.size == 4 ? Load<float>(p, false) : ToFloat(LoadScalar(p, f.type, f.size));
       };
       cloud.points[i] = Point(get(ix), get(iy), get(iz));
       if (has_normals) cloud.normals[i] = Point(get(in[0]), get(in[1]), get(in[2]));

@@ -282,12 +282,12 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
           DataError(file, at + "element " + e.name + " row has " + std::to_string(tok.size()) +
                               " values, expected " + std::to_string(t));
         if (is_vertex) {
-          cloud.points.emplace_back(float(row[size_t(layout.xyz[0])]), float(row[size_t(layout.xyz[1])]),
-                                    float(row[size_t(layout.xyz[2])]));
+          cloud.points.emplace_back(ToFloat(row[size_t(layout.xyz[0])]), ToFloat(row[size_t(layout.xyz[1])]),
+                                    ToFloat(row[size_t(layout.xyz[2])]));
           if (layout.has_normals)
-            cloud.normals.emplace_back(float(row[size_t(layout.normal[0])]),
-                                       float(row[size_t(layout.normal[1])]),
-                                       float(row[size_t(layout.normal[2])]));
+            cloud.normals.emplace_back(ToFloat(row[size_t(layout.normal[0])]),
+                                       ToFloat(row[size_t(layout.normal[1])]),
+                                       ToFloat(row[size_t(layout.normal[2])]));
         }
       }
     }
@@ -311,7 +311,7 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
         auto get = [&](const char* row, int i) {
           const PlyProperty& p = e.props[size_t(i)];
           return p.type == PlyType::kF32 ? Load<float>(row + offset[size_t(i)], swap)
-                                         : float(LoadPly(row + offset[size_t(i)], p.type, swap));
+                                         : ToFloat(LoadPly(row + offset[size_t(i)], p.type, swap));
         };
         for (size_t r = 0; r < e.count; ++r) {
           const char* row = body.data() + pos + r * row_bytes;

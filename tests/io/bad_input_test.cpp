@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "io/cloud_io.h"
@@ -265,6 +266,15 @@ TEST(BadInput, Case10AsciiLinesAreNamed) {
   EXPECT_TRUE(Throws(Read(dir / "a.xyz"), ExitCode::kDataErr, "line 3: expected 3 columns"));
   WriteBytes(dir / "b.xyz", "1 2 3\n\n4 5 x6\n");
   EXPECT_TRUE(Throws(Read(dir / "b.xyz"), ExitCode::kDataErr, "line 3: column 3: expected a number, found 'x6'"));
+  // Values beyond float range become +-inf (then counted as Inf points), underflow becomes 0.
+  WriteBytes(dir / "range.xyz", "1e39 -1e39 1e-50\n1e400 2 3\n");
+  FileInfo info;
+  const Cloud r = ReadCloud(dir / "range.xyz", &info);
+  EXPECT_TRUE(std::isinf(r.points[0].x()) && r.points[0].x() > 0);
+  EXPECT_TRUE(std::isinf(r.points[0].y()) && r.points[0].y() < 0);
+  EXPECT_EQ(r.points[0].z(), 0.f);
+  EXPECT_TRUE(std::isinf(r.points[1].x()));
+  EXPECT_EQ(info.inf_points, 2u);
   WriteBytes(dir / "c.xyz", "1 2\n");
   EXPECT_TRUE(Throws(Read(dir / "c.xyz"), ExitCode::kDataErr, "line 1: expected at least 3 numbers"));
   // CRLF line ends and trailing blanks are fine everywhere.
