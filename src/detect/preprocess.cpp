@@ -1,0 +1,281 @@
+// Preprocessing filters. Everything is computed in double relative to the cloud's bounds so a
+// scene far from the origin (1e6 m) filters exactly like one at the origin.
+#include "detect/preprocess.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+#include "detect/grid_index.h"
+#include "detect/random.h"
+
+namespace evorec::detect {
+
+Cloud Select(const Cloud& cloud, const std::vector<bool>& keep) {
+  Cloud out;
+  out.sensor_origin = cloud.sensor_origin;
+  const bool normals = cloud.has_normals();
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!keep[i]) continue;
+    out.points.push_back(cloud.points[i]);
+    if (normals) out.normals.push_back(cloud.normals[i]);
+  }
+  return out;
+}
+
+size_t DropBeyondRange(Cloud& cloud, const Eigen::Vector3d& origin, double max_range) {
+  std::vector<bool> keep(cloud.size());
+  size_t dropped = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    keep[i] = (cloud.points[i].cast<double>() - origin).norm() <= max_range;
+    dropped += !keep[i];
+  }
+  if (dropped) cloud = Select(cloud, keep);
+  return dropped;
+}
+
+size_t CropBox(Cloud& cloud, const Bounds& box) {
+  std::vector<bool> keep(cloud.size());
+  size_t dropped = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = cloud.points[i].cast<double>();
+    keep[i] = (p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all();
+    dropped += !keep[i];
+  }
+  if (dropped) cloud = Select(cloud, keep);
+  return dropped;
+}
+
+Cloud VoxelDownsample(const Cloud& cloud, double voxel, std::string* warning) {
+  Cloud out;
+  out.sensor_origin = cloud.sensor_origin;
+  if (cloud.empty() || !(voxel > 0.0) || !std::isfinite(voxel)) return cloud;
+  const Bounds b = ComputeBounds(cloud.points);
+  const double extent = b.Extent().maxCoeff();
+  constexpr double kMaxCells = double(1 << 20);
+  if (extent / voxel > kMaxCells) {
+    const double grown = extent / kMaxCells;
+    if (warning)
+      *warning = "voxel " + std::to_string(voxel) + " m would need more than 2^20 voxels per axis "
+                 "over an extent of " + std::to_string(extent) + " m; using " +
+                 std::to_string(grown) + " m (drop far points with --max-range)";
+    voxel = grown;
+  }
+  struct Acc {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    size_t count = 0;
+  };
+  const bool normals = cloud.has_normals();
+  std::unordered_map<uint64_t, size_t> slot;
+  std::vector<std::pair<uint64_t, Acc>> acc;
+  slot.reserve(cloud.size() / 2 + 1);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d rel = cloud.points[i].cast<double>() - b.min;
+    uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double f = std::min(std::floor(rel[a] / voxel), kMaxCells);
+      key |= uint64_t(std::max(f, 0.0)) << (21 * a);
+    }
+    auto [it, fresh] = slot.emplace(key, acc.size());
+    if (fresh) acc.emplace_back(key, Acc{});
+    Acc& a = acc[it->second].second;
+    a.p += rel;
+    if (normals) a.n += cloud.normals[i].cast<double>();
+    ++a.count;
+  }
+  std::sort(acc.begin(), acc.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  out.points.reserve(acc.size());
+  for (const auto& [key, a] : acc) {
+    out.points.push_back((b.min + a.p / double(a.count)).cast<float>());
+    if (normals) {
+      const double len = a.n.norm();
+      out.normals.push_back(len > 1e-12 ? Point((a.n / len).cast<float>()) : Point(0, 0, 1));
+    }
+  }
+  return out;
+}
+
+Cloud DownsampleTo(const Cloud& cloud, size_t max_points) {
+  if (cloud.size() <= max_points || max_points == 0) return cloud;
+  double voxel = std::max(MedianSpacing(cloud.points), 1e-6);
+  Cloud out = cloud;
+  // Surface clouds: the point count falls roughly with the square of the voxel size.
+  for (int i = 0; i < 30 && out.size() > max_points; ++i) {
+    voxel *= std::max(1.05, std::sqrt(double(out.size()) / double(max_points)));
+    out = VoxelDownsample(cloud, voxel);
+  }
+  return out;
+}
+
+namespace {
+
+// Least-squares plane through the given points (relative to `ref` for precision).
+Plane FitPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::Vector3d& ref) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : idx) mean += cloud.points[i].cast<double>() - ref;
+  mean /= double(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : idx) {
+    const Eigen::Vector3d d = cloud.points[i].cast<double>() - ref - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Plane p;
+  p.normal = eig.eigenvectors().col(0).normalized();
+  p.d = -p.normal.dot(mean + ref);
+  return p;
+}
+
+std::vector<int> PlaneInliers(const Cloud& cloud, const Plane& plane, double threshold) {
+  std::vector<int> idx;
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (std::abs(plane.Distance(cloud.points[i].cast<double>())) <= threshold) idx.push_back(int(i));
+  return idx;
+}
+
+}  // namespace
+
+std::optional<Plane> FindDominantPlane(const Cloud& cloud, const PlaneOptions& options) {
+  const size_t n = cloud.size();
+  if (n < 3) return std::nullopt;
+  // Hypotheses are scored on a fixed subsample; the winner is refined on every point.
+  const size_t step = std::max<size_t>(1, n / 4000);
+  const Eigen::Vector3d ref = cloud.points[0].cast<double>();
+  SplitMix64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
+  Plane best;
+  size_t best_count = 0;
+  for (int it = 0; it < options.iterations; ++it) {
+    const size_t i = rng.Below(n), j = rng.Below(n), k = rng.Below(n);
+    const Eigen::Vector3d a = cloud.points[i].cast<double>() - ref;
+    const Eigen::Vector3d b = cloud.points[j].cast<double>() - ref;
+    const Eigen::Vector3d c = cloud.points[k].cast<double>() - ref;
+    Eigen::Vector3d normal = (b - a).cross(c - a);
+    const double len = normal.norm();
+    if (!(len > 1e-12)) continue;
+    Plane p;
+    p.normal = normal / len;
+    p.d = -p.normal.dot(a + ref);
+    size_t count = 0;
+    for (size_t s = 0; s < n; s += step)
+      count += std::abs(p.Distance(cloud.points[s].cast<double>())) <= options.threshold;
+    if (count > best_count) best_count = count, best = p;
+  }
+  if (best_count < 3) return std::nullopt;
+  for (int refine = 0; refine < 2; ++refine) {
+    const std::vector<int> idx = PlaneInliers(cloud, best, options.threshold);
+    if (idx.size() < 3) break;
+    best = FitPlane(cloud, idx, ref);
+  }
+  best.inliers = PlaneInliers(cloud, best, options.threshold).size();
+  if (double(best.inliers) < options.min_fraction * double(n)) return std::nullopt;
+  return best;
+}
+
+std::optional<Plane> RemoveDominantPlane(Cloud& cloud, const PlaneOptions& options) {
+  std::optional<Plane> plane = FindDominantPlane(cloud, options);
+  if (!plane) return plane;
+  std::vector<bool> keep(cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i)
+    keep[i] = std::abs(plane->Distance(cloud.points[i].cast<double>())) > options.threshold;
+  cloud = Select(cloud, keep);
+  return plane;
+}
+
+size_t StatisticalOutlierRemoval(Cloud& cloud, int k, double std_mul) {
+  const size_t n = cloud.size();
+  if (n <= size_t(k)) return 0;
+  const double spacing = std::max(MedianSpacing(cloud.points), 1e-9);
+  GridIndex grid(cloud.points, spacing * std::sqrt(double(k)));
+  std::vector<double> mean_dist(n, 0.0);
+  std::vector<std::pair<double, int>> nn;
+  for (size_t i = 0; i < n; ++i) {
+    grid.Knn(cloud.points[i].cast<double>(), k + 1, nn, 3);
+    double sum = 0.0;
+    int used = 0;
+    for (const auto& [d2, j] : nn)
+      if (size_t(j) != i) sum += std::sqrt(d2), ++used;
+    // Points without neighbours inside the searched rings are as isolated as it gets.
+    mean_dist[i] = used ? sum / used : std::numeric_limits<double>::infinity();
+  }
+  double sum = 0.0, sum2 = 0.0;
+  size_t finite = 0;
+  for (double d : mean_dist)
+    if (std::isfinite(d)) sum += d, sum2 += d * d, ++finite;
+  if (!finite) return 0;
+  const double mu = sum / finite;
+  const double sigma = std::sqrt(std::max(0.0, sum2 / finite - mu * mu));
+  const double limit = mu + std_mul * sigma;
+  std::vector<bool> keep(n);
+  size_t removed = 0;
+  for (size_t i = 0; i < n; ++i) {
+    keep[i] = mean_dist[i] <= limit;
+    removed += !keep[i];
+  }
+  if (removed) cloud = Select(cloud, keep);
+  return removed;
+}
+
+void EstimateNormals(Cloud& cloud, int k, const std::optional<Eigen::Vector3d>& viewpoint) {
+  const size_t n = cloud.size();
+  cloud.normals.assign(n, Point(0, 0, 1));
+  if (n == 0) return;
+  const Eigen::Vector3d centroid = Centroid(cloud.points);
+  const double spacing = std::max(MedianSpacing(cloud.points), 1e-9);
+  GridIndex grid(cloud.points, spacing * std::sqrt(double(k)));
+  std::vector<std::pair<double, int>> nn;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = cloud.points[i].cast<double>();
+    grid.Knn(p, k, nn, 3);
+    Eigen::Vector3d normal(0, 0, 1);
+    if (nn.size() >= 3) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& e : nn) mean += cloud.points[e.second].cast<double>() - p;
+      mean /= double(nn.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& e : nn) {
+        const Eigen::Vector3d d = cloud.points[e.second].cast<double>() - p - mean;
+        cov += d * d.transpose();
+      }
+      if (cov.trace() > 1e-24) {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+        const Eigen::Vector3d v = eig.eigenvectors().col(0);
+        if (v.allFinite() && v.norm() > 0.5) normal = v.normalized();
+      }
+    }
+    const Eigen::Vector3d towards = viewpoint ? Eigen::Vector3d(*viewpoint - p) : Eigen::Vector3d(p - centroid);
+    if (normal.dot(towards) < 0) normal = -normal;
+    cloud.normals[i] = normal.cast<float>();
+  }
+}
+
+std::vector<std::vector<int>> EuclideanClusters(const std::vector<Point>& points, double tolerance,
+                                                size_t min_points) {
+  std::vector<std::vector<int>> clusters;
+  if (points.empty()) return clusters;
+  GridIndex grid(points, tolerance);
+  std::vector<bool> seen(points.size(), false);
+  std::vector<int> frontier, near;
+  for (size_t s = 0; s < points.size(); ++s) {
+    if (seen[s]) continue;
+    std::vector<int> cluster{int(s)};
+    seen[s] = true;
+    frontier.assign(1, int(s));
+    while (!frontier.empty()) {
+      const int i = frontier.back();
+      frontier.pop_back();
+      grid.Radius(points[i].cast<double>(), tolerance, near);
+      for (int j : near)
+        if (!seen[j]) seen[j] = true, cluster.push_back(j), frontier.push_back(j);
+    }
+    if (cluster.size() >= min_points) clusters.push_back(std::move(cluster));
+  }
+  std::stable_sort(clusters.begin(), clusters.end(),
+                   [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return clusters;
+}
+
+}  // namespace evorec::detect

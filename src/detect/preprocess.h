@@ -1,0 +1,59 @@
+// Scene preprocessing in plain C++ (no PCL): range and crop filters, voxel-grid downsampling,
+// dominant-plane removal by seeded RANSAC, statistical outlier removal, normals, clustering.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+
+namespace evorec::detect {
+
+/// Keeps the points (and normals) whose flag is true.
+Cloud Select(const Cloud& cloud, const std::vector<bool>& keep);
+/// Keeps points within `max_range` of `origin`; returns how many were dropped.
+size_t DropBeyondRange(Cloud& cloud, const Eigen::Vector3d& origin, double max_range);
+/// Keeps points inside the axis-aligned box [min, max].
+size_t CropBox(Cloud& cloud, const Bounds& box);
+
+/// One point per occupied voxel (the centroid of its points; normals averaged and normalised).
+/// The voxel grows, with a note in `warning`, when the cloud's extent would need more than
+/// 2^20 voxels per axis (an outlier far away must not overflow the grid).
+Cloud VoxelDownsample(const Cloud& cloud, double voxel, std::string* warning = nullptr);
+/// Voxel-downsamples with a voxel chosen so that at most about `max_points` remain.
+Cloud DownsampleTo(const Cloud& cloud, size_t max_points);
+
+/// A plane n.p + d = 0 with unit n.
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+  size_t inliers = 0;
+  double Distance(const Eigen::Vector3d& p) const { return normal.dot(p) + d; }
+};
+struct PlaneOptions {
+  double threshold = 0.01;  ///< inlier distance (m)
+  int iterations = 300;
+  uint64_t seed = 1;
+  double min_fraction = 0.05;  ///< no plane when fewer inliers than this fraction of the cloud
+};
+/// Dominant plane by RANSAC (deterministic for a seed), refined by least squares on its inliers.
+std::optional<Plane> FindDominantPlane(const Cloud& cloud, const PlaneOptions& options);
+/// Removes the dominant plane's inliers; returns the plane when one was found.
+std::optional<Plane> RemoveDominantPlane(Cloud& cloud, const PlaneOptions& options);
+
+/// Removes points whose mean distance to their k neighbours exceeds mean + std_mul * stddev
+/// (over all points); returns how many were removed.
+size_t StatisticalOutlierRemoval(Cloud& cloud, int k = 16, double std_mul = 1.0);
+
+/// Normals by PCA over k neighbours, oriented towards `viewpoint` when given, else away from
+/// the centroid. Degenerate neighbourhoods (duplicates) get a finite fallback normal.
+void EstimateNormals(Cloud& cloud, int k = 12,
+                     const std::optional<Eigen::Vector3d>& viewpoint = std::nullopt);
+
+/// Connected components of points closer than `tolerance`; clusters with fewer than
+/// `min_points` are dropped. Largest first; each lists point indices.
+std::vector<std::vector<int>> EuclideanClusters(const std::vector<Point>& points, double tolerance,
+                                                size_t min_points);
+
+}  // namespace evorec::detect

@@ -1,0 +1,133 @@
+// Preprocessing filters on synthetic clouds with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "detect/preprocess.h"
+#include "detect/random.h"
+
+namespace evorec::detect {
+namespace {
+
+// A 1 m x 1 m table plane at z = 0 (5 mm grid) with a 10 cm cube of points floating above it.
+Cloud TableWithCube(double offset = 0.0) {
+  Cloud c;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) c.points.emplace_back(0.005 * i + offset, 0.005 * j, 0.0);
+  SplitMix64 rng(7);
+  for (int k = 0; k < 3000; ++k) {
+    Eigen::Vector3d p(rng.Uniform(), rng.Uniform(), rng.Uniform());
+    p[k % 3] = (k / 3) % 2;  // on a face of the unit cube
+    c.points.push_back((Eigen::Vector3d(0.4 + offset, 0.4, 0.05) + 0.1 * p).cast<float>());
+  }
+  return c;
+}
+
+TEST(Preprocess, PlaneRemovalKeepsTheObjectAndIsDeterministic) {
+  Cloud a = TableWithCube(), b = TableWithCube();
+  PlaneOptions opt;
+  opt.threshold = 0.004;
+  auto pa = RemoveDominantPlane(a, opt);
+  auto pb = RemoveDominantPlane(b, opt);
+  ASSERT_TRUE(pa && pb);
+  EXPECT_NEAR(std::abs(pa->normal.z()), 1.0, 1e-6);
+  EXPECT_NEAR(pa->d, 0.0, 1e-6);
+  EXPECT_EQ(pa->inliers, 40000u);
+  EXPECT_EQ(a.size(), 3000u);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a.points[i], b.points[i]);
+}
+
+TEST(Preprocess, PlaneRemovalFarFromTheOriginMatches) {
+  Cloud near = TableWithCube(), far = TableWithCube(1e6);
+  PlaneOptions opt;
+  opt.threshold = 0.004;
+  RemoveDominantPlane(near, opt);
+  RemoveDominantPlane(far, opt);
+  EXPECT_EQ(near.size(), far.size());
+}
+
+TEST(Preprocess, NoPlaneInARandomBlob) {
+  Cloud c;
+  SplitMix64 rng(3);
+  for (int i = 0; i < 2000; ++i) c.points.emplace_back(rng.Uniform(), rng.Uniform(), rng.Uniform());
+  PlaneOptions opt;
+  opt.threshold = 0.001;
+  EXPECT_FALSE(FindDominantPlane(c, opt).has_value());
+}
+
+TEST(Preprocess, VoxelGridAveragesAndSurvivesAnOutlierAt1e30) {
+  Cloud c;
+  for (int i = 0; i < 10; ++i) c.points.emplace_back(0.001f * i, 0.0f, 0.0f);  // all in one 1 cm voxel
+  c.points.emplace_back(0.5f, 0.5f, 0.5f);
+  Cloud v = VoxelDownsample(c, 0.01);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_NEAR(v.points[0].x(), 0.0045, 1e-6);
+  c.points.emplace_back(1e30f, 0.0f, 0.0f);
+  std::string warning;
+  Cloud w = VoxelDownsample(c, 0.01, &warning);
+  EXPECT_FALSE(warning.empty());
+  EXPECT_GE(w.size(), 1u);
+  for (const auto& p : w.points) EXPECT_TRUE(p.allFinite());
+  // Dropping beyond a range first gives the result without the outlier.
+  EXPECT_EQ(DropBeyondRange(c, Eigen::Vector3d::Zero(), 100.0), 1u);
+  EXPECT_EQ(VoxelDownsample(c, 0.01).size(), 2u);
+}
+
+TEST(Preprocess, DownsampleToCapsThePointCount) {
+  Cloud c = TableWithCube();
+  Cloud d = DownsampleTo(c, 5000);
+  EXPECT_LE(d.size(), 5000u);
+  EXPECT_GT(d.size(), 1000u);
+}
+
+TEST(Preprocess, CropBoxKeepsTheInside) {
+  Cloud c = TableWithCube();
+  Bounds box;
+  box.min = {0.35, 0.35, 0.01};
+  box.max = {0.55, 0.55, 0.5};
+  CropBox(c, box);
+  EXPECT_EQ(c.size(), 3000u);
+}
+
+TEST(Preprocess, StatisticalOutlierRemovalDropsIsolatedPoints) {
+  Cloud c;
+  SplitMix64 rng(5);
+  for (int i = 0; i < 20000; ++i) c.points.emplace_back(rng.Uniform(), rng.Uniform(), 0.0);
+  const size_t before = c.size();
+  for (int i = 0; i < 20; ++i) c.points.emplace_back(0.1f * i, 2.0f + 0.3f * i, 1.0f);
+  const size_t removed = StatisticalOutlierRemoval(c, 16, 3.0);
+  EXPECT_GE(removed, 20u);
+  EXPECT_LE(removed, 20u + before / 100);
+  for (const auto& p : c.points) EXPECT_LT(p.y(), 1.5f);
+}
+
+TEST(Preprocess, NormalsOfAPlaneFaceTheViewpoint) {
+  Cloud c;
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 30; ++j) c.points.emplace_back(0.01f * i, 0.01f * j, 1.0f);
+  EstimateNormals(c, 10, Eigen::Vector3d(0, 0, 0));
+  ASSERT_TRUE(c.has_normals());
+  for (const auto& n : c.normals) EXPECT_NEAR(n.z(), -1.0f, 1e-4);
+}
+
+TEST(Preprocess, NormalsOfDuplicatedPointsAreFinite) {
+  Cloud c;
+  for (int i = 0; i < 10000; ++i) c.points.emplace_back(0.3f, 0.2f, 0.1f);
+  EstimateNormals(c, 10);
+  for (const auto& n : c.normals) EXPECT_TRUE(n.allFinite());
+}
+
+TEST(Preprocess, ClustersSeparateTwoBlobs) {
+  std::vector<Point> pts;
+  for (int i = 0; i < 100; ++i) pts.emplace_back(0.001f * i, 0.0f, 0.0f);
+  for (int i = 0; i < 50; ++i) pts.emplace_back(1.0f + 0.001f * i, 0.0f, 0.0f);
+  pts.emplace_back(5.0f, 5.0f, 5.0f);
+  auto clusters = EuclideanClusters(pts, 0.005, 10);
+  ASSERT_EQ(clusters.size(), 2u);
+  EXPECT_EQ(clusters[0].size(), 100u);
+  EXPECT_EQ(clusters[1].size(), 50u);
+}
+
+}  // namespace
+}  // namespace evorec::detect
