@@ -34,7 +34,7 @@ struct Params {
   uint64_t seed = 1;                            ///< Philox key: fixes the whole run
   double time_budget_ms = 0;  ///< wall-clock budget for the whole call, 0 = none (-> kTimeout)
   double fitness_threshold = -std::numeric_limits<double>::infinity();  ///< a swarm stops once its best <= this
-  int stagnation_generations = 0;  ///< stop a swarm after this many generations without gain; 0 = off
+  int stagnation_generations = 0;  ///< stop a swarm after this many generations without a strict gain of its best; 0 = off
   bool adaptive = false;  ///< beyond the paper: jDE self-adaptive F/Cr (DE), omega_start->omega_end (PSO)
   double vmax_fraction = 0.2;  ///< PSO |v_d| <= vmax_fraction * range_d; 0 = no clamp
   double omega_start = 0.9, omega_end = 0.4;  ///< adaptive PSO: inertia decreasing linearly over generations

@@ -112,5 +112,24 @@ TEST(Polish, ThroughOptimizeItImprovesTheSearchWithEitherLayout) {
   EXPECT_GT(a.evaluations, b.evaluations);  // the plain layout pads polish batches
 }
 
+// With fewer particles than simplex points, the plain layout spreads a batch over several calls.
+TEST(Polish, PlainLayoutSplitsBatchesLargerThanThePopulation) {
+  Params p = Params::Defaults(Method::kPsoGlobal);
+  p.population = 3;
+  p.generations = 20;
+  p.polish_iterations = 60;
+  const std::vector<Vec> shifts = {testing::ShiftFor(1), testing::ShiftFor(2)};
+  BatchFitness plain = [&](const std::vector<Vec>& x, std::vector<double>& f) {
+    ASSERT_EQ(x.size(), 6u);
+    for (size_t k = 0; k < x.size(); ++k) f[k] = testing::Evaluate(Function::kSphere, x[k], shifts[k / 3]);
+  };
+  const RunResult a = Optimize(p, {testing::CubeBox(), testing::CubeBox()}, plain);
+  const RunResult b = Optimize(p, {testing::CubeBox(), testing::CubeBox()}, SphereBySwarm(shifts));
+  for (int s = 0; s < 2; ++s) {
+    EXPECT_EQ(a.swarms[s].best_x, b.swarms[s].best_x);
+    EXPECT_LT(a.swarms[s].best_f, a.swarms[s].search_best_f);
+  }
+}
+
 }  // namespace
 }  // namespace evorec::optim
