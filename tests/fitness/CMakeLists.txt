@@ -1,1 +1,4 @@
 evorec_test(test_fitness SOURCES fitness_test.cpp LIBS evorec_fitness)
+# Fault injection needs its own processes: EVOREC_FAULT is read once, at the first FaultHit.
+evorec_test(test_fitness_fault_build SOURCES fault_build_test.cpp LIBS evorec_fitness)
+evorec_test(test_fitness_fault_batch SOURCES fault_batch_test.cpp LIBS evorec_fitness)
