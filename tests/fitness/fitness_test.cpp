@@ -316,3 +316,59 @@ TEST(FitnessFactory, AutoPicksAndSaysWhich) {
 
 }  // namespace
 }  // namespace evorec::fitness::test
+
+namespace evorec::fitness::test {
+namespace {
+
+TEST(FitnessField, MemoryTargetsOfTheIssue) {
+  // A reference (~0.25 m) at the default resolution: <= 8 MiB.
+  std::mt19937 rng(3);
+  Cloud ref = RandomObject(rng, 2000, 0.25);
+  BackendOptions o;
+  o.kind = BackendKind::kCpu;
+  o.strategy = Strategy::kField;
+  auto b = CreateBackend(o);
+  b->AddReference(ref);
+  FieldInfo r = b->ReferenceField(0);
+  std::cout << "[ field    ] reference " << r.dims[0] << "x" << r.dims[1] << "x" << r.dims[2] << " voxel "
+            << r.voxel * 1e3 << " mm: " << r.bytes / 1048576.0 << " MiB\n";
+  EXPECT_LE(r.bytes, size_t(8) << 20);
+  // A scene filling 1 m^3 at 2 mm (with the margin): <= 1 GiB. Geometry only; building it is a
+  // minute of CPU, which the benchmark, not the test, pays.
+  o.field_voxel = 0.002f;
+  auto s = CreateBackend(o);
+  Cloud scene;
+  for (int i = 0; i < 8; ++i) scene.points.emplace_back(float(i & 1), float((i >> 1) & 1), float(i >> 2));
+  s->SetTarget(scene);
+  FieldInfo t = s->TargetField();
+  std::cout << "[ field    ] scene " << t.dims[0] << "x" << t.dims[1] << "x" << t.dims[2] << ": " << t.bytes / 1048576.0
+            << " MiB\n";
+  EXPECT_LE(t.bytes, size_t(1) << 30);
+}
+
+TEST(FitnessField, OversizedFieldIsRefusedWith75) {
+  BackendOptions o;
+  o.kind = BackendKind::kCpu;
+  o.strategy = Strategy::kField;
+  o.field_voxel = 0.002f;
+  auto b = CreateBackend(o);
+  Cloud ref;
+  ref.points.emplace_back(0.0f, 0.0f, 0.0f);
+  Cloud scene;
+  scene.points.emplace_back(0.0f, 0.0f, 0.0f);
+  scene.points.emplace_back(3.0f, 3.0f, 3.0f);  // 27+ m^3 at 2 mm: ~16 GB
+  b->AddReference(ref);
+  b->SetTarget(scene);
+  std::vector<float> f;
+  std::vector<uint32_t> in;
+  try {
+    b->EvaluateReferenceCentric({PoseQuery{}}, ReferenceCentricOptions{}, f, in);
+    FAIL() << "an oversized field must be refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kTempFail);
+    EXPECT_NE(std::string(e.what()).find("bytes"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace evorec::fitness::test
