@@ -20,6 +20,13 @@ std::string DataFile(const std::string& rel) {
   const std::string var = DataFile(rel);                        \
   if (var.empty()) GTEST_SKIP() << rel << " not found under " << EVOREC_DATA_DIR
 
+// Load-time limits hold for optimized builds; Debug and sanitizer builds only report the time.
+#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
+constexpr double kLoadLimitMs = 1000.0;
+#else
+constexpr double kLoadLimitMs = 1e9;
+#endif
+
 double MillisSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -52,7 +59,7 @@ TEST(RealData, KinectSceneIsOrganizedWithNaNsAndLoadsFast) {
   // README: about 241k finite points.
   EXPECT_NEAR(double(c.size() - info.nan_points), 241e3, 5e3);
   EXPECT_EQ(info.fields, (std::vector<std::string>{"x", "y", "z", "rgba"}));
-  EXPECT_LT(ms, 1000.0);
+  EXPECT_LT(ms, kLoadLimitMs);
   std::printf("kinect scene load: %.1f ms\n", ms);
 }
 
@@ -90,7 +97,7 @@ TEST(RealData, BunnyZipperMeshLoadsFast) {
   EXPECT_EQ(m.vertices.size(), 35947u);
   EXPECT_EQ(m.faces.size(), 69451u);
   EXPECT_FLOAT_EQ(m.vertices[0].x(), -0.0378297f);
-  EXPECT_LT(ms, 1000.0);
+  EXPECT_LT(ms, kLoadLimitMs);
   std::printf("bun_zipper.ply (3 MB ascii) load: %.1f ms\n", ms);
 }
 
