@@ -1,0 +1,297 @@
+#include "eval/eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/metrics.h"
+#include "eval/json_read.h"
+#include "io/model_db.h"
+
+namespace evorec::eval {
+
+Truth ReadTruth(const std::string& path) {
+  const nlohmann::json j = ReadJsonFile(path);
+  Truth t;
+  t.path = path;
+  if (j.is_object() && j.contains("models") && j["models"].is_string()) t.models = j["models"].get<std::string>();
+  const auto& objects = Need(j, "objects", path, "top level", "an array of ground-truth objects");
+  if (!objects.is_array()) Fail(ExitCode::kDataErr, path + ": objects: expected an array, found " + objects.dump());
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const std::string where = "objects[" + std::to_string(i) + "]";
+    TruthObject o;
+    o.model = NeedString(objects[i], "model", path, where);
+    o.pose = NeedPose(objects[i], path, where);
+    if (objects[i].contains("visible_fraction"))
+      o.visible_fraction = NeedNumber(objects[i], "visible_fraction", path, where);
+    t.objects.push_back(o);
+  }
+  return t;
+}
+
+Result ReadResult(const std::string& path) {
+  const nlohmann::json j = ReadJsonFile(path);
+  Result r;
+  r.path = path;
+  if (j.is_object() && j.contains("command") && j["command"].is_string()) r.command = j["command"].get<std::string>();
+  if (j.is_object() && j.contains("status") && j["status"].is_string()) r.status = j["status"].get<std::string>();
+  if (j.is_object() && j.contains("timing_ms") && j["timing_ms"].is_object() && j["timing_ms"].contains("total") &&
+      j["timing_ms"]["total"].is_number())
+    r.total_ms = j["timing_ms"]["total"].get<double>();
+  const auto& detections = Need(j, "detections", path, "top level", "an array of detections");
+  if (!detections.is_array())
+    Fail(ExitCode::kDataErr, path + ": detections: expected an array, found " + detections.dump());
+  for (size_t i = 0; i < detections.size(); ++i) {
+    const std::string where = "detections[" + std::to_string(i) + "]";
+    Detection d;
+    d.model = NeedString(detections[i], "model", path, where);
+    if (detections[i].contains("score")) d.score = NeedNumber(detections[i], "score", path, where);
+    d.pose = NeedPose(detections[i], path, where);
+    r.detections.push_back(d);
+  }
+  return r;
+}
+
+ModelMap LoadEvalModels(const std::string& folder) {
+  const io::ModelDatabase db = io::LoadModelDatabase(folder);
+  ModelMap out;
+  for (const io::Model& m : db.models)
+    out[m.name] = EvalModel{m.name, m.cloud.points, m.centroid, m.diameter, m.symmetric};
+  return out;
+}
+
+ObjectEval Compare(const Detection& est, const TruthObject& truth, const EvalModel& model,
+                   double threshold) {
+  ObjectEval e;
+  e.model = truth.model;
+  e.visible_fraction = truth.visible_fraction;
+  e.detected_model = est.model;
+  e.correct_model = est.model == truth.model;
+  e.score = est.score;
+  e.re_deg = RotationErrorDeg(est.pose, truth.pose);
+  e.te_m = TranslationError(est.pose, truth.pose, model.centroid);
+  e.add = Add(est.pose, truth.pose, model.points);
+  e.adds = AddS(est.pose, truth.pose, model.points);
+  e.diameter = model.diameter;
+  e.add_rel = model.diameter > 0 ? e.add / model.diameter : 0.0;
+  e.adds_rel = model.diameter > 0 ? e.adds / model.diameter : 0.0;
+  e.symmetric = model.symmetric;
+  e.success = e.correct_model && (model.symmetric ? e.adds : e.add) < threshold * model.diameter;
+  return e;
+}
+
+void FillRates(SceneEval& s) {
+  const double tp = double(s.true_positives), fp = double(s.false_positives), fn = double(s.false_negatives);
+  s.precision = tp + fp > 0 ? tp / (tp + fp) : (fn > 0 ? 0.0 : 1.0);
+  s.recall = tp + fn > 0 ? tp / (tp + fn) : 1.0;
+  s.f1 = s.precision + s.recall > 0 ? 2 * s.precision * s.recall / (s.precision + s.recall) : 0.0;
+}
+
+namespace {
+
+const EvalModel& FindModel(const ModelMap& models, const std::string& name, const std::string& file) {
+  const auto it = models.find(name);
+  if (it == models.end())
+    Fail(ExitCode::kDataErr, file + ": model \"" + name +
+                                 "\" is not in the model database; pass the --models folder the scene was made from");
+  return it->second;
+}
+
+ObjectEval Unmatched(const TruthObject& t, size_t i, const EvalModel& m, bool required) {
+  ObjectEval e;
+  e.model = t.model;
+  e.instance = i;
+  e.visible_fraction = t.visible_fraction;
+  e.required = required;
+  e.diameter = m.diameter;
+  e.symmetric = m.symmetric;
+  return e;
+}
+
+}  // namespace
+
+SceneEval Evaluate(const Truth& truth, const Result& result, const ModelMap& models,
+                   const EvalOptions& options) {
+  SceneEval s;
+  s.truth_path = truth.path;
+  s.result_path = result.path;
+  s.total_ms = result.total_ms;
+  s.mode = result.command == "detect" ? "detect"
+           : result.command == "recognize" ? "recognize"
+           : truth.objects.size() == 1 ? "recognize" : "detect";
+  for (const auto& d : result.detections) FindModel(models, d.model, result.path);
+
+  if (s.mode == "recognize") {
+    if (truth.objects.empty()) Fail(ExitCode::kDataErr, truth.path + ": objects: empty (recognize needs one)");
+    if (truth.objects.size() > 1)
+      log::Warn(truth.path + ": " + std::to_string(truth.objects.size()) +
+                " objects; a recognize result is compared with the first only");
+    const TruthObject& t = truth.objects[0];
+    const EvalModel& m = FindModel(models, t.model, truth.path);
+    ObjectEval e = result.detections.empty() ? Unmatched(t, 0, m, true)
+                                             : Compare(result.detections[0], t, m, options.threshold);
+    s.objects.push_back(e);
+    s.true_positives = e.success ? 1 : 0;
+    s.false_positives = !result.detections.empty() && !e.success ? 1 : 0;
+    s.false_negatives = e.success ? 0 : 1;
+    FillRates(s);
+    return s;
+  }
+
+  std::vector<size_t> order(result.detections.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return result.detections[a].score > result.detections[b].score;
+  });
+  std::vector<std::optional<ObjectEval>> matched(truth.objects.size()), nearest(truth.objects.size());
+  for (size_t di : order) {
+    const Detection& d = result.detections[di];
+    std::optional<size_t> best;
+    double best_err = 0;
+    ObjectEval best_eval;
+    for (size_t gi = 0; gi < truth.objects.size(); ++gi) {
+      const TruthObject& g = truth.objects[gi];
+      if (matched[gi] || g.model != d.model) continue;
+      ObjectEval e = Compare(d, g, FindModel(models, g.model, truth.path), options.threshold);
+      e.instance = gi;
+      const double err = e.symmetric ? e.adds : e.add;
+      if (!nearest[gi] || err < (nearest[gi]->symmetric ? nearest[gi]->adds : nearest[gi]->add)) nearest[gi] = e;
+      if (!best || err < best_err) {
+        best = gi;
+        best_err = err;
+        best_eval = e;
+      }
+    }
+    const bool hit = best && best_eval.success;
+    if (!hit) {
+      ++s.false_positives;
+      continue;
+    }
+    const bool required = truth.objects[*best].visible_fraction >= options.min_visible;
+    best_eval.required = required;
+    matched[*best] = best_eval;
+    if (required) ++s.true_positives;  // a match to an unrequired instance counts neither way
+  }
+  for (size_t gi = 0; gi < truth.objects.size(); ++gi) {
+    const TruthObject& g = truth.objects[gi];
+    const bool required = g.visible_fraction >= options.min_visible;
+    if (matched[gi]) {
+      s.objects.push_back(*matched[gi]);
+      continue;
+    }
+    if (required) ++s.false_negatives;
+    // Unmatched: report the closest same-model detection's errors (failed), if there was one.
+    ObjectEval e = nearest[gi] ? *nearest[gi] : Unmatched(g, gi, FindModel(models, g.model, truth.path), required);
+    e.success = false;
+    e.required = required;
+    s.objects.push_back(e);
+  }
+  FillRates(s);
+  return s;
+}
+
+nlohmann::ordered_json ToJson(const SceneEval& s) {
+  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+  for (const ObjectEval& e : s.objects) {
+    nlohmann::ordered_json o;
+    o["model"] = e.model;
+    o["instance"] = e.instance;
+    o["detected_model"] = e.detected_model ? nlohmann::ordered_json(*e.detected_model) : nlohmann::ordered_json();
+    o["correct_model"] = e.correct_model;
+    if (e.detected_model) {
+      o["score"] = e.score;
+      o["re_deg"] = e.re_deg;
+      o["te_m"] = e.te_m;
+      o["add"] = e.add;
+      o["adds"] = e.adds;
+      o["add_rel"] = e.add_rel;
+      o["adds_rel"] = e.adds_rel;
+    }
+    o["diameter"] = e.diameter;
+    o["symmetric"] = e.symmetric;
+    o["visible_fraction"] = e.visible_fraction;
+    o["required"] = e.required;
+    o["success"] = e.success;
+    objects.push_back(o);
+  }
+  nlohmann::ordered_json j;
+  j["truth"] = s.truth_path;
+  j["result"] = s.result_path;
+  j["mode"] = s.mode;
+  j["objects"] = objects;
+  j["true_positives"] = s.true_positives;
+  j["false_positives"] = s.false_positives;
+  j["false_negatives"] = s.false_negatives;
+  j["precision"] = s.precision;
+  j["recall"] = s.recall;
+  j["f1"] = s.f1;
+  return j;
+}
+
+namespace {
+
+nlohmann::ordered_json Stats(std::vector<double> v) {
+  nlohmann::ordered_json j;
+  j["count"] = v.size();
+  if (v.empty()) {
+    j["mean"] = nullptr;
+    j["median"] = nullptr;
+    return j;
+  }
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  j["mean"] = std::accumulate(v.begin(), v.end(), 0.0) / double(n);
+  j["median"] = n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+  j["min"] = v.front();
+  j["max"] = v.back();
+  return j;
+}
+
+}  // namespace
+
+nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals) {
+  std::vector<double> re, te, add_rel, adds_rel, err_rel, times;
+  size_t required = 0, successes = 0, correct = 0;
+  SceneEval total;
+  for (const SceneEval& s : evals) {
+    total.true_positives += s.true_positives;
+    total.false_positives += s.false_positives;
+    total.false_negatives += s.false_negatives;
+    if (s.total_ms) times.push_back(*s.total_ms);
+    for (const ObjectEval& e : s.objects) {
+      if (!e.required) continue;
+      ++required;
+      successes += e.success ? 1 : 0;
+      correct += e.correct_model ? 1 : 0;
+      if (!e.detected_model) continue;
+      re.push_back(e.re_deg);
+      te.push_back(e.te_m);
+      add_rel.push_back(e.add_rel);
+      adds_rel.push_back(e.adds_rel);
+      err_rel.push_back(e.symmetric ? e.adds_rel : e.add_rel);
+    }
+  }
+  FillRates(total);
+  nlohmann::ordered_json j;
+  j["pairs"] = evals.size();
+  j["objects"] = required;
+  j["success_rate"] = required ? double(successes) / double(required) : 0.0;
+  j["correct_model_rate"] = required ? double(correct) / double(required) : 0.0;
+  j["re_deg"] = Stats(re);
+  j["te_m"] = Stats(te);
+  j["add_rel"] = Stats(add_rel);
+  j["adds_rel"] = Stats(adds_rel);
+  j["error_rel"] = Stats(err_rel);  // ADD-S for symmetric models, ADD otherwise
+  j["time_ms"] = Stats(times);
+  j["true_positives"] = total.true_positives;
+  j["false_positives"] = total.false_positives;
+  j["false_negatives"] = total.false_negatives;
+  j["precision"] = total.precision;
+  j["recall"] = total.recall;
+  j["f1"] = total.f1;
+  return j;
+}
+
+}  // namespace evorec::eval
