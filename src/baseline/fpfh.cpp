@@ -303,7 +303,8 @@ Pose ToFilePose(const Eigen::Matrix4f& T, const Eigen::Vector3d& model_centre,
                 const Eigen::Vector3d& target_centre) {
   // q - ct = R (p - cm) + tc  =>  q = R p + (ct + tc - R cm)
   Pose p;
-  p.R = T.block<3, 3>(0, 0).cast<double>();
+  // PCL's float rotation is orthonormal to ~1e-7 only; re-normalise it in double.
+  p.R = Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0).cast<double>())).normalized().toRotationMatrix();
   const Eigen::Vector3d tc = T.block<3, 1>(0, 3).cast<double>();
   p.t = target_centre + tc - p.R * model_centre;
   return p;

@@ -36,7 +36,7 @@ struct FpfhOptions {
   int icp_iterations = 50;               ///< ICP refinement iterations; 0 = no ICP
   double icp_max_correspondence = 0.0;   ///< ICP pair distance; 0 = 2 voxels
   uint64_t seed = 1;                     ///< PCL draws from std::rand: srand(seed) precedes each consensus
-  double time_budget_ms = 0.0;           ///< 0 = none; else the consensus stops between chunks once spent
+  double time_budget_ms = 0.0;           ///< 0 = none; counted from the call's start, checked between consensus chunks (features and ICP always run)
   int threads = 1;                       ///< OpenMP threads for normals and features; 0 = all
 };
 

@@ -232,7 +232,11 @@ TEST(Fpfh, TimeBudgetStopsTheConsensusEarly) {
   const Cloud model = SampleShape(ShapeA(), 3000, 1);
   FpfhOptions opt;
   opt.time_budget_ms = 1.0;  // already spent by the features: one chunk runs
-  const FpfhResult r = AlignFpfh(model, MakeTarget(ShapeA(), RandomPose(3), 3), opt);
+  Cloud target = MakeTarget(ShapeA(), RandomPose(3), 3);
+  // Non-finite points (a real scanner's missing depth) are skipped, not propagated.
+  target.points.insert(target.points.begin(), {Point(NAN, 0, 0), Point(0, INFINITY, 0)});
+  const FpfhResult r = AlignFpfh(model, target, opt);
+  EXPECT_TRUE(std::isfinite(r.fitness));
   EXPECT_TRUE(r.found);
   EXPECT_TRUE(r.timed_out);
   EXPECT_GT(r.iterations_run, 0);

@@ -1,8 +1,6 @@
 // FPFH baseline on real data: Tombari et al.'s Stanford Retrieval Scene0 (the bunny, noise σ = 0.3
 // mesh resolutions) against the six models, with the ground truth of Scene0-rs0.xf.
 #include <gtest/gtest.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/point_types.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -10,20 +8,14 @@
 
 #include "baseline/fpfh.h"
 #include "core/metrics.h"
+#include "io/cloud_io.h"
 
 namespace evorec::baseline {
 namespace {
 
 const std::filesystem::path kRetrieval = std::filesystem::path(EVOREC_DATA_DIR) / "tombari-retrieval";
 
-// evorec_io is not linked here yet: PCL's reader is enough for these float-xyz PLY files.
-Cloud LoadPly(const std::filesystem::path& path) {
-  pcl::PointCloud<pcl::PointXYZ> pc;
-  if (pcl::io::loadPLYFile(path.string(), pc) != 0) ADD_FAILURE() << "cannot read " << path;
-  Cloud c;
-  for (const auto& p : pc) c.points.emplace_back(p.x, p.y, p.z);
-  return c;
-}
+Cloud LoadPly(const std::filesystem::path& path) { return io::ReadCloud(path.string()); }
 
 Pose LoadXf(const std::filesystem::path& path) {
   std::ifstream in(path);
