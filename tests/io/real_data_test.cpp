@@ -1,11 +1,14 @@
 // The real scans of ../shared/data (skipped when absent): PCL's Kinect PCDs (binary_compressed,
 // organized, NaNs), Stanford range-grid PLYs and Tombari's binary meshes.
 #include <gtest/gtest.h>
+#include <stdlib.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
 
 #include "io/cloud_io.h"
+#include "io/model_db.h"
 
 namespace evorec::io {
 namespace {
@@ -109,6 +112,38 @@ TEST(RealData, TombariBinaryMesh) {
   EXPECT_EQ(c.size(), 34834u);
   EXPECT_EQ(info.faces, 69451u);
   EXPECT_TRUE(info.dense_flag);
+}
+
+TEST(RealData, ModelDatabaseOverRealFiles) {
+  REQUIRE_DATA(milk, "pcl-kinect/milk.pcd");
+  REQUIRE_DATA(scan, "stanford-bunny/bun000.ply");
+  REQUIRE_DATA(dragon, "tombari-retrieval/models/dragon/dragon_vrip_res2_0.ply");
+  // Symlinks, not copies: the data stays where it is.
+  char tmpl[] = "/tmp/evorec_io_db_XXXXXX";
+  const std::string dir = ::mkdtemp(tmpl);
+  ASSERT_EQ(::symlink(milk.c_str(), (dir + "/milk.pcd").c_str()), 0);
+  ASSERT_EQ(::symlink(scan.c_str(), (dir + "/bunny_scan.ply").c_str()), 0);
+  ASSERT_EQ(::symlink(dragon.c_str(), (dir + "/dragon.ply").c_str()), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const ModelDatabase db = LoadModelDatabase(dir);
+  const double ms = MillisSince(t0);
+  std::printf("model database (milk 13.7k pts + bun000 40k pts with normal estimation, dragon "
+              "mesh sampled): %.0f ms\n", ms);
+  ASSERT_EQ(db.models.size(), 3u);
+  EXPECT_EQ(db.models[0].name, "bunny_scan");
+  EXPECT_EQ(db.models[0].cloud.size(), 40256u);
+  EXPECT_EQ(db.models[1].name, "dragon");
+  EXPECT_EQ(db.models[1].cloud.size(), ModelLoadOptions().mesh_points);
+  EXPECT_EQ(db.models[2].name, "milk");
+  for (const Model& m : db.models) {
+    ASSERT_TRUE(m.cloud.has_normals());
+    for (const Point& n : m.cloud.normals) ASSERT_NEAR(n.norm(), 1.f, 1e-4f);
+    EXPECT_GT(m.diameter, 0.1) << m.name;
+    EXPECT_LT(m.diameter, 0.5) << m.name;
+  }
+  EXPECT_LT(ms, 10 * kLoadLimitMs);
+  for (const char* f : {"/milk.pcd", "/bunny_scan.ply", "/dragon.ply"}) ::unlink((dir + f).c_str());
+  ::rmdir(dir.c_str());
 }
 
 }  // namespace
