@@ -179,7 +179,7 @@ EVOREC_INLINE int evorec_ring_best(EVOREC_GLOBAL const evorec_real* f, int n, in
   return best;
 }
 
-/* ---- Bounds: clamp (velocity reset) for bounded dims, wrap into [lo, hi) for periodic dims ---- */
+/* ---- Bounds: clamp (velocity reset) for bounded dims, wrap into [lo, hi) for periodic ---- */
 
 EVOREC_INLINE evorec_real evorec_wrap(evorec_real x, evorec_real lo, evorec_real hi) {
   evorec_real range = hi - lo;
@@ -191,8 +191,8 @@ EVOREC_INLINE evorec_real evorec_wrap(evorec_real x, evorec_real lo, evorec_real
   return x;
 }
 /* a - b, the shortest way round for periodic dims (so attraction never goes the long way). */
-EVOREC_INLINE evorec_real evorec_delta(evorec_real a, evorec_real b, evorec_real lo,
-                                       evorec_real hi, int periodic) {
+EVOREC_INLINE evorec_real evorec_delta(evorec_real a, evorec_real b, evorec_real lo, evorec_real hi,
+                                       int periodic) {
   evorec_real d = a - b;
   if (periodic) {
     evorec_real range = hi - lo;
@@ -268,9 +268,8 @@ EVOREC_INLINE void evorec_pso_particle(EVOREC_GLOBAL evorec_real* x, EVOREC_GLOB
                                        EVOREC_GLOBAL const evorec_real* hi,
                                        EVOREC_GLOBAL const int* periodic, evorec_real omega,
                                        evorec_real phi1, evorec_real phi2,
-                                       evorec_real vmax_fraction, evorec_u64 seed,
-                                       evorec_u32 swarm, evorec_u32 generation,
-                                       evorec_u32 particle) {
+                                       evorec_real vmax_fraction, evorec_u64 seed, evorec_u32 swarm,
+                                       evorec_u32 generation, evorec_u32 particle) {
   evorec_u32 w1[8], w2[8];
   int d;
   evorec_rng_block(seed, swarm, generation, particle, EVOREC_RNG_PSO_R1, 0u, w1);
@@ -280,8 +279,7 @@ EVOREC_INLINE void evorec_pso_particle(EVOREC_GLOBAL evorec_real* x, EVOREC_GLOB
   for (d = 0; d < EVOREC_DIM; ++d) {
     evorec_real xd = x[d], vd = v[d];
     evorec_pso_dim(&xd, &vd, pbest[d], nbest[d], omega, phi1, phi2, evorec_u01(w1[d]),
-                   evorec_u01(w2[d]), vmax_fraction * (hi[d] - lo[d]), lo[d], hi[d],
-                   periodic[d]);
+                   evorec_u01(w2[d]), vmax_fraction * (hi[d] - lo[d]), lo[d], hi[d], periodic[d]);
     x[d] = xd;
     v[d] = vd;
   }
@@ -295,8 +293,9 @@ EVOREC_INLINE void evorec_jde_adapt(evorec_real f_old, evorec_real cr_old, evore
                                     evorec_real* f_new, evorec_real* cr_new) {
   evorec_u32 w[4];
   evorec_rng_block(seed, swarm, generation, particle, EVOREC_RNG_JDE, 0u, w);
-  *f_new = evorec_u01(w[0]) < EVOREC_JDE_TAU1 ? EVOREC_JDE_F_LOWER + EVOREC_JDE_F_SPAN * evorec_u01(w[1])
-                                              : f_old;
+  *f_new = evorec_u01(w[0]) < EVOREC_JDE_TAU1
+               ? EVOREC_JDE_F_LOWER + EVOREC_JDE_F_SPAN * evorec_u01(w[1])
+               : f_old;
   *cr_new = evorec_u01(w[2]) < EVOREC_JDE_TAU2 ? evorec_u01(w[3]) : cr_old;
 }
 
@@ -346,13 +345,14 @@ EVOREC_INLINE void evorec_de_trial(EVOREC_GLOBAL const evorec_real* pop, int n, 
   }
 }
 
-/* ---- Rigid encoding: x[0..2] -> rotation by Shoemake's uniform quaternion map, x[3..5] = t ---- */
+/* ---- Rigid encoding: x[0..2] -> rotation (Shoemake's uniform map), x[3..5] = t ---- */
 
 /* u1 in [0,1], u2 and u3 periodic in [0,1): q = (sqrt(1-u1) sin 2pi u2, sqrt(1-u1) cos 2pi u2,
  * sqrt(u1) sin 2pi u3, sqrt(u1) cos 2pi u3) as (x, y, z, w); uniform u gives Haar rotations.
  * R is row-major, p' = R p + t. */
 EVOREC_INLINE void evorec_decode_rigid(const evorec_real* x, evorec_real* R, evorec_real* t) {
-  evorec_real u1 = x[0] < EVOREC_R(0.0) ? EVOREC_R(0.0) : (x[0] > EVOREC_R(1.0) ? EVOREC_R(1.0) : x[0]);
+  evorec_real u1 =
+      x[0] < EVOREC_R(0.0) ? EVOREC_R(0.0) : (x[0] > EVOREC_R(1.0) ? EVOREC_R(1.0) : x[0]);
   evorec_real s1 = sqrt(EVOREC_R(1.0) - u1), s2 = sqrt(u1);
   evorec_real a1 = EVOREC_R(6.283185307179586) * x[1], a2 = EVOREC_R(6.283185307179586) * x[2];
   evorec_real qx = s1 * sin(a1), qy = s1 * cos(a1), qz = s2 * sin(a2), qw = s2 * cos(a2);

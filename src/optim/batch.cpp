@@ -66,7 +66,8 @@ void Evaluator::Evaluate(const std::vector<Vec>& x, const std::vector<int>& swar
   }
 }
 
-Deadline::Deadline(double budget_ms) : start_(std::chrono::steady_clock::now()), budget_ms_(budget_ms) {}
+Deadline::Deadline(double budget_ms)
+    : start_(std::chrono::steady_clock::now()), budget_ms_(budget_ms) {}
 
 double Deadline::RemainingMs() const {
   if (budget_ms_ <= 0) return 0;

@@ -37,8 +37,8 @@ void Validate(const Params& p, const std::vector<Box>& boxes) {
         "PSO phi1, phi2 and omega must be finite");
   Check(p.cr >= 0 && p.cr <= 1, "DE cr must be in [0, 1] (got " + std::to_string(p.cr) + ")");
   Check(p.f > 0 && p.f <= 2, "DE f must be in (0, 2] (got " + std::to_string(p.f) + ")");
-  Check(p.time_budget_ms >= 0, "time budget must be >= 0 ms (got " +
-                                   std::to_string(p.time_budget_ms) + "); 0 means none");
+  Check(p.time_budget_ms >= 0,
+        "time budget must be >= 0 ms (got " + std::to_string(p.time_budget_ms) + "); 0 means none");
   Check(!std::isnan(p.fitness_threshold), "fitness threshold must not be NaN");
   Check(p.stagnation_generations >= 0, "stagnation generations must be >= 0 (0 = off)");
   Check(p.vmax_fraction >= 0 && std::isfinite(p.vmax_fraction),
@@ -196,8 +196,8 @@ RunResult Run(const Params& params, const std::vector<Box>& boxes, detail::Evalu
     }
     if (g > 0) {
       const double omega =
-          params.adaptive ? params.omega_start + (params.omega_end - params.omega_start) *
-                                                     (g - 1) / std::max(1, params.generations - 1)
+          params.adaptive ? params.omega_start + (params.omega_end - params.omega_start) * (g - 1) /
+                                                     std::max(1, params.generations - 1)
                           : params.omega;
       for (int s = 0; s < n_swarms; ++s) {
         Swarm& w = swarms[s];

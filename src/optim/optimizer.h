@@ -26,19 +26,23 @@ struct Box {
 /// Parameters; `Defaults(method)` gives the paper's Table 1. Generation 0 evaluates the initial
 /// population; generations 1..`generations` each update and evaluate it once.
 struct Params {
-  Method method = Method::kPsoGlobal;  ///< algorithm
-  int population = 24;                 ///< particles (individuals) per swarm
-  int generations = 90;                ///< update steps after the initial evaluation
+  Method method = Method::kPsoGlobal;           ///< algorithm
+  int population = 24;                          ///< particles (individuals) per swarm
+  int generations = 90;                         ///< update steps after the initial evaluation
   double phi1 = 1.8, phi2 = 0.7, omega = 0.72;  ///< PSO (global defaults; ring: 1.19, 1.19, 0.5)
   double cr = 0.9, f = 0.5;                     ///< DE target-to-best/1/exp
   uint64_t seed = 1;                            ///< Philox key: fixes the whole run
   double time_budget_ms = 0;  ///< wall-clock budget for the whole call, 0 = none (-> kTimeout)
-  double fitness_threshold = -std::numeric_limits<double>::infinity();  ///< a swarm stops once its best <= this
-  int stagnation_generations = 0;  ///< stop a swarm after this many generations without a strict gain of its best; 0 = off
-  bool adaptive = false;  ///< beyond the paper: jDE self-adaptive F/Cr (DE), omega_start->omega_end (PSO)
+  /// a swarm stops once its best <= this
+  double fitness_threshold = -std::numeric_limits<double>::infinity();
+  /// stop a swarm after this many generations without a strict gain of its best; 0 = off
+  int stagnation_generations = 0;
+  /// beyond the paper: jDE self-adaptive F/Cr (DE), inertia omega_start -> omega_end (PSO)
+  bool adaptive = false;
   double vmax_fraction = 0.2;  ///< PSO |v_d| <= vmax_fraction * range_d; 0 = no clamp
-  double omega_start = 0.9, omega_end = 0.4;  ///< adaptive PSO: inertia decreasing linearly over generations
-  int polish_iterations = 0;  ///< beyond the paper: Nelder-Mead iterations on each swarm's best; 0 = off
+  /// adaptive PSO: inertia decreasing linearly from omega_start to omega_end over generations
+  double omega_start = 0.9, omega_end = 0.4;
+  int polish_iterations = 0;  ///< beyond the paper: Nelder-Mead iterations on each best; 0 = off
   double polish_step = 0.01;  ///< Nelder-Mead initial simplex edge, as a fraction of each range
 
   static Params Defaults(Method method);
@@ -51,13 +55,13 @@ struct Params {
 /// padded likewise. NaN counts as +infinity.
 using BatchFitness = std::function<void(const std::vector<Vec>& x, std::vector<double>& f)>;
 /// Evaluates x[k] for swarm swarm[k] (running swarms only, any count per swarm) into f[k].
-using SwarmBatchFitness = std::function<void(const std::vector<Vec>& x,
-                                             const std::vector<int>& swarm, std::vector<double>& f)>;
+using SwarmBatchFitness = std::function<void(
+    const std::vector<Vec>& x, const std::vector<int>& swarm, std::vector<double>& f)>;
 
 struct SwarmResult {
   Vec best_x{};                                             ///< best point found (after polish)
   double best_f = std::numeric_limits<double>::infinity();  ///< its fitness
-  int generations = 0;          ///< update generations this swarm ran
+  int generations = 0;                                      ///< update generations this swarm ran
   std::vector<double> history;  ///< best fitness after each generation, [0] = initial population
   double search_best_f = std::numeric_limits<double>::infinity();  ///< best before polish
 };
@@ -91,11 +95,11 @@ struct PolishOptions {
 };
 /// Result of Polish: one point per start, never worse than the start.
 struct PolishResult {
-  std::vector<Vec> x;             ///< polished points
-  std::vector<double> f;          ///< their fitness
-  uint64_t evaluations = 0;       ///< points evaluated
-  int fitness_calls = 0;          ///< batched calls
-  Status status = Status::kOk;    ///< kTimeout / kInterrupted when cut short
+  std::vector<Vec> x;           ///< polished points
+  std::vector<double> f;        ///< their fitness
+  uint64_t evaluations = 0;     ///< points evaluated
+  int fitness_calls = 0;        ///< batched calls
+  Status status = Status::kOk;  ///< kTimeout / kInterrupted when cut short
 };
 /// Nelder-Mead from starts[s] (fitness start_f[s]) inside boxes[s], all simplices in lockstep:
 /// each iteration evaluates reflection, expansion and both contractions of every simplex in

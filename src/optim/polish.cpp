@@ -55,7 +55,8 @@ bool Converged(const Simplex& s, const Box& box) {
   double diameter = 0;
   for (int k = 1; k < kVertices; ++k) {
     for (int d = 0; d < kDim; ++d) {
-      diameter = std::max(diameter, std::abs(s.p[k][d] - s.p[0][d]) / (box.upper[d] - box.lower[d]));
+      diameter =
+          std::max(diameter, std::abs(s.p[k][d] - s.p[0][d]) / (box.upper[d] - box.lower[d]));
     }
   }
   return diameter < 1e-15;

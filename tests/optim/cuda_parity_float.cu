@@ -4,7 +4,8 @@
 #define EVOREC_PARITY_RUN ParityRunFloat
 #include "cuda_parity_kernels.cuh"
 
-__global__ void PhiloxKernel(const uint32_t* ctr, const uint32_t* key, uint32_t* out, float* u, int n) {
+__global__ void PhiloxKernel(const uint32_t* ctr, const uint32_t* key, uint32_t* out, float* u,
+                             int n) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= n) return;
   evorec_philox4x32_10(ctr + 4 * i, key + 2 * i, out + 4 * i);

@@ -1,11 +1,12 @@
 // kernels_cl/optim_math.h compiled by nvcc: Philox and uniforms bit-identical to the host, and
 // whole PSO / DE loops on the GPU reproduce Optimize() (bit for bit in double without FMA
 // contraction, closely in float). Skips without a CUDA device.
+#include "cuda_parity.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "cuda_parity.h"
 #include "kernels_cl/optim_math.h"
 #include "optim/optimizer.h"
 #include "test_functions.h"
@@ -40,8 +41,20 @@ template <class Real>
 std::vector<std::vector<double>> DeviceRun(const Params& p, const std::vector<Box>& boxes,
                                            const std::vector<Vec>& shifts) {
   const int ns = static_cast<int>(boxes.size());
-  ParityLoop a{static_cast<int>(p.method), p.adaptive ? 1 : 0, p.population, p.generations, ns, p.seed,
-               p.omega, p.phi1, p.phi2, p.vmax_fraction, p.f, p.cr, p.omega_start, p.omega_end};
+  ParityLoop a{static_cast<int>(p.method),
+               p.adaptive ? 1 : 0,
+               p.population,
+               p.generations,
+               ns,
+               p.seed,
+               p.omega,
+               p.phi1,
+               p.phi2,
+               p.vmax_fraction,
+               p.f,
+               p.cr,
+               p.omega_start,
+               p.omega_end};
   std::vector<Real> lo, hi, shift, hist((p.generations + 1) * ns);
   std::vector<int> per;
   for (int s = 0; s < ns; ++s) {
@@ -61,7 +74,8 @@ std::vector<std::vector<double>> DeviceRun(const Params& p, const std::vector<Bo
   EXPECT_TRUE(ok);
   std::vector<std::vector<double>> out(ns);
   for (int s = 0; s < ns; ++s) {
-    out[s].assign(hist.begin() + (p.generations + 1) * s, hist.begin() + (p.generations + 1) * (s + 1));
+    out[s].assign(hist.begin() + (p.generations + 1) * s,
+                  hist.begin() + (p.generations + 1) * (s + 1));
   }
   return out;
 }
@@ -79,20 +93,24 @@ TEST_F(CudaParity, DeviceLoopReproducesTheHostLoop) {
       Params p = Params::Defaults(m);
       p.adaptive = adaptive;
       p.seed = 2024;
-      const RunResult host = Optimize(p, boxes, SwarmBatchFitness([&](const std::vector<Vec>& x,
-                                                                      const std::vector<int>& swarm,
-                                                                      std::vector<double>& f) {
-        for (size_t k = 0; k < x.size(); ++k) f[k] = testing::Evaluate(testing::Function::kSphere, x[k], shifts[swarm[k]]);
-      }));
+      const RunResult host =
+          Optimize(p, boxes,
+                   SwarmBatchFitness([&](const std::vector<Vec>& x, const std::vector<int>& swarm,
+                                         std::vector<double>& f) {
+                     for (size_t k = 0; k < x.size(); ++k)
+                       f[k] = testing::Evaluate(testing::Function::kSphere, x[k], shifts[swarm[k]]);
+                   }));
       const auto dd = DeviceRun<double>(p, boxes, shifts);
       const auto df = DeviceRun<float>(p, boxes, shifts);
       int float_close = 0;
       for (size_t s = 0; s < boxes.size(); ++s) {
-        const std::string what = MethodName(m) + (adaptive ? " adaptive" : "") + " swarm " + std::to_string(s);
+        const std::string what =
+            MethodName(m) + (adaptive ? " adaptive" : "") + " swarm " + std::to_string(s);
         EXPECT_EQ(dd[s], host.swarms[s].history) << what << " (double)";
         EXPECT_NEAR(df[s][0], host.swarms[s].history[0], 1e-5 * host.swarms[s].history[0]) << what;
         // float runs follow the host until rounding flips a comparison; count the agreeing ones
-        float_close += std::abs(df[s][10] - host.swarms[s].history[10]) <= 1e-3 * host.swarms[s].history[10];
+        float_close +=
+            std::abs(df[s][10] - host.swarms[s].history[10]) <= 1e-3 * host.swarms[s].history[10];
       }
       std::printf("[ float    ] %s%s: %d/64 swarms within 1e-3 of the host after 10 generations\n",
                   MethodName(m).c_str(), adaptive ? " adaptive" : "", float_close);

@@ -1,11 +1,12 @@
 // Rigid encoding: the box, the Shoemake map's round trip, and that uniform x gives uniform
 // (Haar) rotations while a naive Euler box does not.
+#include "optim/encoding.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "core/error.h"
-#include "optim/encoding.h"
 
 namespace evorec::optim {
 namespace {
@@ -54,7 +55,8 @@ TEST(Encoding, RoundTripOnRandomRotations) {
   }
   // The poles of the map (u1 = 0 or 1) and the identity round-trip too.
   for (const Eigen::Quaterniond& q :
-       {Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, 1, 0, 0), Eigen::Quaterniond(0, 0, 0, 1)}) {
+       {Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, 1, 0, 0),
+        Eigen::Quaterniond(0, 0, 0, 1)}) {
     const Pose pose = Pose::FromQuaternion(q, Eigen::Vector3d::Zero());
     EXPECT_LT((DecodeRigid(EncodeRigid(pose)).R - pose.R).cwiseAbs().maxCoeff(), 1e-12);
   }

@@ -110,7 +110,8 @@ class OpenClParity : public ::testing::Test {
  protected:
   void SetUp() override {
     cl_uint n = 0;
-    if (clGetPlatformIDs(0, nullptr, &n) != CL_SUCCESS || n == 0) GTEST_SKIP() << "no OpenCL platform";
+    if (clGetPlatformIDs(0, nullptr, &n) != CL_SUCCESS || n == 0)
+      GTEST_SKIP() << "no OpenCL platform";
     std::vector<cl_platform_id> platforms(n);
     clGetPlatformIDs(n, platforms.data(), nullptr);
     for (cl_platform_id p : platforms) {
@@ -142,7 +143,8 @@ class OpenClParity : public ::testing::Test {
   // Builds the kernels above on optim_math.h; contraction off so double results match the host.
   void Build(bool use_float) {
     std::string prelude = "#pragma OPENCL FP_CONTRACT OFF\n#define EVOREC_GLOBAL __global\n";
-    prelude += use_float ? "#define EVOREC_REAL_FLOAT\n" : "#pragma OPENCL EXTENSION cl_khr_fp64 : enable\n";
+    prelude += use_float ? "#define EVOREC_REAL_FLOAT\n"
+                         : "#pragma OPENCL EXTENSION cl_khr_fp64 : enable\n";
     const std::string source = prelude + math_ + kKernels;
     const char* src = source.c_str();
     cl_int s;
@@ -159,8 +161,8 @@ class OpenClParity : public ::testing::Test {
   template <class T>
   cl_mem Buffer(std::vector<T>& host) {
     cl_int s;
-    cl_mem m = clCreateBuffer(ctx_, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, host.size() * sizeof(T),
-                              host.data(), &s);
+    cl_mem m = clCreateBuffer(ctx_, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR,
+                              host.size() * sizeof(T), host.data(), &s);
     EXPECT_EQ(s, CL_SUCCESS);
     mems_.push_back(m);
     return m;
@@ -172,7 +174,8 @@ class OpenClParity : public ::testing::Test {
               CL_SUCCESS);
   }
   void Launch(cl_kernel k, size_t global) {
-    ASSERT_EQ(clEnqueueNDRangeKernel(queue_, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr), CL_SUCCESS);
+    ASSERT_EQ(clEnqueueNDRangeKernel(queue_, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
+              CL_SUCCESS);
     ASSERT_EQ(clFinish(queue_), CL_SUCCESS);
   }
 
@@ -206,24 +209,29 @@ class OpenClParity : public ::testing::Test {
     clSetKernelArg(k, a++, sizeof(int), &n);
     clSetKernelArg(k, a++, sizeof(int), &gens);
     clSetKernelArg(k, a++, sizeof(cl_ulong), &seed);
-    for (const Real* r : {&omega, &phi1, &phi2, &vmaxf, &F, &CR}) clSetKernelArg(k, a++, sizeof(Real), r);
-    std::vector<cl_mem> bufs = {Buffer(lo), Buffer(hi), Buffer(per), Buffer(shift), Buffer(x), Buffer(v),
-                                Buffer(pb), Buffer(pf), Buffer(fi), Buffer(cri), Buffer(tf), Buffer(tcr),
-                                Buffer(hist)};
+    for (const Real* r : {&omega, &phi1, &phi2, &vmaxf, &F, &CR})
+      clSetKernelArg(k, a++, sizeof(Real), r);
+    std::vector<cl_mem> bufs = {Buffer(lo), Buffer(hi),  Buffer(per), Buffer(shift), Buffer(x),
+                                Buffer(v),  Buffer(pb),  Buffer(pf),  Buffer(fi),    Buffer(cri),
+                                Buffer(tf), Buffer(tcr), Buffer(hist)};
     for (cl_mem& m : bufs) clSetKernelArg(k, a++, sizeof(cl_mem), &m);
     Launch(k, static_cast<size_t>(ns));
     Read(bufs.back(), hist);
     clReleaseKernel(k);
     std::vector<std::vector<double>> out(ns);
-    for (int s = 0; s < ns; ++s) out[s].assign(hist.begin() + (gens + 1) * s, hist.begin() + (gens + 1) * (s + 1));
+    for (int s = 0; s < ns; ++s)
+      out[s].assign(hist.begin() + (gens + 1) * s, hist.begin() + (gens + 1) * (s + 1));
     return out;
   }
 
-  static RunResult HostRun(const Params& p, const std::vector<Box>& boxes, const std::vector<Vec>& shifts) {
-    return Optimize(p, boxes, SwarmBatchFitness([&](const std::vector<Vec>& x, const std::vector<int>& swarm,
-                                                    std::vector<double>& f) {
+  static RunResult HostRun(const Params& p, const std::vector<Box>& boxes,
+                           const std::vector<Vec>& shifts) {
+    return Optimize(p, boxes,
+                    SwarmBatchFitness([&](const std::vector<Vec>& x, const std::vector<int>& swarm,
+                                          std::vector<double>& f) {
                       for (size_t k = 0; k < x.size(); ++k) {
-                        f[k] = testing::Evaluate(testing::Function::kSphere, x[k], shifts[swarm[k]]);
+                        f[k] =
+                            testing::Evaluate(testing::Function::kSphere, x[k], shifts[swarm[k]]);
                       }
                     }));
   }
@@ -284,16 +292,19 @@ TEST_F(OpenClParity, DeviceLoopReproducesTheHostLoop) {
         p.adaptive = adaptive;
         p.seed = 77;
         const RunResult host = HostRun(p, boxes, shifts);
-        const auto device = use_float ? DeviceRun<float>(p, boxes, shifts) : DeviceRun<double>(p, boxes, shifts);
+        const auto device =
+            use_float ? DeviceRun<float>(p, boxes, shifts) : DeviceRun<double>(p, boxes, shifts);
         for (size_t s = 0; s < boxes.size(); ++s) {
-          const std::string what = MethodName(m) + (adaptive ? " adaptive" : "") + (use_float ? " float" : " double") +
-                                   " swarm " + std::to_string(s);
+          const std::string what = MethodName(m) + (adaptive ? " adaptive" : "") +
+                                   (use_float ? " float" : " double") + " swarm " +
+                                   std::to_string(s);
           if (!use_float) {
             EXPECT_EQ(device[s], host.swarms[s].history) << what;
           } else {
             // Same uniforms, float arithmetic: the initial population agrees to float precision,
             // and both runs converge.
-            EXPECT_NEAR(device[s][0], host.swarms[s].history[0], 1e-5 * host.swarms[s].history[0]) << what;
+            EXPECT_NEAR(device[s][0], host.swarms[s].history[0], 1e-5 * host.swarms[s].history[0])
+                << what;
             EXPECT_LT(device[s].back(), 1e-3) << what;
           }
         }

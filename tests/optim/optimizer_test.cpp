@@ -97,8 +97,8 @@ TEST(Optimizer, BoundsAlwaysHold) {
       for (size_t k = 0; k < x.size(); ++k) {
         double sum = 0;
         for (int d = 0; d < kDim; ++d) {
-          const bool in = box.periodic[d] ? (x[k][d] >= -1 && x[k][d] < 1)
-                                          : (x[k][d] >= -1 && x[k][d] <= 1);
+          const bool in =
+              box.periodic[d] ? (x[k][d] >= -1 && x[k][d] < 1) : (x[k][d] >= -1 && x[k][d] <= 1);
           outside += !in;
           clamped += !box.periodic[d] && std::abs(x[k][d]) == 1.0;
           sum += std::pow(evorec_delta(x[k][d], target[d], -1, 1, box.periodic[d]), 2);
@@ -154,7 +154,8 @@ TEST(Optimizer, AddingSwarmsLeavesTheFirstSwarmIdentical) {
                                      std::vector<double>& f) { plain(x, f); };
     const RunResult one = Optimize(p, {CubeBox()}, plain);
     const RunResult many = Optimize(p, {CubeBox(), CubeBox(2.0), CubeBox(), CubeBox(0.5)}, plain);
-    const RunResult many_swarm = Optimize(p, {CubeBox(), CubeBox(2.0), CubeBox(), CubeBox(0.5)}, by_swarm);
+    const RunResult many_swarm =
+        Optimize(p, {CubeBox(), CubeBox(2.0), CubeBox(), CubeBox(0.5)}, by_swarm);
     EXPECT_EQ(one.swarms[0].history, many.swarms[0].history) << MethodName(m);
     EXPECT_EQ(one.swarms[0].best_x, many.swarms[0].best_x) << MethodName(m);
     for (int s = 0; s < 4; ++s) {
@@ -305,13 +306,15 @@ TEST(Optimizer, RejectsBadParametersAndBoxes) {
   flat.upper[4] = flat.lower[4];
   expect_usage(Params::Defaults(Method::kPsoRing), {CubeBox(), flat}, "box 1 dimension 4");
   // No boxes: nothing to do, no fitness call.
-  EXPECT_TRUE(Optimize(Params{}, {}, BatchFitness([](const std::vector<Vec>&, std::vector<double>&) {
-                FAIL();
-              })).swarms.empty());
+  EXPECT_TRUE(Optimize(Params{}, {},
+                       BatchFitness([](const std::vector<Vec>&, std::vector<double>&) { FAIL(); }))
+                  .swarms.empty());
 }
 
 TEST(Optimizer, WrongValueCountIsAnInternalError) {
-  BatchFitness bad = [](const std::vector<Vec>& x, std::vector<double>& f) { f.resize(x.size() - 1); };
+  BatchFitness bad = [](const std::vector<Vec>& x, std::vector<double>& f) {
+    f.resize(x.size() - 1);
+  };
   try {
     Optimize(Params{}, {CubeBox()}, bad);
     FAIL();
@@ -323,7 +326,8 @@ TEST(Optimizer, WrongValueCountIsAnInternalError) {
 // The rigid encoding end to end: recover a rotation+translation from point correspondences.
 TEST(Optimizer, RecoversARigidPoseThroughTheEncoding) {
   const Pose truth = Pose::FromAxisAngle({0.4, -2.0, 1.1}, {0.03, -0.05, 0.07});
-  const std::vector<Eigen::Vector3d> pts = {{0.1, 0, 0}, {0, 0.1, 0}, {0, 0, 0.1}, {0.05, 0.05, -0.05}};
+  const std::vector<Eigen::Vector3d> pts = {
+      {0.1, 0, 0}, {0, 0.1, 0}, {0, 0, 0.1}, {0.05, 0.05, -0.05}};
   BatchFitness fit = [&](const std::vector<Vec>& x, std::vector<double>& f) {
     for (size_t k = 0; k < x.size(); ++k) {
       const Pose p = DecodeRigid(x[k]);

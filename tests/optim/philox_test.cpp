@@ -1,8 +1,7 @@
 // optim_math.h's Philox4x32-10 against Debian's Random123 (bit for bit), the documented counter
 // layout and the uniform conversions.
-#include <gtest/gtest.h>
-
 #include <Random123/philox.h>
+#include <gtest/gtest.h>
 
 #include <random>
 
@@ -51,8 +50,8 @@ TEST(Philox, DrawFollowsTheDocumentedCounterLayout) {
   const uint64_t seed = 0x123456789abcdef0ull;
   for (evorec_u32 dim = 0; dim < 6; ++dim) {
     const evorec_u32 swarm = 3, gen = 17, particle = 11, purpose = EVOREC_RNG_PSO_R2;
-    const auto expect = Theirs({swarm, gen, particle, (purpose << 16) | (dim >> 2)},
-                               {0x9abcdef0u, 0x12345678u});
+    const auto expect =
+        Theirs({swarm, gen, particle, (purpose << 16) | (dim >> 2)}, {0x9abcdef0u, 0x12345678u});
     EXPECT_EQ(evorec_draw(seed, swarm, gen, particle, purpose, dim), expect[dim & 3]);
   }
 }
@@ -78,7 +77,7 @@ TEST(Philox, UniformsAreInsideTheOpenIntervalAndAgreeAcrossPrecisions) {
     sum += evorec_u01(w);
     ++counts[evorec_below(w, 6)];
   }
-  EXPECT_NEAR(sum / n, 0.5, 0.01);  // sd of the mean is 0.0012
+  EXPECT_NEAR(sum / n, 0.5, 0.01);                    // sd of the mean is 0.0012
   for (int c : counts) EXPECT_NEAR(c, n / 6.0, 500);  // sd is ~91
 }
 

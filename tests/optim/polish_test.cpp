@@ -13,7 +13,8 @@ SwarmBatchFitness SphereBySwarm(const std::vector<Vec>& shifts, int* calls = nul
   return [shifts, calls](const std::vector<Vec>& x, const std::vector<int>& swarm,
                          std::vector<double>& f) {
     if (calls) ++*calls;
-    for (size_t k = 0; k < x.size(); ++k) f[k] = testing::Evaluate(Function::kSphere, x[k], shifts[swarm[k]]);
+    for (size_t k = 0; k < x.size(); ++k)
+      f[k] = testing::Evaluate(Function::kSphere, x[k], shifts[swarm[k]]);
   };
 }
 
@@ -26,7 +27,8 @@ TEST(Polish, ImprovesANearOptimumOnTheSphere) {
   PolishOptions options;
   options.iterations = 400;
   options.step = 0.002;
-  const PolishResult r = Polish({start}, {f0}, {testing::CubeBox()}, SphereBySwarm({shift}, &calls), options);
+  const PolishResult r =
+      Polish({start}, {f0}, {testing::CubeBox()}, SphereBySwarm({shift}, &calls), options);
   EXPECT_EQ(r.status, Status::kOk);
   EXPECT_LT(r.f[0], 1e-12 * f0);  // f0 = 9.1e-3
   EXPECT_EQ(r.f[0], testing::Evaluate(Function::kSphere, r.x[0], shift));
@@ -55,7 +57,8 @@ TEST(Polish, BatchedSimplicesMatchSeparateOnesAndNeverWorsen) {
   options.iterations = 150;
   const PolishResult all = Polish(starts, f0, boxes, SphereBySwarm(shifts), options);
   for (int s = 0; s < 4; ++s) {
-    const PolishResult one = Polish({starts[s]}, {f0[s]}, {boxes[s]}, SphereBySwarm({shifts[s]}), options);
+    const PolishResult one =
+        Polish({starts[s]}, {f0[s]}, {boxes[s]}, SphereBySwarm({shifts[s]}), options);
     EXPECT_EQ(one.x[0], all.x[s]);
     EXPECT_EQ(one.f[0], all.f[s]);
     EXPECT_LE(all.f[s], f0[s]);
@@ -68,7 +71,8 @@ TEST(Polish, StaysInsideTheBoxAndWrapsPeriodicDims) {
   box.periodic = {false, true, false, false, false, false};
   const Vec target = {1.5, 0.995, 0, 0, 0, 0};  // outside in dim 0, at the seam in dim 1
   bool inside = true;
-  SwarmBatchFitness fit = [&](const std::vector<Vec>& x, const std::vector<int>&, std::vector<double>& f) {
+  SwarmBatchFitness fit = [&](const std::vector<Vec>& x, const std::vector<int>&,
+                              std::vector<double>& f) {
     for (size_t k = 0; k < x.size(); ++k) {
       double sum = 0;
       for (int d = 0; d < kDim; ++d) {
@@ -95,19 +99,22 @@ TEST(Polish, StaysInsideTheBoxAndWrapsPeriodicDims) {
 TEST(Polish, ThroughOptimizeItImprovesTheSearchWithEitherLayout) {
   const Vec shift = testing::ShiftFor(5);
   Params p = Params::Defaults(Method::kDe);
-  const RunResult base = Optimize(p, {testing::CubeBox()}, testing::MakeFitness(Function::kRosenbrock, shift));
+  const RunResult base =
+      Optimize(p, {testing::CubeBox()}, testing::MakeFitness(Function::kRosenbrock, shift));
   p.polish_iterations = 300;
   const auto plain = testing::MakeFitness(Function::kRosenbrock, shift);
   const RunResult a = Optimize(p, {testing::CubeBox(), testing::CubeBox()}, plain);
-  const RunResult b = Optimize(p, {testing::CubeBox(), testing::CubeBox()},
-                               SwarmBatchFitness([&](const std::vector<Vec>& x, const std::vector<int>&,
-                                                     std::vector<double>& f) { plain(x, f); }));
+  const RunResult b =
+      Optimize(p, {testing::CubeBox(), testing::CubeBox()},
+               SwarmBatchFitness([&](const std::vector<Vec>& x, const std::vector<int>&,
+                                     std::vector<double>& f) { plain(x, f); }));
   EXPECT_EQ(a.swarms[0].search_best_f, base.swarms[0].best_f);
   EXPECT_LT(a.swarms[0].best_f, 0.01 * base.swarms[0].best_f);
   for (int s = 0; s < 2; ++s) {
     EXPECT_EQ(a.swarms[s].best_f, b.swarms[s].best_f);
     EXPECT_EQ(a.swarms[s].best_x, b.swarms[s].best_x);
-    EXPECT_EQ(a.swarms[s].best_f, testing::Evaluate(Function::kRosenbrock, a.swarms[s].best_x, shift));
+    EXPECT_EQ(a.swarms[s].best_f,
+              testing::Evaluate(Function::kRosenbrock, a.swarms[s].best_x, shift));
   }
   EXPECT_GT(a.evaluations, b.evaluations);  // the plain layout pads polish batches
 }
@@ -121,7 +128,8 @@ TEST(Polish, PlainLayoutSplitsBatchesLargerThanThePopulation) {
   const std::vector<Vec> shifts = {testing::ShiftFor(1), testing::ShiftFor(2)};
   BatchFitness plain = [&](const std::vector<Vec>& x, std::vector<double>& f) {
     ASSERT_EQ(x.size(), 6u);
-    for (size_t k = 0; k < x.size(); ++k) f[k] = testing::Evaluate(Function::kSphere, x[k], shifts[k / 3]);
+    for (size_t k = 0; k < x.size(); ++k)
+      f[k] = testing::Evaluate(Function::kSphere, x[k], shifts[k / 3]);
   };
   const RunResult a = Optimize(p, {testing::CubeBox(), testing::CubeBox()}, plain);
   const RunResult b = Optimize(p, {testing::CubeBox(), testing::CubeBox()}, SphereBySwarm(shifts));
