@@ -1,6 +1,10 @@
 // Shared reader helpers: see io_util.h.
 #include "io/io_util.h"
 
+#include <locale.h>
+#include <stdlib.h>
+
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -118,14 +122,58 @@ bool LineReader::Next(std::string_view* line) {
   return true;
 }
 
+bool ParseWide(const char* b, const char* e, long double* out) {
+#if EVOREC_FLOAT_CHARCONV
+  const auto r = std::from_chars(b, e, *out);
+  if (r.ptr != e) return false;
+  if (r.ec == std::errc()) return true;
+  if (r.ec != std::errc::result_out_of_range) return false;
+  // Beyond even long double: the exponent's sign says overflow or underflow.
+  const std::string_view s(b, size_t(e - b));
+  const bool tiny = s.find("e-") != std::string_view::npos || s.find("E-") != std::string_view::npos;
+  *out = tiny ? 0.0L : std::numeric_limits<long double>::infinity();
+  if (s.front() == '-') *out = -*out;
+  return true;
+#else
+  static const locale_t c_locale = newlocale(LC_ALL_MASK, "C", locale_t(0));
+  // strtold accepts hex floats and leading blanks, which from_chars does not: refuse them.
+  if (b == e || std::isspace(static_cast<unsigned char>(*b))) return false;
+  const std::string token(b, e);
+  if (token.find_first_of("xX") != std::string::npos) return false;
+  char* stop = nullptr;
+  *out = strtold_l(token.c_str(), &stop, c_locale);
+  return stop == token.c_str() + token.size();
+#endif
+}
+
 void AppendFloat(std::string* out, float v) {
   char buf[32];
   if (std::isnan(v)) {
     out->append("nan");
     return;
   }
+#if EVOREC_FLOAT_CHARCONV
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   out->append(buf, r.ptr);
+#else
+  std::snprintf(buf, sizeof buf, "%.9g", double(v));  // 9 digits round-trip any float
+  out->append(buf);
+#endif
+}
+
+void AppendDouble(std::string* out, double v) {
+  char buf[40];
+  if (std::isnan(v)) {
+    out->append("nan");
+    return;
+  }
+#if EVOREC_FLOAT_CHARCONV
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, r.ptr);
+#else
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  out->append(buf);
+#endif
 }
 
 }  // namespace evorec::io::detail

@@ -43,6 +43,18 @@ inline float ToFloat(double d) {
   return static_cast<float>(d);
 }
 
+// Floating-point <charconv> arrived in libstdc++ 11; older compilers (or
+// -DEVOREC_NO_FLOAT_CHARCONV) use strtod in the C locale, which accepts the same tokens here.
+#if defined(__cpp_lib_to_chars) && !defined(EVOREC_NO_FLOAT_CHARCONV)
+#define EVOREC_FLOAT_CHARCONV 1
+#else
+#define EVOREC_FLOAT_CHARCONV 0
+#endif
+
+/// Floating parse of exactly [b, e) into long double; false unless the whole token is a
+/// number. Out-of-range values come back as +-inf or 0.
+bool ParseWide(const char* b, const char* e, long double* out);
+
 /// Strict parse of a whole token; a leading '+' is accepted. Floating values beyond the
 /// type's range become +-inf (or 0 for underflow) instead of failing.
 template <typename T>
@@ -50,29 +62,23 @@ bool ParseNumber(std::string_view s, T* value) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   if (s.empty()) return false;
   const char* end = s.data() + s.size();
-  const auto r = std::from_chars(s.data(), end, *value);
-  if (r.ec == std::errc() && r.ptr == end) return true;
   if constexpr (std::is_floating_point_v<T>) {
-    if (r.ec == std::errc::result_out_of_range && r.ptr == end) {
-      long double wide;
-      const auto w = std::from_chars(s.data(), end, wide);
-      if (w.ptr != end) return false;
-      const bool negative = s.front() == '-';
-      if (w.ec == std::errc()) {
-        const long double lim = std::numeric_limits<T>::max();
-        *value = wide > lim    ? std::numeric_limits<T>::infinity()
-                 : wide < -lim ? -std::numeric_limits<T>::infinity()
-                               : static_cast<T>(wide);  // an underflow rounds to 0
-      } else {
-        // Out of range even for long double: decide by the exponent's sign.
-        const bool tiny = s.find("e-") != std::string_view::npos || s.find("E-") != std::string_view::npos;
-        *value = tiny ? T(0) : std::numeric_limits<T>::infinity();
-      }
-      if (negative) *value = -std::abs(*value);
-      return true;
-    }
+#if EVOREC_FLOAT_CHARCONV
+    const auto r = std::from_chars(s.data(), end, *value);
+    if (r.ec == std::errc() && r.ptr == end) return true;
+    if (r.ptr != end || r.ec != std::errc::result_out_of_range) return false;
+#endif
+    long double wide;
+    if (!ParseWide(s.data(), end, &wide)) return false;
+    const long double lim = std::numeric_limits<T>::max();
+    *value = wide > lim    ? std::numeric_limits<T>::infinity()
+             : wide < -lim ? -std::numeric_limits<T>::infinity()
+                           : static_cast<T>(wide);  // an underflow rounds to 0
+    return true;
+  } else {
+    const auto r = std::from_chars(s.data(), end, *value);
+    return r.ec == std::errc() && r.ptr == end;
   }
-  return false;
 }
 
 /// Splits on blanks (space, tab, and ',' when `commas`) into `out` (cleared first).
@@ -115,7 +121,9 @@ void Store(std::string* out, T v, bool swap) {
   out->append(b, sizeof(T));
 }
 
-/// Shortest text that reads back as the same float.
+/// Text that reads back as the same float (the shortest such with <charconv>).
 void AppendFloat(std::string* out, float v);
+/// Same for a double.
+void AppendDouble(std::string* out, double v);
 
 }  // namespace evorec::io::detail

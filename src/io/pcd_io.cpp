@@ -291,9 +291,7 @@ std::string EncodePcd(const Cloud& cloud, Format format) {
                : "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
   s += "WIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT ";
   for (int i = 0; i < 3; ++i) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, vp[i]);
-    s.append(buf, r.ptr);
+    AppendDouble(&s, vp[i]);
     s += ' ';
   }
   s += "1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA ";
