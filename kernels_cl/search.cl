@@ -1,0 +1,303 @@
+/* The device-resident search loop in the portable OpenCL C subset (OpenCL at run time, CUDA via
+   kernels_cuda/search.cu): PSO / DE updates from optim_math.h, target-centric field fitness from
+   fitness_math.h, personal and global bests reduced on the device. Needs, in this order: a compat
+   prelude, abi.h, fitness_math.h, optim_math.h (evorec_real double unless EVOREC_REAL_FLOAT).
+
+   Particle p = s * P + i (swarm s, particle i); swarm s searches reference ref[s]. Per
+   generation: evorec_search_eval (one block per (particle, chunk of EVOREC_CHUNK target points))
+   writes partial sums; evorec_search_step (one block per swarm) absorbs them exactly as the host
+   loop (src/optim/optimizer.cpp) does and moves the swarm to the next generation.
+   evorec_search_fused does both in one launch: the last block of a swarm to finish its chunks
+   (an atomic counter per swarm) runs the step.
+   cfg (ints): see EVOREC_CFG_*; coef (evorec_real): see EVOREC_COEF_*. */
+
+#if defined(__OPENCL_VERSION__)
+#define EVOREC_DEVICE_FENCE() mem_fence(CLK_GLOBAL_MEM_FENCE)
+#define EVOREC_ATOMIC_INC(p) atomic_inc((volatile __global int*)(p))
+#define EVOREC_LOCAL_PTR __local
+#else
+#define EVOREC_LOCAL_PTR /* CUDA pointers into shared memory are generic */
+#define EVOREC_DEVICE_FENCE() __threadfence()
+#define EVOREC_ATOMIC_INC(p) atomicAdd((p), 1)
+#endif
+
+#define EVOREC_CFG_SWARMS 0
+#define EVOREC_CFG_POP 1
+#define EVOREC_CFG_METHOD 2 /* 0 PSO global, 1 PSO ring, 2 DE */
+#define EVOREC_CFG_ADAPTIVE 3
+#define EVOREC_CFG_GENS 4
+#define EVOREC_CFG_SEED_LO 5
+#define EVOREC_CFG_SEED_HI 6
+#define EVOREC_CFG_CHUNKS 7
+#define EVOREC_CFG_STAGNATION 8
+#define EVOREC_CFG_COUNT 9
+
+#define EVOREC_COEF_OMEGA 0
+#define EVOREC_COEF_PHI1 1
+#define EVOREC_COEF_PHI2 2
+#define EVOREC_COEF_VMAX 3
+#define EVOREC_COEF_F 4
+#define EVOREC_COEF_CR 5
+#define EVOREC_COEF_OMEGA_START 6
+#define EVOREC_COEF_OMEGA_END 7
+#define EVOREC_COEF_THRESHOLD 8
+#define EVOREC_COEF_COUNT 9
+
+/* Swarm state, one pointer each, so kernels take one argument list. */
+#define EVOREC_STATE_PARAMS                                                                           \
+  EVOREC_GLOBAL const int *cfg, EVOREC_GLOBAL const evorec_real *coef, EVOREC_GLOBAL const int *ref, \
+      EVOREC_GLOBAL const evorec_real *lo, EVOREC_GLOBAL const evorec_real *hi,                      \
+      EVOREC_GLOBAL const int *per, EVOREC_GLOBAL evorec_real *x, EVOREC_GLOBAL evorec_real *v,      \
+      EVOREC_GLOBAL evorec_real *pb, EVOREC_GLOBAL evorec_real *tr, EVOREC_GLOBAL evorec_real *pf,   \
+      EVOREC_GLOBAL evorec_real *fi, EVOREC_GLOBAL evorec_real *cri, EVOREC_GLOBAL evorec_real *tfp, \
+      EVOREC_GLOBAL evorec_real *tcrp, EVOREC_GLOBAL int *best, EVOREC_GLOBAL int *stag,             \
+      EVOREC_GLOBAL int *running, EVOREC_GLOBAL evorec_real *res_x, EVOREC_GLOBAL evorec_real *res_f, \
+      EVOREC_GLOBAL evorec_real *hist, EVOREC_GLOBAL int *gens_run, EVOREC_GLOBAL float *pose
+#define EVOREC_STATE_ARGS                                                                         \
+  cfg, coef, ref, lo, hi, per, x, v, pb, tr, pf, fi, cri, tfp, tcrp, best, stag, running, res_x, \
+      res_f, hist, gens_run, pose
+
+EVOREC_FUNC evorec_u64 evorec_search_seed(EVOREC_GLOBAL const int* cfg) {
+  return (evorec_u64)(evorec_u32)cfg[EVOREC_CFG_SEED_LO] |
+         ((evorec_u64)(evorec_u32)cfg[EVOREC_CFG_SEED_HI] << 32);
+}
+
+/* The job the host builds for a pose (src/fitness/layout.cpp, target-centric): target points go
+   by M^-1 = (R^T, -R^T t) into the reference frame, from the float pose, -R^T t summed in real. */
+EVOREC_FUNC void evorec_search_write_pose(EVOREC_GLOBAL const evorec_real* cand,
+                                          EVOREC_GLOBAL float* m) {
+  evorec_real xs[EVOREC_DIM], R[9], t[3];
+  float Rf[9], tf[3];
+  int k, r, c;
+  for (k = 0; k < EVOREC_DIM; ++k) xs[k] = cand[k];
+  evorec_decode_rigid(xs, R, t);
+  for (k = 0; k < 9; ++k) Rf[k] = (float)R[k];
+  for (k = 0; k < 3; ++k) tf[k] = (float)t[k];
+  for (r = 0; r < 3; ++r) {
+    evorec_real s = EVOREC_R(0.0);
+    for (c = 0; c < 3; ++c) {
+      m[3 * r + c] = Rf[3 * c + r];
+      s += (evorec_real)Rf[3 * c + r] * (evorec_real)tf[c];
+    }
+    m[9 + r] = (float)(-s);
+  }
+}
+
+/* Generation 0: one work-item per particle of every swarm. */
+EVOREC_KERNEL void evorec_search_init(EVOREC_STATE_PARAMS) {
+  const int p = EVOREC_GLOBAL_ID();
+  const int P = cfg[EVOREC_CFG_POP], S = cfg[EVOREC_CFG_SWARMS];
+  const int de = cfg[EVOREC_CFG_METHOD] == 2;
+  int s, i, d;
+  if (p >= S * P) return;
+  s = p / P;
+  i = p - s * P;
+  evorec_init_particle(x + EVOREC_DIM * p, de ? 0 : v + EVOREC_DIM * p, lo + EVOREC_DIM * s,
+                       hi + EVOREC_DIM * s, coef[EVOREC_COEF_VMAX], evorec_search_seed(cfg),
+                       (evorec_u32)s, (evorec_u32)i);
+  for (d = 0; d < EVOREC_DIM; ++d) {
+    pb[EVOREC_DIM * p + d] = x[EVOREC_DIM * p + d];
+    tr[EVOREC_DIM * p + d] = x[EVOREC_DIM * p + d];
+    if (de) v[EVOREC_DIM * p + d] = EVOREC_R(0.0);
+  }
+  pf[p] = EVOREC_R(1.0) / EVOREC_R(0.0);
+  fi[p] = coef[EVOREC_COEF_F];
+  cri[p] = coef[EVOREC_COEF_CR];
+  tfp[p] = fi[p];
+  tcrp[p] = cri[p];
+  if (i == 0) {
+    best[s] = 0;
+    stag[s] = 0;
+    running[s] = 1;
+    res_f[s] = EVOREC_R(1.0) / EVOREC_R(0.0);
+    gens_run[s] = 0;
+  }
+  evorec_search_write_pose(x + EVOREC_DIM * p, pose + 12 * p);
+}
+
+/* Sum over the block of one value per work-item (lsum has the block's size). */
+EVOREC_FUNC float evorec_search_block_sum(EVOREC_LOCAL_PTR float* lsum, int lid, float value) {
+  int w;
+  lsum[lid] = value;
+  EVOREC_BARRIER();
+  for (w = EVOREC_BLOCK / 2; w > 0; w >>= 1) {
+    if (lid < w) lsum[lid] += lsum[lid + w];
+    EVOREC_BARRIER();
+  }
+  value = lsum[0];
+  EVOREC_BARRIER();
+  return value;
+}
+
+/* Sum of squared field distances over chunk `chunk` of the target under particle p's pose. */
+EVOREC_FUNC float evorec_search_chunk(EVOREC_GLOBAL const float* buf,
+                                      EVOREC_GLOBAL const evorec_job* job,
+                                      EVOREC_GLOBAL const float* mp, int chunk, int lid) {
+  float m[12], sum = 0.0f;
+  int k;
+  EVOREC_GLOBAL const float* field = buf + job->field_offset;
+  const int nx = job->dims[0], ny = job->dims[1], nz = job->dims[2], n = job->query_count;
+  for (k = 0; k < 12; ++k) m[k] = mp[k];
+  for (k = 0; k < EVOREC_QPT; ++k) {
+    const int i = chunk * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
+    if (i < n) {
+      const int b = 4 * (job->query_offset + i);
+      float qx, qy, qz;
+      evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx, &qy, &qz);
+      sum += evorec_field_sample(field, nx, ny, nz, job->origin[0], job->origin[1], job->origin[2],
+                                 job->voxel, job->inv_voxel, qx, qy, qz);
+    }
+  }
+  return sum;
+}
+
+/* partial[p * chunks + chunk] = sum over that chunk; stopped swarms are skipped. */
+EVOREC_BLOCK_KERNEL evorec_search_eval(EVOREC_GLOBAL const float* buf,
+                                       EVOREC_GLOBAL const evorec_job* tmpl,
+                                       EVOREC_GLOBAL const int* cfg, EVOREC_GLOBAL const int* ref,
+                                       EVOREC_GLOBAL const int* running,
+                                       EVOREC_GLOBAL const float* pose,
+                                       EVOREC_GLOBAL float* partial) {
+  EVOREC_LOCAL float lsum[EVOREC_BLOCK];
+  const int blk = EVOREC_GROUP_X(), lid = EVOREC_LOCAL_ID();
+  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
+  const int p = blk / chunks, chunk = blk - p * chunks, s = p / P;
+  float sum;
+  if (!running[s]) return; /* uniform over the block */
+  sum = evorec_search_chunk(buf, tmpl + ref[s], pose + 12 * p, chunk, lid);
+  sum = evorec_search_block_sum(lsum, lid, sum);
+  if (lid == 0) partial[blk] = sum;
+}
+
+/* Absorbs generation g of swarm s (fitness = sum of its partials / target points) and, unless it
+   stopped or g is the last generation, moves it to g + 1. Run by one block of nt work-items;
+   lflag is one local int. Reads partials through a volatile pointer: in the fused kernel other
+   blocks wrote them during this launch. */
+EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_LOCAL_PTR int* lflag,
+                                          EVOREC_GLOBAL const evorec_job* tmpl,
+                                          EVOREC_GLOBAL volatile const float* partial,
+                                          EVOREC_STATE_PARAMS) {
+  const int P = cfg[EVOREC_CFG_POP], chunks = cfg[EVOREC_CFG_CHUNKS], G = cfg[EVOREC_CFG_GENS];
+  const int method = cfg[EVOREC_CFG_METHOD], de = method == 2;
+  const int base = s * P;
+  const evorec_u64 seed = evorec_search_seed(cfg);
+  const evorec_real count = (evorec_real)tmpl[ref[s]].query_count;
+  int i, d;
+  if (!running[s]) return; /* uniform */
+  for (i = lid; i < P; i += nt) {
+    const int p = base + i;
+    float sum = 0.0f;
+    evorec_real f;
+    int c;
+    for (c = 0; c < chunks; ++c) sum += partial[p * chunks + c];
+    /* the host loop sees the backend's float fitness: round the same way */
+    f = (evorec_real)(float)((evorec_real)sum / count);
+    if (f != f) f = EVOREC_R(1.0) / EVOREC_R(0.0);
+    if (g == 0) {
+      pf[p] = f;
+    } else if (de) {
+      if (!(f > pf[p])) { /* DE keeps the trial on ties, as the host loop does */
+        for (d = 0; d < EVOREC_DIM; ++d) x[EVOREC_DIM * p + d] = tr[EVOREC_DIM * p + d];
+        pf[p] = f;
+        fi[p] = tfp[p];
+        cri[p] = tcrp[p];
+      }
+    } else if (f < pf[p]) {
+      for (d = 0; d < EVOREC_DIM; ++d) pb[EVOREC_DIM * p + d] = x[EVOREC_DIM * p + d];
+      pf[p] = f;
+    }
+  }
+  EVOREC_BARRIER();
+  if (lid == 0) {
+    const int b = evorec_argmin(pf + base, P);
+    const evorec_real bf = pf[base + b];
+    int go = 1;
+    if (bf < res_f[s]) {
+      stag[s] = 0;
+    } else {
+      stag[s] = stag[s] + 1;
+    }
+    if (g == 0 || bf < res_f[s]) {
+      res_f[s] = bf;
+      for (d = 0; d < EVOREC_DIM; ++d) res_x[EVOREC_DIM * s + d] = (de ? x : pb)[EVOREC_DIM * (base + b) + d];
+    }
+    hist[s * (G + 1) + g] = res_f[s];
+    gens_run[s] = g;
+    best[s] = b;
+    if (res_f[s] <= coef[EVOREC_COEF_THRESHOLD]) go = 0;
+    if (g > 0 && cfg[EVOREC_CFG_STAGNATION] > 0 && stag[s] >= cfg[EVOREC_CFG_STAGNATION]) go = 0;
+    running[s] = go;
+    *lflag = go && g < G;
+  }
+  EVOREC_BARRIER();
+  if (!*lflag) return; /* uniform */
+  {
+    const int gn = g + 1;
+    const int b = best[s];
+    const evorec_real omega =
+        cfg[EVOREC_CFG_ADAPTIVE]
+            ? coef[EVOREC_COEF_OMEGA_START] + (coef[EVOREC_COEF_OMEGA_END] - coef[EVOREC_COEF_OMEGA_START]) *
+                                                  (evorec_real)(gn - 1) / (evorec_real)(G - 1 > 1 ? G - 1 : 1)
+            : coef[EVOREC_COEF_OMEGA];
+    EVOREC_GLOBAL const evorec_real* slo = lo + EVOREC_DIM * s;
+    EVOREC_GLOBAL const evorec_real* shi = hi + EVOREC_DIM * s;
+    EVOREC_GLOBAL const int* sper = per + EVOREC_DIM * s;
+    for (i = lid; i < P; i += nt) {
+      const int p = base + i;
+      if (de) {
+        evorec_real fp = coef[EVOREC_COEF_F], crp = coef[EVOREC_COEF_CR];
+        if (cfg[EVOREC_CFG_ADAPTIVE])
+          evorec_jde_adapt(fi[p], cri[p], seed, (evorec_u32)s, (evorec_u32)gn, (evorec_u32)i, &fp, &crp);
+        tfp[p] = fp;
+        tcrp[p] = crp;
+        evorec_de_trial(x + EVOREC_DIM * base, P, i, b, fp, crp, slo, shi, sper, seed, (evorec_u32)s,
+                        (evorec_u32)gn, tr + EVOREC_DIM * p);
+        evorec_search_write_pose(tr + EVOREC_DIM * p, pose + 12 * p);
+      } else {
+        const int nb = method == 1 ? evorec_ring_best(pf + base, P, i) : b;
+        evorec_pso_particle(x + EVOREC_DIM * p, v + EVOREC_DIM * p, pb + EVOREC_DIM * p,
+                            pb + EVOREC_DIM * (base + nb), slo, shi, sper, omega,
+                            coef[EVOREC_COEF_PHI1], coef[EVOREC_COEF_PHI2], coef[EVOREC_COEF_VMAX], seed,
+                            (evorec_u32)s, (evorec_u32)gn, (evorec_u32)i);
+        evorec_search_write_pose(x + EVOREC_DIM * p, pose + 12 * p);
+      }
+    }
+  }
+}
+
+/* One block of EVOREC_BLOCK work-items per swarm. */
+EVOREC_BLOCK_KERNEL evorec_search_step(int g, EVOREC_GLOBAL const evorec_job* tmpl,
+                                       EVOREC_GLOBAL const float* partial, EVOREC_STATE_PARAMS) {
+  EVOREC_LOCAL int lflag;
+  evorec_search_step_swarm(EVOREC_GROUP_X(), g, EVOREC_LOCAL_ID(), EVOREC_BLOCK, &lflag, tmpl, partial,
+                           EVOREC_STATE_ARGS);
+}
+
+/* eval + step in one launch: the block that completes a swarm's last chunk runs its step.
+   counter[s] counts finished blocks of swarm s and is reset by that last block. */
+EVOREC_BLOCK_KERNEL evorec_search_fused(int g, EVOREC_GLOBAL const float* buf,
+                                        EVOREC_GLOBAL const evorec_job* tmpl, EVOREC_GLOBAL float* partial,
+                                        EVOREC_GLOBAL int* counter, EVOREC_STATE_PARAMS) {
+  EVOREC_LOCAL float lsum[EVOREC_BLOCK];
+  EVOREC_LOCAL int lflag;
+  EVOREC_LOCAL int llast;
+  const int blk = EVOREC_GROUP_X(), lid = EVOREC_LOCAL_ID();
+  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
+  const int p = blk / chunks, s = p / P;
+  float sum;
+  if (!running[s]) return; /* uniform: running[s] changes only in the step, after every block of s */
+  sum = evorec_search_chunk(buf, tmpl + ref[s], pose + 12 * p, blk - p * chunks, lid);
+  sum = evorec_search_block_sum(lsum, lid, sum);
+  if (lid == 0) {
+    partial[blk] = sum;
+    EVOREC_DEVICE_FENCE();
+    llast = EVOREC_ATOMIC_INC(counter + s) == P * chunks - 1;
+    if (llast) {
+      counter[s] = 0;
+      EVOREC_DEVICE_FENCE();
+    }
+  }
+  EVOREC_BARRIER();
+  if (!llast) return; /* uniform */
+  evorec_search_step_swarm(s, g, lid, EVOREC_BLOCK, &lflag, tmpl, partial, EVOREC_STATE_ARGS);
+}

@@ -1,0 +1,91 @@
+// CUDA build of the device-resident search (kernels_cl/search.cl, the same source the OpenCL
+// engine compiles at run time) in double-precision optimizer state, plus the ceiling kernels.
+// Built with -fmad=false so the update arithmetic rounds like the host loop's.
+#include <cuda_runtime.h>
+
+#include "compat_cuda.cuh"
+// clang-format off
+#include "abi.h"
+#include "fitness_math.h"
+#include "optim_math.h"
+#include "search.cl"
+// clang-format on
+#include "search_launch.h"
+
+#define EVOREC_ST(st)                                                                                       \
+  st.cfg, st.coef, st.ref, st.lo, st.hi, st.per, st.x, st.v, st.pb, st.tr, st.pf, st.fi, st.cri, st.tfp,  \
+      st.tcrp, st.best, st.stag, st.running, st.res_x, st.res_f, st.hist, st.gens_run, st.pose
+
+cudaError_t EvorecSearchInit(const EvorecSearchState& st, int particles, cudaStream_t stream) {
+  const int threads = 64;
+  evorec_search_init<<<(particles + threads - 1) / threads, threads, 0, stream>>>(EVOREC_ST(st));
+  return cudaGetLastError();
+}
+
+cudaError_t EvorecSearchEval(const float* buf, const evorec_job* tmpl, const EvorecSearchState& st,
+                             float* partial, int blocks, cudaStream_t stream) {
+  evorec_search_eval<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, tmpl, st.cfg, st.ref, st.running, st.pose, partial);
+  return cudaGetLastError();
+}
+
+cudaError_t EvorecSearchStep(int g, const evorec_job* tmpl, const float* partial, const EvorecSearchState& st,
+                             int swarms, cudaStream_t stream) {
+  evorec_search_step<<<swarms, EVOREC_BLOCK, 0, stream>>>(g, tmpl, partial, EVOREC_ST(st));
+  return cudaGetLastError();
+}
+
+cudaError_t EvorecSearchFused(int g, const float* buf, const evorec_job* tmpl, float* partial, int* counter,
+                              const EvorecSearchState& st, int blocks, cudaStream_t stream) {
+  evorec_search_fused<<<blocks, EVOREC_BLOCK, 0, stream>>>(g, buf, tmpl, partial, counter, EVOREC_ST(st));
+  return cudaGetLastError();
+}
+
+namespace {
+
+// A cheap integer hash: positions that no cache can predict.
+__device__ __forceinline__ unsigned Hash(unsigned v) {
+  v ^= v >> 16;
+  v *= 0x7feb352dU;
+  v ^= v >> 15;
+  v *= 0x846ca68bU;
+  v ^= v >> 16;
+  return v;
+}
+
+__device__ __forceinline__ float Unit(unsigned v) { return (v >> 8) * (1.0f / 16777216.0f); }
+
+__global__ void GatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, float* out) {
+  const unsigned id = blockIdx.x * blockDim.x + threadIdx.x;
+  float sum = 0.0f;
+  for (int k = 0; k < per_thread; ++k) {
+    unsigned h = Hash(id * 2654435761U + k * 0x9E3779B9U);
+    float x = Unit(h) * (nx - 1), y = Unit(Hash(h)) * (ny - 1), z = Unit(Hash(h ^ 0x5bd1e995U)) * (nz - 1);
+    sum += evorec_field_sample(field, nx, ny, nz, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, x, y, z);
+  }
+  out[id] = sum;
+}
+
+__global__ void TextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, int per_thread, float* out) {
+  const unsigned id = blockIdx.x * blockDim.x + threadIdx.x;
+  float sum = 0.0f;
+  for (int k = 0; k < per_thread; ++k) {
+    unsigned h = Hash(id * 2654435761U + k * 0x9E3779B9U);
+    float x = Unit(h) * (nx - 1), y = Unit(Hash(h)) * (ny - 1), z = Unit(Hash(h ^ 0x5bd1e995U)) * (nz - 1);
+    sum += tex3D<float>(tex, x + 0.5f, y + 0.5f, z + 0.5f);
+  }
+  out[id] = sum;
+}
+
+}  // namespace
+
+cudaError_t EvorecGatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int threads,
+                                float* out, cudaStream_t stream) {
+  GatherCeiling<<<threads / 256, 256, 0, stream>>>(field, nx, ny, nz, per_thread, out);
+  return cudaGetLastError();
+}
+
+cudaError_t EvorecTextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, int per_thread, int threads,
+                                 float* out, cudaStream_t stream) {
+  TextureCeiling<<<threads / 256, 256, 0, stream>>>(tex, nx, ny, nz, per_thread, out);
+  return cudaGetLastError();
+}

@@ -1,0 +1,136 @@
+// Validation, flattening of a run into kernel arrays, and unpacking of what the device returns,
+// shared by the CUDA and OpenCL engines.
+#include "resident/engine_base.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+
+namespace evorec::resident {
+namespace {
+
+// The EVOREC_CFG_* / EVOREC_COEF_* indices of kernels_cl/search.cl.
+enum Cfg { kSwarms, kPop, kMethod, kAdaptive, kGens, kSeedLo, kSeedHi, kChunks, kStagnation, kCfgCount };
+enum Coef { kOmega, kPhi1, kPhi2, kVmax, kF, kCr, kOmegaStart, kOmegaEnd, kThreshold, kCoefCount };
+
+void Check(bool ok, const std::string& message) {
+  if (!ok) Fail(ExitCode::kUsage, "device loop: " + message);
+}
+
+}  // namespace
+
+bool Supports(const optim::Params& params, std::string* why) {
+  std::string reason;
+  if (params.polish_iterations > 0) reason = "it has no Nelder-Mead polish (polish_iterations > 0)";
+  if (params.time_budget_ms > 0) reason = "a run on the device cannot be cut short by a time budget";
+  if (why) *why = reason;
+  return reason.empty();
+}
+
+HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box>& boxes,
+                            const std::vector<int>& swarm_reference, bool keep_population) {
+  std::string why;
+  const bool supported = Supports(p, &why);
+  Check(supported, why + "; hint: use the host loop (optim::Optimize)");
+  const int min_population = p.method == optim::Method::kDe ? 3 : 1;
+  Check(p.population >= min_population, "population must be at least " + std::to_string(min_population) +
+                                            " (got " + std::to_string(p.population) + ")");
+  Check(p.generations >= 0, "generations must be >= 0 (got " + std::to_string(p.generations) + ")");
+  Check(p.stagnation_generations >= 0, "stagnation generations must be >= 0");
+  Check(!std::isnan(p.fitness_threshold), "fitness threshold must not be NaN");
+  Check(swarm_reference.size() == boxes.size(), "one reference per box expected, got " +
+                                                    std::to_string(swarm_reference.size()) + " for " +
+                                                    std::to_string(boxes.size()) + " boxes");
+  Check(layout_.has_target(), "no target set; hint: call SetTarget first");
+  const int n_refs = static_cast<int>(layout_.references());
+  HostRun run;
+  run.swarms = static_cast<int>(boxes.size());
+  run.population = p.population;
+  run.generations = p.generations;
+  run.keep_population = keep_population;
+  for (size_t s = 0; s < boxes.size(); ++s) {
+    const int r = swarm_reference[s];
+    Check(r >= 0 && r < n_refs, "box " + std::to_string(s) + " names reference " + std::to_string(r) + ", but " +
+                                    std::to_string(n_refs) + " are uploaded");
+    run.ref.push_back(r);
+    for (int d = 0; d < optim::kDim; ++d) {
+      const double lo = boxes[s].lower[d], hi = boxes[s].upper[d];
+      Check(std::isfinite(lo) && std::isfinite(hi) && lo < hi,
+            "box " + std::to_string(s) + " dimension " + std::to_string(d) + " needs finite lower < upper");
+      run.lo.push_back(lo);
+      run.hi.push_back(hi);
+      run.per.push_back(boxes[s].periodic[d] ? 1 : 0);
+    }
+  }
+  Check(run.particles() < (size_t(1) << 24), "swarms x population must stay below 2^24");
+  // One identity query per reference gives each reference's job geometry.
+  layout_.EnsureFields(false);
+  std::vector<fitness::PoseQuery> queries(n_refs);
+  for (int r = 0; r < n_refs; ++r) queries[r].reference = r;
+  int max_query = 0;
+  layout_.MakeJobs(queries, false, false, run.tmpl, max_query);
+  run.chunks = (max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
+  Check(run.blocks() < (size_t(1) << 31), "too many particles x target chunks for one launch");
+  run.cfg.assign(kCfgCount, 0);
+  run.cfg[kSwarms] = run.swarms;
+  run.cfg[kPop] = p.population;
+  run.cfg[kMethod] = p.method == optim::Method::kPsoGlobal ? 0 : (p.method == optim::Method::kPsoRing ? 1 : 2);
+  run.cfg[kAdaptive] = p.adaptive ? 1 : 0;
+  run.cfg[kGens] = p.generations;
+  run.cfg[kSeedLo] = static_cast<int>(static_cast<uint32_t>(p.seed & 0xffffffffu));
+  run.cfg[kSeedHi] = static_cast<int>(static_cast<uint32_t>(p.seed >> 32));
+  run.cfg[kChunks] = run.chunks;
+  run.cfg[kStagnation] = p.stagnation_generations;
+  run.coef.assign(kCoefCount, 0.0);
+  run.coef[kOmega] = p.omega;
+  run.coef[kPhi1] = p.phi1;
+  run.coef[kPhi2] = p.phi2;
+  run.coef[kVmax] = p.vmax_fraction;
+  run.coef[kF] = p.f;
+  run.coef[kCr] = p.cr;
+  run.coef[kOmegaStart] = p.omega_start;
+  run.coef[kOmegaEnd] = p.omega_end;
+  run.coef[kThreshold] = p.fitness_threshold;
+  return run;
+}
+
+ResidentResult EngineBase::Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
+                               const std::vector<int>& swarm_reference, bool keep_population) {
+  ResidentResult result;
+  if (boxes.empty()) return result;
+  const HostRun run = Prepare(params, boxes, swarm_reference, keep_population);
+  const auto t0 = std::chrono::steady_clock::now();
+  RawResult raw;
+  Execute(run, raw);
+  result.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const int G = run.generations;
+  for (int s = 0; s < run.swarms; ++s) {
+    optim::SwarmResult sw;
+    for (int d = 0; d < optim::kDim; ++d) sw.best_x[d] = raw.res_x[size_t(s) * optim::kDim + d];
+    sw.best_f = raw.res_f[s];
+    sw.search_best_f = sw.best_f;
+    sw.generations = raw.gens_run[s];
+    sw.history.assign(raw.hist.begin() + size_t(s) * (G + 1), raw.hist.begin() + size_t(s) * (G + 1) + sw.generations + 1);
+    result.generations = std::max(result.generations, sw.generations);
+    result.evaluations += uint64_t(sw.generations + 1) * uint64_t(run.population);
+    result.swarms.push_back(std::move(sw));
+  }
+  if (keep_population) {
+    const size_t n = run.particles();
+    result.population.resize(n);
+    result.population_f.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      for (int d = 0; d < optim::kDim; ++d) result.population[k][d] = raw.cand[k * optim::kDim + d];
+      float sum = 0.0f;
+      for (int c = 0; c < run.chunks; ++c) sum += raw.partial[k * run.chunks + c];
+      const double count = run.tmpl[run.ref[k / run.population]].query_count;
+      result.population_f[k] = static_cast<float>(sum / count);
+    }
+  }
+  return result;
+}
+
+}  // namespace evorec::resident

@@ -1,0 +1,80 @@
+// The GPU-resident search: a whole PSO / DE run over many references and swarms stays on the
+// device (one update+fitness launch per generation, bests reduced there, CUDA graph replay);
+// only the final bests come back. Same random stream and update math as optim::Optimize.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+#include "optim/optimizer.h"
+
+namespace evorec::resident {
+
+enum class DeviceKind { kAuto, kOpenCL, kCuda };
+
+/// How an engine is created.
+struct EngineOptions {
+  DeviceKind kind = DeviceKind::kAuto;  ///< auto: CUDA if a GPU is present, else OpenCL
+  int device_index = 0;                 ///< device ordinal within the chosen API
+  float field_voxel = 0.0f;             ///< reference field resolution (m); 0: fitness' default
+  int threads = 0;                      ///< CPU threads for building fields; 0 = all
+  bool fused = true;                    ///< one launch per generation (eval + step) instead of two
+  bool graph = true;                    ///< CUDA: capture the run once and replay it as a graph
+};
+
+/// What a run returns: one SwarmResult per box (best_x, best_f, generations, history).
+struct ResidentResult {
+  std::vector<optim::SwarmResult> swarms;  ///< in box order; search_best_f = best_f (no polish)
+  int generations = 0;                     ///< lockstep generations run (the longest swarm)
+  uint64_t evaluations = 0;                ///< poses evaluated (stopped swarms not counted)
+  double wall_ms = 0;                      ///< host wall time of the run, staging to results
+  std::vector<optim::Vec> population;      ///< keep_population: the last evaluated points
+  std::vector<double> population_f;        ///< keep_population: their fitness
+};
+
+/// A device context holding references, target and fields (target-centric field fitness).
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  virtual std::string name() const = 0;    ///< "cuda" or "opencl"
+  virtual std::string device() const = 0;  ///< device name
+  /// Uploads a reference cloud (points only); returns its index.
+  virtual int AddReference(const Cloud& reference) = 0;
+  /// Sets the target cloud the references are fitted to.
+  virtual void SetTarget(const Cloud& target) = 0;
+  /// Runs params over boxes; swarm s fits reference swarm_reference[s]. keep_population also
+  /// returns the last generation's points and values (for tests).
+  virtual ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
+                             const std::vector<int>& swarm_reference, bool keep_population = false) = 0;
+  /// Bytes held on the device (clouds, fields, swarm state).
+  virtual size_t DeviceBytes() const = 0;
+};
+
+/// Creates the engine asked for; auto tries CUDA then OpenCL. Throws Error(kUnavailable) when
+/// none (or the named one) is usable; `note` says which was picked.
+std::unique_ptr<Engine> CreateEngine(const EngineOptions& options, std::string* note = nullptr);
+/// Whether `kind` has a usable device in this build and machine; `why` says why not.
+bool EngineAvailable(DeviceKind kind, std::string* why = nullptr);
+/// Whether the device loop can run `params` (no polish, no time budget); `why` says why not.
+bool Supports(const optim::Params& params, std::string* why = nullptr);
+
+/// RunResident(engine, ...) == engine.Run(...): the whole search on the device.
+inline ResidentResult RunResident(Engine& engine, const optim::Params& params,
+                                  const std::vector<optim::Box>& boxes,
+                                  const std::vector<int>& swarm_reference) {
+  return engine.Run(params, boxes, swarm_reference);
+}
+
+/// Ceilings measured on the engine's device (evorec-bench): GB/s and G lookups/s; 0 = not run.
+struct Ceilings {
+  double copy_gbs = 0;             ///< large device-to-device copy, bytes read + written
+  double gather_glookups = 0;      ///< trilinear lookups/s, 8 scattered loads (L2-resident field)
+  double texture_glookups = 0;     ///< trilinear lookups/s through a 3-D texture (CUDA only)
+  std::string detail;              ///< sizes used
+};
+/// Measures the ceilings on the CUDA device `device_index`; throws Error(kUnavailable) without.
+Ceilings MeasureCudaCeilings(int device_index = 0);
+
+}  // namespace evorec::resident

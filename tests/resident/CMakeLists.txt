@@ -1,0 +1,1 @@
+evorec_test(test_resident SOURCES resident_test.cpp LIBS evorec_resident evorec_fitness evorec_optim)
