@@ -1,6 +1,6 @@
 // `evorec-scene clutter`: models resting on the plane z = 0 in stable poses without
-// interpenetration (disjoint bounding circles), seen obliquely from above by one virtual range
-// sensor so objects occlude themselves and each other.
+// interpenetration (footprints, the convex hulls of their projections on the plane, kept apart),
+// seen obliquely from above by one virtual range sensor so objects occlude each other.
 #include <algorithm>
 #include <cmath>
 
@@ -64,6 +64,7 @@ struct Placed {
   Pose pose;                // model -> scene
   Eigen::Vector2d centre;   // of the bounding circle
   double radius = 0.0;
+  std::vector<Eigen::Vector2d> hull;  // footprint relative to centre, counter-clockwise
   std::string model;
   int kind = 0;             // 0 instance, 1 sphere, 2 cylinder
   double size_a = 0, size_b = 0;
@@ -83,6 +84,66 @@ Placed Orient(const Mesh& mesh, const Eigen::Matrix3d& R0, double yaw) {
   }
   p.pose.t = Eigen::Vector3d(-com.x(), -com.y(), -min_z);
   return p;
+}
+
+// Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise.
+std::vector<Eigen::Vector2d> Hull(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (pts.size() < 3) return pts;
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i - 1]) <= 0) --k;
+    h[k++] = pts[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+double HullArea(const std::vector<Eigen::Vector2d>& h) {
+  double a = 0;
+  for (size_t i = 0; i < h.size(); ++i) {
+    const auto& p = h[i];
+    const auto& q = h[(i + 1) % h.size()];
+    a += p.x() * q.y() - q.x() * p.y();
+  }
+  return a / 2;
+}
+
+// Separating-axis test: true when some edge normal of either hull shows a gap >= clearance
+// (which bounds the true distance from below, so the hulls are at least that far apart).
+bool Apart(const std::vector<Eigen::Vector2d>& a, const Eigen::Vector2d& ca,
+           const std::vector<Eigen::Vector2d>& b, const Eigen::Vector2d& cb, double clearance) {
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto& h = pass == 0 ? a : b;
+    for (size_t i = 0; i < h.size(); ++i) {
+      const Eigen::Vector2d e = h[(i + 1) % h.size()] - h[i];
+      if (e.norm() < 1e-12) continue;
+      const Eigen::Vector2d n = Eigen::Vector2d(e.y(), -e.x()).normalized();
+      double lo_a = 1e300, hi_a = -1e300, lo_b = 1e300, hi_b = -1e300;
+      for (const auto& p : a) lo_a = std::min(lo_a, n.dot(p + ca)), hi_a = std::max(hi_a, n.dot(p + ca));
+      for (const auto& p : b) lo_b = std::min(lo_b, n.dot(p + cb)), hi_b = std::max(hi_b, n.dot(p + cb));
+      if (lo_b - hi_a >= clearance || lo_a - hi_b >= clearance) return true;
+    }
+  }
+  return false;
+}
+
+void SetFootprint(Placed& p) {
+  std::vector<Eigen::Vector2d> xy;
+  for (const Point& v : p.mesh.vertices) xy.push_back((p.pose * v.cast<double>()).head<2>());
+  p.hull = Hull(xy);
+  p.radius = 0;
+  for (const auto& q : p.hull) p.radius = std::max(p.radius, q.norm());
 }
 
 }  // namespace
@@ -124,15 +185,18 @@ Scene MakeClutter(const std::vector<SceneModel>& models, const ClutterOptions& o
       p.size_b = place_rng.Uniform(0.04, 0.15);
       p.mesh = Cylinder({0, 0, 0}, {0, 0, p.size_b}, p.size_a, 32);
     }
-    p.radius = p.size_a;
     placed.push_back(std::move(p));
   }
 
-  // Rejection sampling of circle centres in a square sized for ~40 % coverage; it grows by
-  // 10 % whenever an object finds no free spot in 200 tries.
+  // Rejection sampling of positions in a square sized for ~45 % footprint coverage; it grows by
+  // 10 % whenever an object finds no free spot in 200 tries. Disjoint bounding circles accept at
+  // once; otherwise the footprints must be apart by the clearance.
   double area = 0.0;
-  for (const Placed& p : placed) area += M_PI * (p.radius + o.clearance) * (p.radius + o.clearance);
-  double half = std::max(0.12, std::sqrt(2.5 * area) / 2);
+  for (Placed& p : placed) {
+    SetFootprint(p);
+    area += HullArea(p.hull);
+  }
+  double half = std::max(0.12, std::sqrt(area / 0.45) / 2);
   for (size_t i = 0; i < placed.size(); ++i) {
     Placed& p = placed[i];
     for (int attempt = 0;; ++attempt) {
@@ -140,8 +204,11 @@ Scene MakeClutter(const std::vector<SceneModel>& models, const ClutterOptions& o
       const double span = std::max(0.0, half - p.radius);
       const Eigen::Vector2d c(place_rng.Uniform(-span, span), place_rng.Uniform(-span, span));
       bool free = true;
-      for (size_t j = 0; j < i && free; ++j)
-        free = (c - placed[j].centre).norm() >= p.radius + placed[j].radius + o.clearance;
+      for (size_t j = 0; j < i && free; ++j) {
+        const Placed& q = placed[j];
+        free = (c - q.centre).norm() >= p.radius + q.radius + o.clearance ||
+               Apart(p.hull, c, q.hull, q.centre, o.clearance);
+      }
       if (!free) continue;
       p.centre = c;
       p.pose.t += Eigen::Vector3d(c.x(), c.y(), 0);
@@ -236,6 +303,9 @@ Scene MakeClutter(const std::vector<SceneModel>& models, const ClutterOptions& o
       e["unoccluded_fraction"] = double(unoccluded[i]) / double(o.points);
       e["visible_points"] = visible[i];
       e["bounding_circle"] = {{"centre", {p.centre.x(), p.centre.y()}}, {"radius", p.radius}};
+      nlohmann::ordered_json hull = nlohmann::ordered_json::array();
+      for (const auto& q : p.hull) hull.push_back({q.x() + p.centre.x(), q.y() + p.centre.y()});
+      e["footprint"] = hull;
       objects.push_back(e);
     } else {
       e["kind"] = p.kind == 1 ? "sphere" : "cylinder";

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "core/version.h"
 #include "scene/degrade.h"
 #include "scene/random.h"
@@ -68,14 +69,18 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
 
   Points points;
   if (model.mesh.faces.empty()) {
-    // A cloud-only model: draw the points (with replacement) from its cloud.
-    for (size_t i = 0; i < o.points && !model.mesh.vertices.empty(); ++i)
-      points.push_back(model.mesh.vertices[sample_rng.Index(model.mesh.vertices.size())].cast<double>());
+    // A cloud-only model: a random subset of its points (all of them when it has fewer).
+    std::vector<size_t> order(model.mesh.vertices.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const size_t take = std::min(o.points, order.size());
+    for (size_t i = 0; i < take; ++i) std::swap(order[i], order[i + sample_rng.Index(order.size() - i)]);
+    for (size_t i = 0; i < take; ++i) points.push_back(model.mesh.vertices[order[i]].cast<double>());
   } else {
     points = SampleSurface(model.mesh, o.points, sample_rng).points;
   }
   if (points.empty()) Fail(ExitCode::kDataErr, "model " + model.name + " has no surface to sample");
   for (auto& p : points) p = pose * p;
+  const size_t points_sampled = points.size();
 
   RangeSensor sensor = o.sensor_params;
   sensor.origin = o.sensor_origin ? *o.sensor_origin : c + Eigen::Vector3d(0, 0, o.sensor_distance);
@@ -90,6 +95,9 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   points = Select(points, OcclusionKeep(points, o.occlusion_axis, o.occlusion));
   points = Select(points, DropoutKeep(points.size(), o.dropout, drop_rng));
   const size_t visible = points.size();
+  if (visible < 3)
+    log::Warn("target: only " + std::to_string(visible) + " points left of " + model.name +
+              " (is it out of the sensor's view? check --sensor-origin, --fov, --translation)");
   AddNoise(points, o.noise, o.noise_kind, sensor.origin, noise_rng);
   if (o.voxel > 0) points = VoxelDownsample(points, o.voxel);
 
@@ -105,7 +113,7 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   j["sensor"] = o.sensor ? SensorJson(sensor) : nlohmann::ordered_json();
   j["noise_origin"] = {sensor.origin.x(), sensor.origin.y(), sensor.origin.z()};
   nlohmann::ordered_json d;
-  d["sampled_points"] = o.points;
+  d["sampled_points"] = points_sampled;
   d["range_image"] = o.sensor && o.range_image;
   d["noise"] = o.noise;
   d["noise_kind"] = o.noise_kind == NoiseKind::kUniform ? "uniform" : "gaussian";
@@ -117,7 +125,7 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   nlohmann::ordered_json obj;
   obj["model"] = model.name;
   PutPose(obj, pose);
-  obj["visible_fraction"] = double(visible) / double(o.points);
+  obj["visible_fraction"] = double(visible) / double(points_sampled);
   obj["visible_points"] = visible;
   j["objects"] = nlohmann::ordered_json::array({obj});
   return scene;

@@ -64,8 +64,8 @@ struct ClutterOptions {
   NoiseKind noise_kind = NoiseKind::kGaussian;
   double dropout = 0.0;
   double voxel = 0.0;
-  double clearance = 0.005;    ///< minimum gap between bounding circles (metres)
-  double elevation_deg = 55.0; ///< sensor elevation above the plane
+  double clearance = 0.005;    ///< minimum gap between footprints (metres)
+  double elevation_deg = 45.0; ///< sensor elevation above the plane
   RangeSensor sensor_params;   ///< fov and resolution; the origin is placed automatically
   std::optional<Eigen::Vector3d> sensor_origin;
   std::string cloud_name;

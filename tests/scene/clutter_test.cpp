@@ -51,18 +51,47 @@ TEST(Clutter, ObjectsRestOnThePlaneWithoutInterpenetration) {
       posed.push_back(p);
       tops.push_back(max_z);
     }
-    // No vertex of one instance inside another's bounding cylinder (1 mm tolerance).
+    // No vertex of one instance inside another's footprint prism (its plane footprint, a convex
+    // polygon, up to its top), by more than 1 mm.
     for (size_t a = 0; a < posed.size(); ++a)
       for (size_t b = 0; b < posed.size(); ++b) {
         if (a == b) continue;
-        const auto& circle = objects[b]["bounding_circle"];
-        const Eigen::Vector2d c(circle["centre"][0].get<double>(), circle["centre"][1].get<double>());
-        const double r = circle["radius"].get<double>();
-        for (const auto& p : posed[a])
-          ASSERT_FALSE((p.head<2>() - c).norm() < r - 1e-3 && p.z() < tops[b] - 1e-3)
-              << "seed " << seed << ": instance " << a << " inside " << b;
+        std::vector<Eigen::Vector2d> hull;
+        for (const auto& q : objects[b]["footprint"]) hull.emplace_back(q[0].get<double>(), q[1].get<double>());
+        ASSERT_GE(hull.size(), 3u);
+        for (const auto& p : posed[a]) {
+          bool inside = p.z() < tops[b] - 1e-3;
+          for (size_t i = 0; i < hull.size() && inside; ++i) {
+            const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i], d = p.head<2>() - hull[i];
+            inside = (e.x() * d.y() - e.y() * d.x()) / e.norm() > 1e-3;  // left of a ccw edge
+          }
+          ASSERT_FALSE(inside) << "seed " << seed << ": instance " << a << " inside " << b;
+        }
+        // The footprint holds the instance's own vertices (it is their hull).
+        if (a == 0)
+          for (const auto& p : posed[b])
+            for (size_t i = 0; i < hull.size(); ++i) {
+              const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i], d = p.head<2>() - hull[i];
+              ASSERT_GE((e.x() * d.y() - e.y() * d.x()) / e.norm(), -1e-6);
+            }
       }
   }
+}
+
+TEST(Clutter, ObjectsHideEachOther) {
+  // Over a few dense scenes seen at 45 degrees, some instances lose part of what they would show
+  // alone to the objects in front of them.
+  size_t occluded = 0, total = 0;
+  for (uint64_t seed : {1, 2, 3}) {
+    ClutterOptions o = Small(seed);
+    o.objects = 8;
+    const Scene scene = MakeClutter(AllBuiltins(), o);
+    for (const auto& obj : scene.truth["objects"]) {
+      ++total;
+      occluded += obj["visible_fraction"].get<double>() < 0.9 * obj["unoccluded_fraction"].get<double>();
+    }
+  }
+  EXPECT_GE(occluded, 3u) << "of " << total;
 }
 
 TEST(Clutter, VisibilityIsBookkeptPerInstance) {

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <tuple>
+
+#include "core/error.h"
 
 #include "scene/degrade.h"
 #include "scene/mesh_builder.h"
@@ -204,7 +207,8 @@ TEST(Target, SensorHidesTheMugsOuterWallFromAboveAndItsFloorFromTheSide) {
   }
   EXPECT_GT(floor, 100u) << "the inner floor is in plain view from above";
   o.sensor_origin = Eigen::Vector3d(0, -0.7, 0.05);
-  for (const Point& p : MakeTarget(m, o).cloud.points)
+  const Scene side = MakeTarget(m, o);
+  for (const Point& p : side.cloud.points)
     ASSERT_FALSE(std::abs(p.z() - 0.006) < 1e-6 && std::hypot(p.x(), p.y()) < 0.036)
         << "inner floor seen through the wall";
 }
@@ -248,6 +252,30 @@ TEST(Sensor, BinnedRayCastMatchesBruteForce) {
     }
     EXPECT_GT(visible, 150u) << name;
     EXPECT_LT(visible, 1350u) << name;
+  }
+}
+
+TEST(Target, CloudOnlyModelsGiveASubsetOfTheirPointsAndNoSensor) {
+  SceneModel cloud{"cloud", false, {}};
+  Rng rng(2);
+  for (int i = 0; i < 1000; ++i)
+    cloud.mesh.vertices.push_back(Point(float(rng.Uniform()), float(rng.Uniform()), float(rng.Uniform())) * 0.1f);
+  TargetOptions o;
+  o.pose = Pose();
+  o.points = 600;
+  const Scene s = MakeTarget(cloud, o);
+  ASSERT_EQ(s.cloud.size(), 600u);
+  std::set<std::tuple<float, float, float>> distinct;
+  for (const Point& p : s.cloud.points) distinct.insert({p.x(), p.y(), p.z()});
+  EXPECT_EQ(distinct.size(), 600u) << "drawn without replacement";
+  o.points = 4000;
+  EXPECT_EQ(MakeTarget(cloud, o).cloud.size(), 1000u);
+  o.sensor = true;
+  try {
+    MakeTarget(cloud, o);
+    ADD_FAILURE() << "the sensor needs faces";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kDataErr);
   }
 }
 

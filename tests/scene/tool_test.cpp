@@ -67,7 +67,16 @@ TEST_F(ToolCli, BadOptionsAreUsageErrors) {
   EXPECT_EQ(RunTool("target" + m + " --model mug --occlusion 1.5" + out), 64);
   EXPECT_EQ(RunTool("target" + m + " --model mug --pose \"1 2 3\"" + out), 64);
   EXPECT_EQ(RunTool("target --models " + (dir_ / "missing").string() + " --model mug" + out), 66);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --noise -1" + out), 64);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --fov \"200 40\" --sensor" + out), 64);
+  EXPECT_EQ(RunTool("clutter" + m + " --objects 0" + out), 64);
+  EXPECT_EQ(RunTool("clutter" + m + " --objects 3 --dropout 1" + out), 64);
   EXPECT_FALSE(fs::exists(dir_ / "x.pcd"));
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+  // Existing outputs are kept unless --force.
+  ASSERT_EQ(RunTool("target" + m + " --model mug" + out), 0);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --seed 2" + out), 73);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --seed 2 --force" + out), 0);
 }
 
 }  // namespace
