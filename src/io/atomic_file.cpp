@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/fault.h"
+#include "core/interrupt.h"
 
 namespace evorec::io {
 namespace {
@@ -38,10 +39,14 @@ bool ReadAll(int fd, size_t expected, std::string* out) {
   if (expected) out->reserve(expected);
   char buffer[1 << 16];
   for (;;) {
+    if (Interrupted()) {  // SIGINT/SIGTERM: stop a long read promptly
+      errno = EINTR;
+      return false;
+    }
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
     if (n == 0) return true;
     if (n < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR && !Interrupted()) continue;
       return false;
     }
     out->append(buffer, size_t(n));
@@ -76,8 +81,10 @@ std::string ResolveTarget(const std::string& path) {
 std::string ReadFile(const std::string& path) {
   std::string out;
   if (path == "-") {
-    if (!ReadAll(STDIN_FILENO, 0, &out))
+    if (!ReadAll(STDIN_FILENO, 0, &out)) {
+      if (Interrupted()) Fail(ExitCode::kInterrupted, "stdin: interrupted while reading");
       Fail(ExitCode::kNoInput, "stdin: cannot read: " + ErrnoText(errno));
+    }
     return out;
   }
   if (path.empty()) Fail(ExitCode::kNoInput, "empty file name; hint: give a path or - for stdin");
@@ -99,6 +106,7 @@ std::string ReadFile(const std::string& path) {
   const bool ok = ReadAll(fd, S_ISREG(st.st_mode) ? size_t(st.st_size) : 0, &out);
   const int err = errno;
   ::close(fd);
+  if (!ok && Interrupted()) Fail(ExitCode::kInterrupted, path + ": interrupted while reading");
   if (!ok) Fail(ExitCode::kNoInput, path + ": cannot read: " + ErrnoText(err));
   return out;
 }

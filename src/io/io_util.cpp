@@ -1,6 +1,8 @@
 // Shared reader helpers: see io_util.h.
 #include "io/io_util.h"
 
+#include "core/interrupt.h"
+
 #include <locale.h>
 #include <stdlib.h>
 
@@ -9,6 +11,10 @@
 #include <cstdio>
 
 namespace evorec::io::detail {
+
+void CheckInterrupt(const std::string& file) {
+  if (Interrupted()) Fail(ExitCode::kInterrupted, file + ": interrupted while reading");
+}
 
 std::string HumanBytes(double bytes) {
   static const char* const kUnits[] = {"B", "kB", "MB", "GB", "TB", "PB", "EB", "ZB"};

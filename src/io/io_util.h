@@ -24,6 +24,9 @@ std::string Extension(const std::string& path);
 /// What the first bytes look like ("PNG image", "PLY file", ...; "" when unknown).
 std::string Sniff(std::string_view data);
 
+/// Throws Error(kInterrupted) once SIGINT/SIGTERM arrived (polled by long read loops).
+void CheckInterrupt(const std::string& file);
+
 [[noreturn]] inline void DataError(const std::string& file, const std::string& message) {
   Fail(ExitCode::kDataErr, file + ": " + message);
 }

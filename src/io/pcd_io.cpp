@@ -212,6 +212,7 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
     while (lines.Next(&line)) {
       Split(line, &tok);
       if (tok.empty()) continue;
+      if ((read & 0xFFFF) == 0xFFFF) CheckInterrupt(file);
       const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
       if (read == points)
         DataError(file, at + "more data lines than POINTS " + std::to_string(points));

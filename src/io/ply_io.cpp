@@ -240,6 +240,7 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
                                 " rows, found " + std::to_string(r) + "; hint: the file is truncated");
           Split(line, &tok);
         } while (tok.empty());
+        if ((r & 0xFFFF) == 0xFFFF) CheckInterrupt(file);
         const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
         size_t t = 0;
         row.clear();

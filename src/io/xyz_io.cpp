@@ -19,6 +19,7 @@ Decoded DecodeXyz(const std::string& file, std::string_view data) {
   while (lines.Next(&line)) {
     Split(line, &tok, true);
     if (tok.empty() || tok[0].front() == '#') continue;
+    if ((cloud.points.size() & 0xFFFF) == 0xFFFF) CheckInterrupt(file);
     const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
     if (columns == 0) {
       columns = tok.size();

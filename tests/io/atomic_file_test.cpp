@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "core/interrupt.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io_test_util.h"
@@ -76,6 +77,17 @@ TEST(AtomicFile, UnwritableFolder) {
   EXPECT_TRUE(Throws([&] { WriteFileAtomic(dir / "ro/old.pcd", "new"); }, ExitCode::kCantCreate,
                      "Permission denied"));
   EXPECT_EQ(ReadFile(dir / "ro/old.pcd"), "old");
+}
+
+TEST(AtomicFile, F7InterruptStopsAReadWith130) {
+  TempDir dir;
+  Cloud c;
+  for (int i = 0; i < 70000; ++i) c.points.emplace_back(float(i), 0.f, 0.f);
+  WriteCloud(dir / "big.xyz", c);
+  RequestInterrupt();
+  EXPECT_TRUE(Throws([&] { ReadCloud(dir / "big.xyz"); }, ExitCode::kInterrupted, "interrupted while reading"));
+  ClearInterrupt();
+  EXPECT_EQ(ReadCloud(dir / "big.xyz").size(), 70000u);
 }
 
 TEST(AtomicFile, DashWritesStdout) {
