@@ -31,7 +31,7 @@ std::vector<Point> Subsample(const std::vector<Point>& points, size_t max_points
   if (max_points == 0 || points.size() <= max_points) return points;
   std::vector<Point> out;
   out.reserve(max_points);
-  // An irrational stride visits the cloud evenly without aliasing with scan-line structure.
+  // A fractional stride spreads the subsample over the whole file order (scan lines, faces).
   const double step = double(points.size()) / double(max_points);
   for (size_t i = 0; i < max_points; ++i) out.push_back(points[size_t(double(i) * step)]);
   return out;
@@ -67,7 +67,9 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   Cloud centred = Translated(target, target_centroid);
   centred.points = Subsample(centred.points, options_.max_target_points);
   centred.normals.clear();
-  backend_.SetTarget(centred);
+  Cloud search_target;
+  search_target.points = Subsample(centred.points, options_.search_target_points);
+  backend_.SetTarget(search_target);
   result.timing.prepare = MsSince(t0);
 
   // One box per (reference, swarm); rows of the batch are box-major.

@@ -19,7 +19,11 @@ struct RecognizerOptions {
   optim::Params search = optim::Params::Defaults(optim::Method::kPsoGlobal);
   int swarms = 1;                   ///< independent swarms (restarts run in parallel) per reference
   double translation_range = 0.1;   ///< ± box around the target centroid (m), the paper's 10 cm
-  size_t max_target_points = 4000;  ///< deterministic subsample above this
+  size_t max_target_points = 4000;  ///< deterministic subsample above this (ranking and ICP)
+  /// Target points the search evaluates (0 = max_target_points). Fewer points make each
+  /// generation cheaper, so the same time buys more swarms; the exact re-ranking and ICP then
+  /// use max_target_points.
+  size_t search_target_points = 1000;
   size_t max_reference_points = 4000;
   bool refine = true;               ///< ICP on the exact fitness after the search
   int refine_candidates = 3;        ///< top references (by exact fitness) refined before ranking

@@ -1,0 +1,18 @@
+// The result JSON of interface.md, shared by `recognize` and `detect`.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/pose.h"
+
+namespace evorec::cli {
+
+/// {"R": row-major 9, "t": 3, "T": row-major 16}.
+nlohmann::ordered_json PoseJson(const Pose& pose);
+/// The skeleton every result starts from: version, command, status, seed.
+nlohmann::ordered_json ResultSkeleton(const std::string& command, const std::string& status, uint64_t seed);
+/// Writes `result` to `path` ("-" or empty = stdout), atomically; refuses to overwrite an input.
+void EmitResult(const nlohmann::ordered_json& result, const std::string& path,
+                const std::vector<std::string>& inputs);
+
+}  // namespace evorec::cli
