@@ -11,6 +11,7 @@
 #include <pcl/registration/ia_ransac.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <chrono>
@@ -370,25 +371,31 @@ FpfhResult AlignFpfh(const Cloud& model, const Cloud& target, const FpfhOptions&
 
   pcl::KdTreeFLANN<PointT> model_tree;
   model_tree.setInputCloud(model_pcl);
+  // The same model index for ICP's correspondences (built once, reused).
+  pcl::search::KdTree<PointT>::Ptr model_search(new pcl::search::KdTree<PointT>);
+  model_search->setInputCloud(model_pcl);
   Eigen::Matrix4f best_T = c.T;
   Fit best_fit = TargetFitness(*target_pcl, model_tree, c.T, s.max_correspondence);
 
   if (options.icp_iterations > 0) {
     const Clock::time_point icp_start = Clock::now();
+    // ICP runs target -> model, the direction of the paper's fitness: every target point of a
+    // partial scan has a counterpart on the model, while model points hidden in the scan would
+    // pull a model -> target ICP towards the scan's border.
     pcl::IterativeClosestPoint<PointT, PointT> icp;
-    icp.setInputSource(m.points);
-    icp.setInputTarget(target_pcl);
+    icp.setInputSource(t.points);
+    icp.setInputTarget(model_pcl);
+    icp.setSearchMethodTarget(model_search, true);
     icp.setMaxCorrespondenceDistance(s.icp_max_correspondence);
     icp.setMaximumIterations(options.icp_iterations);
     icp.setTransformationEpsilon(1e-10);
     icp.setEuclideanFitnessEpsilon(1e-12);
     CloudT aligned;
-    icp.align(aligned, c.T);
+    icp.align(aligned, Eigen::Matrix4f(c.T.inverse()));
     if (icp.hasConverged()) {
-      const Eigen::Matrix4f T = icp.getFinalTransformation();
+      const Eigen::Matrix4f T = icp.getFinalTransformation().inverse();
       const Fit fit = TargetFitness(*target_pcl, model_tree, T, s.max_correspondence);
-      // ICP minimises the model-to-target distance; keep it only when the paper's
-      // target-to-model fitness agrees that it helped.
+      // Keep ICP only when the fitness on all target points agrees that it helped.
       if (fit.fitness <= best_fit.fitness) best_T = T, best_fit = fit, r.icp_used = true;
     }
     r.timing_ms.icp = MsSince(icp_start);
