@@ -83,6 +83,40 @@ TEST_F(CmdEval, SummaryOverPairs) {
   EXPECT_EQ(j["pairs"].size(), 3u);
 }
 
+TEST_F(CmdEval, SummaryOverFoldersPairsTruthWithResultFiles) {
+  fs::create_directories(dir_ / "truth");
+  fs::create_directories(dir_ / "results");
+  // The truth's "models" field is relative to its own folder: point it back at scenes/models.
+  nlohmann::json gt = gt_;
+  gt["models"] = (fs::path(EVOREC_SOURCE_DIR) / "scenes" / "models").string();
+  for (const char* name : {"s1", "s2"}) std::ofstream(dir_ / "truth" / (std::string(name) + "_truth.json")) << gt.dump();
+  fs::rename(ResultFile("x.json", 0.0), dir_ / "results" / "s1_result.json");
+  fs::rename(ResultFile("y.json", 0.2), dir_ / "results" / "s2_result.json");
+  const std::string out = (dir_ / "f.json").string();
+  ASSERT_EQ(RunEval({"--summary", "--truth", (dir_ / "truth").string(), "--result", (dir_ / "results").string(),
+                     "--json", out}),
+            0);
+  const auto j = ReadOut("f.json");
+  EXPECT_EQ(j["summary"]["pairs"].get<int>(), 2);
+  EXPECT_NEAR(j["summary"]["success_rate"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(j["summary"]["te_m"]["median"].get<double>(), 0.1, 1e-9);  // of 0 and 0.2
+}
+
+TEST_F(CmdEval, ExportsBopCsv) {
+  const std::string csv = (dir_ / "r.csv").string();
+  ASSERT_EQ(RunEval({"--truth", truth_, "--result", ResultFile("r.json", 0.0), "--json", (dir_ / "e.json").string(),
+                     "--bop", csv, "--scene-id", "4", "--im-id", "2"}),
+            0);
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, "scene_id,im_id,obj_id,score,R,t,time");
+  // mug is the last of the 10 names in alphabetical order; no timing in the result: time -1.
+  EXPECT_EQ(row.rfind("4,2,10,0.9,", 0), 0u) << row;
+  EXPECT_EQ(row.substr(row.size() - 3), ",-1") << row;
+}
+
 TEST_F(CmdEval, BadInputsGiveTheirExitCodes) {
   const std::string r = ResultFile("r.json", 0.0);
   EXPECT_EQ(RunEval({"--truth", (dir_ / "none.json").string(), "--result", r}), 66);
