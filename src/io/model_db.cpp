@@ -90,6 +90,8 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
         if (!v.is_number_integer() || v.get<int64_t>() < 3 || v.get<int64_t>() > 100000000)
           JsonError(json_path, key, "expected an integer from 3 to 100000000, found " + v.dump());
         e.points = size_t(v.get<int64_t>());
+      } else if (it.key() == "description") {
+        if (!v.is_string()) JsonError(json_path, key, "expected a string, found " + v.dump());
       } else {
         warnings->push_back(json_path + ": " + key + ": unknown key ignored");
       }
