@@ -12,5 +12,4 @@
 #define EVOREC_GROUP_X() ((int)get_group_id(0))
 #define EVOREC_GROUP_Y() ((int)get_group_id(1))
 #define EVOREC_GLOBAL_ID() ((int)get_global_id(0))
-#define EVOREC_FLOOR(x) floor(x)
 #endif

@@ -48,7 +48,8 @@ EVOREC_FUNC float evorec_field_sample(EVOREC_GLOBAL const float* field, int nx, 
   float cy = evorec_clampf(uy, 0.0f, (float)(ny - 1));
   float cz = evorec_clampf(uz, 0.0f, (float)(nz - 1));
   float ex = (ux - cx) * voxel, ey = (uy - cy) * voxel, ez = (uz - cz) * voxel;
-  int ix = (int)EVOREC_FLOOR(cx), iy = (int)EVOREC_FLOOR(cy), iz = (int)EVOREC_FLOOR(cz);
+  /* c >= 0 after the clamp, so truncation is floor (and needs no libm call on the host). */
+  int ix = (int)cx, iy = (int)cy, iz = (int)cz;
   ix = ix > nx - 2 ? nx - 2 : ix;
   iy = iy > ny - 2 ? ny - 2 : iy;
   iz = iz > nz - 2 ? nz - 2 : iz;

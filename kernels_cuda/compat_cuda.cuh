@@ -12,5 +12,4 @@
 #define EVOREC_GROUP_X() ((int)blockIdx.x)
 #define EVOREC_GROUP_Y() ((int)blockIdx.y)
 #define EVOREC_GLOBAL_ID() ((int)(blockIdx.x * blockDim.x + threadIdx.x))
-#define EVOREC_FLOOR(x) floorf(x)
 #endif

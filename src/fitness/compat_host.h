@@ -5,7 +5,6 @@
 
 #define EVOREC_GLOBAL
 #define EVOREC_FUNC static inline
-#define EVOREC_FLOOR(x) std::floor(x)
 #include "abi.h"
 #include "fitness_math.h"
 
