@@ -2,3 +2,9 @@
 add_executable(evorec-bench main.cpp bench_fitness.cpp)
 target_link_libraries(evorec-bench PRIVATE evorec_fitness CLI11::CLI11)
 evorec_target(evorec-bench)
+# The device-loop tables, when the resident layer is built.
+if(TARGET evorec_resident)
+  target_sources(evorec-bench PRIVATE bench_resident.cpp)
+  target_link_libraries(evorec-bench PRIVATE evorec_resident)
+  target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RESIDENT=1)
+endif()

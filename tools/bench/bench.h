@@ -21,6 +21,9 @@ struct Table {
 };
 /// Tables linked into evorec-bench (each bench_<name>.cpp provides one Make<Name>Table()).
 Table MakeFitnessTable();
+#ifdef EVOREC_BENCH_RESIDENT
+Table MakeResidentTable();  ///< bench_resident.cpp: host loop vs device loop (src/resident)
+#endif
 
 inline double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();

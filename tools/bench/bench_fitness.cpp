@@ -4,6 +4,7 @@
 // measured in the same run (extrapolated from a subset of poses when marked "est.").
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -218,7 +219,7 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
     double setup = 0, total = 0;
     int gens_run = 0;
     size_t bytes = 0;
-    double one_call = 0;
+    double one_call = 0, cpu = 0;
     bool one_call_est = false;
   };
   auto run = [&](const std::string& bk, Strategy s, int threads) {
@@ -234,12 +235,14 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
     b->EvaluateTargetCentric(gens[0], f);       // warm-up of a full generation
     double budget = 10 * o.budget;
     t0 = Now();
+    std::clock_t c0 = std::clock();
     for (int g = 0; g < kGenerations; ++g) {
       b->EvaluateTargetCentric(gens[g], f);
       r.gens_run = g + 1;
       if (Now() - t0 > budget && g + 1 < kGenerations) break;
     }
     r.total = (Now() - t0) * kGenerations / r.gens_run;
+    r.cpu = double(std::clock() - c0) / CLOCKS_PER_SEC * kGenerations / r.gens_run;
     r.bytes = b->DeviceBytes();
     if (threads != 1) {  // the kernels alone: every generation's poses in one call
       std::vector<PoseQuery> all;
@@ -256,16 +259,18 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
   for (const std::string& bk : backends) {
     for (const std::string& st : o.strategies) rows.push_back(run(bk, st == "field" ? Strategy::kField : Strategy::kExact, o.threads));
   }
-  std::printf("\n### Paper workload: %d references x %d particles x %d generations (~4k points each, %d poses per call)\n\n",
+  std::printf("\n### Paper workload: %d references x %d particles x %d generations (~4k points each, %d poses per call)\n"
+              "(process CPU s: CPU time of all threads during the 90 calls; on a shared machine wall time / CPU time\n"
+              "shows the contention)\n\n",
               kRefs, kParticles, kGenerations, kRefs * kParticles);
-  std::printf("| backend / strategy | setup ms (fields, upload) | workload ms (90 calls) | ms per generation | speed-up | all poses in one call, ms | device bytes | note |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf("| backend / strategy | setup ms (fields, upload) | workload ms (90 calls) | ms per generation | speed-up | process CPU s | all poses in one call, ms | device bytes | note |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     std::string note = r.gens_run < kGenerations ? "est. from " + std::to_string(r.gens_run) + " generations" : "";
     if (r.one_call_est) note += (note.empty() ? "" : "; ") + std::string("one call est. from a subset");
     char one[32] = "-";
     if (r.one_call > 0) std::snprintf(one, sizeof one, "%.4g", 1e3 * r.one_call);
-    std::printf("| %s | %.1f | %.4g | %.4g | %.3gx | %s | %s | %s |\n", r.name.c_str(), 1e3 * r.setup, 1e3 * r.total,
-                1e3 * r.total / kGenerations, base.total / r.total, one, Si(double(r.bytes)).c_str(), note.c_str());
+    std::printf("| %s | %.1f | %.4g | %.4g | %.3gx | %.3g | %s | %s | %s |\n", r.name.c_str(), 1e3 * r.setup, 1e3 * r.total,
+                1e3 * r.total / kGenerations, base.total / r.total, r.cpu, one, Si(double(r.bytes)).c_str(), note.c_str());
   }
   std::fflush(stdout);
 }

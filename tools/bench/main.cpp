@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
   bool quick = false;
   app.add_flag("--quick", quick, "small sizes and short timings (a smoke run)");
   std::vector<Table> tables = {MakeFitnessTable()};
+#ifdef EVOREC_BENCH_RESIDENT
+  tables.push_back(MakeResidentTable());
+#endif
   std::vector<std::pair<CLI::App*, TableRunner>> runners;
   for (Table& t : tables) {
     CLI::App* sub = app.add_subcommand(t.name, "the " + t.name + " table");
