@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "optim/encoding.h"
 #include "recognize/icp.h"
+#ifdef EVOREC_HAVE_RESIDENT
+#include "core/log.h"
+#include "resident/resident.h"
+#endif
 
 namespace evorec::recognize {
 namespace {
@@ -53,6 +58,30 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     backend_.AddReference(upload);
     references_.push_back(std::move(ref));
   }
+#ifdef EVOREC_HAVE_RESIDENT
+  // The device loop holds its own copy of the references (same points, same field geometry).
+  const std::string kind = backend_.name();
+  std::string why;
+  if (options_.device_loop && backend_.strategy() == fitness::Strategy::kField &&
+      (kind == "cuda" || kind == "opencl") && resident::Supports(options_.search, &why)) {
+    try {
+      resident::EngineOptions eo;
+      eo.kind = kind == "cuda" ? resident::DeviceKind::kCuda : resident::DeviceKind::kOpenCL;
+      std::shared_ptr<resident::Engine> engine = resident::CreateEngine(eo);
+      for (const Reference& ref : references_) {
+        Cloud upload;
+        upload.points = ref.points;
+        engine->AddReference(upload);
+      }
+      engine_ = std::move(engine);
+    } catch (const Error& e) {
+      log::Warn(std::string("device loop unavailable, using the host loop: ") + e.what());
+    }
+  } else if (options_.device_loop) {
+    log::Warn("device loop needs a cuda or opencl backend with the field strategy" +
+              (why.empty() ? std::string() : " and a search it can run (" + why + ")") + "; using the host loop");
+  }
+#endif
 }
 
 RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress& progress) {
@@ -69,7 +98,13 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   centred.normals.clear();
   Cloud search_target;
   search_target.points = Subsample(centred.points, options_.search_target_points);
-  backend_.SetTarget(search_target);
+  if (engine_) {
+#ifdef EVOREC_HAVE_RESIDENT
+    engine_->SetTarget(search_target);
+#endif
+  } else {
+    backend_.SetTarget(search_target);
+  }
   result.timing.prepare = MsSince(t0);
 
   // One box per (reference, swarm); rows of the batch are box-major.
@@ -88,7 +123,25 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     f.assign(values.begin(), values.end());
   };
   t0 = std::chrono::steady_clock::now();
-  const optim::RunResult run = optim::Optimize(options_.search, boxes, batch, progress);
+  optim::RunResult run;
+#ifdef EVOREC_HAVE_RESIDENT
+  if (engine_) {
+    std::vector<int> swarm_reference(boxes.size());
+    for (size_t s = 0; s < boxes.size(); ++s) swarm_reference[s] = int(s) / swarms;
+    resident::ResidentResult dev = engine_->Run(options_.search, boxes, swarm_reference);
+    run.swarms = std::move(dev.swarms);
+    run.generations = dev.generations;
+    run.evaluations = dev.evaluations;
+    run.fitness_calls = 1;
+    result.device_loop = true;
+    if (progress) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const optim::SwarmResult& sw : run.swarms) best = std::min(best, sw.best_f);
+      progress(run.generations, best);
+    }
+  }
+#endif
+  if (!engine_) run = optim::Optimize(options_.search, boxes, batch, progress);
   result.timing.search = MsSince(t0);
   result.status = run.status;
   result.generations = run.generations;

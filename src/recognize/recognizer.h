@@ -13,6 +13,10 @@
 #include "io/model_db.h"
 #include "optim/optimizer.h"
 
+namespace evorec::resident {
+class Engine;
+}  // namespace evorec::resident
+
 namespace evorec::recognize {
 
 struct RecognizerOptions {
@@ -27,6 +31,9 @@ struct RecognizerOptions {
   size_t max_reference_points = 4000;
   bool refine = true;               ///< ICP on the exact fitness after the search
   int refine_candidates = 3;        ///< top references (by exact fitness) refined before ranking
+  /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
+  /// the field strategy and the search has no polish or time budget; else the host loop.
+  bool device_loop = false;
 };
 
 /// One reference's best alignment; `pose` maps model-file coordinates to target coordinates.
@@ -49,6 +56,7 @@ struct RecognizeResult {
   optim::Status status = optim::Status::kOk;
   int generations = 0;
   uint64_t evaluations = 0;
+  bool device_loop = false;  ///< the search ran on the device (RecognizerOptions::device_loop)
   TimingMs timing;
   DropCounts dropped;
   std::vector<std::string> warnings;
@@ -75,6 +83,7 @@ class Recognizer {
   fitness::Backend& backend_;
   RecognizerOptions options_;
   std::vector<Reference> references_;
+  std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
 };
 
 /// Deterministic subsample of at most `max_points` points (a fixed stride walk).

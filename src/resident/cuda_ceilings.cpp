@@ -1,7 +1,7 @@
 // The card's ceilings for evorec-bench, measured in the same run as the workloads: a large
 // device-to-device copy (bytes read + written), trilinear gathers with 8 scattered loads from an
 // L2-resident field, and the same lookups through a 3-D texture with hardware filtering.
-#include <cuda_runtime_api.h>
+#include <cuda_runtime.h>
 
 #include <algorithm>
 #include <cstring>

@@ -1,1 +1,7 @@
-evorec_test(test_resident SOURCES resident_test.cpp LIBS evorec_resident evorec_fitness evorec_optim)
+set(_sources resident_test.cpp)
+set(_libs evorec_resident evorec_fitness evorec_optim)
+if(TARGET evorec_recognize)  # the recognizer's device_loop option
+  list(APPEND _sources recognize_device_test.cpp)
+  list(APPEND _libs evorec_recognize)
+endif()
+evorec_test(test_resident SOURCES ${_sources} LIBS ${_libs})
