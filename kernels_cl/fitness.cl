@@ -162,3 +162,48 @@ EVOREC_KERNEL void evorec_reduce(EVOREC_GLOBAL const float* partial, int chunks,
   result[2 * j] = c > 0.0f ? s / c : empty_value;
   result[2 * j + 1] = in;
 }
+
+/* Field construction on the device: each sample's exact squared distance to the data cloud, by
+   the same tiled brute force as evorec_exact; samples are x fastest, then y, then z. */
+EVOREC_BLOCK_KERNEL evorec_field_build(EVOREC_GLOBAL float* buf, int data_offset, int data_count,
+                                       int field_offset, int nx, int ny, int nz, float ox, float oy,
+                                       float oz, float voxel) {
+  EVOREC_LOCAL float sx[EVOREC_TILE];
+  EVOREC_LOCAL float sy[EVOREC_TILE];
+  EVOREC_LOCAL float sz[EVOREC_TILE];
+  const int lid = EVOREC_LOCAL_ID(), block = EVOREC_GROUP_X();
+  const int total = nx * ny * nz;
+  float qx[EVOREC_QPT], qy[EVOREC_QPT], qz[EVOREC_QPT], best[EVOREC_QPT];
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    int i = block * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
+    int x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
+    qx[k] = ox + (float)x * voxel;
+    qy[k] = oy + (float)y * voxel;
+    qz[k] = oz + (float)z * voxel;
+    best[k] = EVOREC_FAR;
+  }
+  for (int base = 0; base < data_count; base += EVOREC_TILE) {
+    EVOREC_BARRIER();
+    for (int i = lid; i < EVOREC_TILE; i += EVOREC_BLOCK) {
+      if (base + i < data_count) {
+        int b = 4 * (data_offset + base + i);
+        sx[i] = buf[b];
+        sy[i] = buf[b + 1];
+        sz[i] = buf[b + 2];
+      }
+    }
+    EVOREC_BARRIER();
+    const int n = data_count - base < EVOREC_TILE ? data_count - base : EVOREC_TILE;
+    for (int i = 0; i < n; ++i) {
+      const float px = sx[i], py = sy[i], pz = sz[i];
+#pragma unroll
+      for (int k = 0; k < EVOREC_QPT; ++k) {
+        best[k] = evorec_minf(best[k], evorec_dist2(qx[k], qy[k], qz[k], px, py, pz));
+      }
+    }
+  }
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    int i = block * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
+    if (i < total) buf[field_offset + i] = best[k];
+  }
+}

@@ -169,6 +169,37 @@ EVOREC_BLOCK_KERNEL evorec_search_eval(EVOREC_GLOBAL const float* buf,
   if (lid == 0) partial[blk] = sum;
 }
 
+/* CPU-friendly evaluation: one work-item per particle walks all target points (no barriers; the
+   compiler vectorizes across particles), writing the whole sum as the particle's chunk 0. */
+EVOREC_KERNEL void evorec_search_eval_rows(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* tmpl,
+                                           EVOREC_GLOBAL const int* cfg, EVOREC_GLOBAL const int* ref,
+                                           EVOREC_GLOBAL const int* running, EVOREC_GLOBAL const float* pose,
+                                           EVOREC_GLOBAL float* partial) {
+  const int p = EVOREC_GLOBAL_ID();
+  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP], S = cfg[EVOREC_CFG_SWARMS];
+  EVOREC_GLOBAL const evorec_job* job;
+  EVOREC_GLOBAL const float* field;
+  float m[12];
+  evorec_real sum = EVOREC_R(0.0);
+  int k, i, nx, ny, nz;
+  if (p >= S * P || !running[p / P]) return;
+  job = tmpl + ref[p / P];
+  field = buf + job->field_offset;
+  nx = job->dims[0];
+  ny = job->dims[1];
+  nz = job->dims[2];
+  for (k = 0; k < 12; ++k) m[k] = pose[12 * p + k];
+  for (i = 0; i < job->query_count; ++i) {
+    const int b = 4 * (job->query_offset + i);
+    float qx, qy, qz;
+    evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx, &qy, &qz);
+    sum += evorec_field_sample(field, nx, ny, nz, job->origin[0], job->origin[1], job->origin[2], job->voxel,
+                               job->inv_voxel, qx, qy, qz);
+  }
+  partial[p * chunks] = (float)sum;
+  for (k = 1; k < chunks; ++k) partial[p * chunks + k] = 0.0f;
+}
+
 /* Absorbs generation g of swarm s (fitness = sum of its partials / target points) and, unless it
    stopped or g is the last generation, moves it to g + 1. Run by one block of nt work-items;
    lflag is one local int. Reads partials through a volatile pointer: in the fused kernel other

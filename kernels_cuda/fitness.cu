@@ -30,3 +30,12 @@ cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, floa
   evorec_reduce<<<(njobs + threads - 1) / threads, threads, 0, stream>>>(partial, chunks, njobs, empty_value, result);
   return cudaGetLastError();
 }
+
+cudaError_t EvorecLaunchFieldBuild(float* buf, int data_offset, int data_count, int field_offset, const int* dims,
+                                   const float* origin, float voxel, cudaStream_t stream) {
+  const long total = static_cast<long>(dims[0]) * dims[1] * dims[2];
+  const unsigned blocks = static_cast<unsigned>((total + EVOREC_CHUNK - 1) / EVOREC_CHUNK);
+  evorec_field_build<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, data_offset, data_count, field_offset, dims[0], dims[1],
+                                                          dims[2], origin[0], origin[1], origin[2], voxel);
+  return cudaGetLastError();
+}

@@ -12,3 +12,6 @@ cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* 
 /// evorec_reduce: one thread per job, writes (fitness, inliers) pairs to result.
 cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
                                cudaStream_t stream);
+/// evorec_field_build: fills buf[field_offset ..] with the field of the data cloud at data_offset.
+cudaError_t EvorecLaunchFieldBuild(float* buf, int data_offset, int data_count, int field_offset, const int* dims,
+                                   const float* origin, float voxel, cudaStream_t stream);

@@ -40,6 +40,65 @@ cudaError_t EvorecSearchFused(int g, const float* buf, const evorec_job* tmpl, f
   return cudaGetLastError();
 }
 
+// Texture variant (CUDA only): the same fused launch, but each lookup is one tex3D with hardware
+// trilinear filtering (8-bit fractional weights, so values differ slightly from
+// evorec_field_sample); outside the grid it clamps to the box and adds the squared distance.
+static __device__ __forceinline__ float EvorecTexSample(cudaTextureObject_t tex, const evorec_job* job, float x,
+                                                        float y, float z) {
+  const float ih = job->inv_voxel, h = job->voxel;
+  const float ux = (x - job->origin[0]) * ih, uy = (y - job->origin[1]) * ih, uz = (z - job->origin[2]) * ih;
+  const float cx = evorec_clampf(ux, 0.0f, (float)(job->dims[0] - 1));
+  const float cy = evorec_clampf(uy, 0.0f, (float)(job->dims[1] - 1));
+  const float cz = evorec_clampf(uz, 0.0f, (float)(job->dims[2] - 1));
+  const float ex = (ux - cx) * h, ey = (uy - cy) * h, ez = (uz - cz) * h;
+  return tex3D<float>(tex, cx + 0.5f, cy + 0.5f, cz + 0.5f) + (ex * ex + ey * ey + ez * ez);
+}
+
+extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
+    evorec_search_fused_tex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
+                            float* partial, int* counter, EVOREC_STATE_PARAMS) {
+  __shared__ float lsum[EVOREC_BLOCK];
+  __shared__ int lflag, llast;
+  const int blk = blockIdx.x, lid = threadIdx.x;
+  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
+  const int p = blk / chunks, s = p / P, chunk = blk - p * chunks;
+  if (!running[s]) return;
+  const evorec_job* job = tmpl + ref[s];
+  const cudaTextureObject_t tex = texs[ref[s]];
+  float m[12], sum = 0.0f;
+  for (int k = 0; k < 12; ++k) m[k] = pose[12 * p + k];
+#pragma unroll
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    const int i = chunk * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
+    if (i < job->query_count) {
+      const int b = 4 * (job->query_offset + i);
+      float qx, qy, qz;
+      evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx, &qy, &qz);
+      sum += EvorecTexSample(tex, job, qx, qy, qz);
+    }
+  }
+  sum = evorec_search_block_sum(lsum, lid, sum);
+  if (lid == 0) {
+    partial[blk] = sum;
+    __threadfence();
+    llast = atomicAdd(counter + s, 1) == P * chunks - 1;
+    if (llast) {
+      counter[s] = 0;
+      __threadfence();
+    }
+  }
+  __syncthreads();
+  if (!llast) return;
+  evorec_search_step_swarm(s, g, lid, EVOREC_BLOCK, &lflag, tmpl, partial, EVOREC_STATE_ARGS);
+}
+
+cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
+                                 float* partial, int* counter, const EvorecSearchState& st, int blocks,
+                                 cudaStream_t stream) {
+  evorec_search_fused_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(g, buf, tmpl, texs, partial, counter, EVOREC_ST(st));
+  return cudaGetLastError();
+}
+
 namespace {
 
 // A cheap integer hash: positions that no cache can predict.

@@ -31,6 +31,11 @@ cudaError_t EvorecSearchStep(int g, const evorec_job* tmpl, const float* partial
 cudaError_t EvorecSearchFused(int g, const float* buf, const evorec_job* tmpl, float* partial, int* counter,
                               const EvorecSearchState& st, int blocks, cudaStream_t stream);
 
+/// The fused launch with field lookups through 3-D textures, texs[r] for reference r.
+cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
+                                 float* partial, int* counter, const EvorecSearchState& st, int blocks,
+                                 cudaStream_t stream);
+
 /// Ceiling: `lookups` trilinear samples (evorec_field_sample, 8 scattered loads each) at hashed
 /// positions inside a field of dims[0..2] floats; one float per thread into out.
 cudaError_t EvorecGatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int threads,

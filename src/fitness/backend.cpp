@@ -54,11 +54,19 @@ std::unique_ptr<Backend> CreateBackend(const BackendOptions& options, std::strin
   {
     std::string why;
     if (!ListOpenClDevices(&why).empty()) {
-      auto b = CreateOpenClBackend(options);
-      if (note) *note = "backend auto: opencl on " + b->device() + " (" + skipped.substr(0, skipped.size() - 2) + ")";
-      return b;
+      // A device that lists but cannot build or allocate must not stop `auto` (F4/F5): warn
+      // once and fall back to the CPU, as for CUDA above.
+      try {
+        auto b = CreateOpenClBackend(options);
+        if (note) *note = "backend auto: opencl on " + b->device() + " (" + skipped.substr(0, skipped.size() - 2) + ")";
+        return b;
+      } catch (const Error& e) {
+        log::Warn(std::string("OpenCL present but unusable, falling back: ") + e.what());
+        skipped += "opencl: unusable; ";
+      }
+    } else {
+      skipped += "opencl: " + why + "; ";
     }
-    skipped += "opencl: " + why + "; ";
   }
 #else
   skipped += "opencl: not built; ";

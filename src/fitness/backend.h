@@ -28,12 +28,17 @@ struct ReferenceCentricOptions {
   float viewpoint[3] = {0, 0, 0};
 };
 
+/// Where fields are computed: auto = on the device for GPUs (brute force, fast there), on the
+/// host for CPU devices (kd-tree); host/device force one.
+enum class FieldBuild { kAuto, kHost, kDevice };
+
 struct BackendOptions {
   BackendKind kind = BackendKind::kAuto;
   Strategy strategy = Strategy::kField;
   float field_voxel = 0.0f;  ///< field resolution (m); 0 picks the measured default
   int threads = 0;           ///< CPU threads; 0 = all cores
   int device_index = 0;      ///< GPU / OpenCL device ordinal
+  FieldBuild field_build = FieldBuild::kAuto;  ///< where fields are built
 };
 
 /// Geometry and size of a squared-distance field (all zero when the strategy builds none).

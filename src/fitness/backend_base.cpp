@@ -13,7 +13,7 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
   inliers.assign(queries.size(), 0);
   if (queries.empty()) return;
   params.field = strategy_ == Strategy::kField;
-  if (params.field) layout_.EnsureFields(reference_centric);
+  if (params.field) layout_.EnsureFields(reference_centric, &BackendBase::Policy, this);
   layout_.MakeJobs(queries, reference_centric, params.visibility != 0, jobs_, params.max_query);
   Run(jobs_, params, fitness, inliers);
 }

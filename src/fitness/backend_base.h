@@ -22,7 +22,7 @@ struct RunParams {
 class BackendBase : public Backend {
  public:
   explicit BackendBase(const BackendOptions& options)
-      : layout_(options.field_voxel, options.threads), strategy_(options.strategy) {}
+      : layout_(options.field_voxel, options.threads), field_build_(options.field_build), strategy_(options.strategy) {}
   Strategy strategy() const override { return strategy_; }
   int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
@@ -40,9 +40,15 @@ class BackendBase : public Backend {
   /// Evaluates `jobs` with the static buffer of layout_; fills one fitness and inlier count each.
   virtual void Run(const std::vector<evorec_job>& jobs, const RunParams& params, std::vector<float>& fitness,
                    std::vector<uint32_t>& inliers) = 0;
+  /// Whether the device computes this field (GPU backends override; the CPU never does).
+  virtual bool BuildOnDevice(const FieldInfo& info, int points) const { return false; }
   Layout layout_;
+  FieldBuild field_build_;
 
  private:
+  static bool Policy(const FieldInfo& info, int points, const void* self) {
+    return static_cast<const BackendBase*>(self)->BuildOnDevice(info, points);
+  }
   void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, RunParams params,
                 std::vector<float>& fitness, std::vector<uint32_t>& inliers);
   Strategy strategy_;

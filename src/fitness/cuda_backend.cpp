@@ -99,6 +99,13 @@ class CudaBackend final : public BackendBase {
            std::vector<uint32_t>& inliers) override {
     Check(cudaSetDevice(device_), "cudaSetDevice");
     Upload();
+    for (const Layout::PendingField& f : layout_.TakePendingFields()) {
+      LaunchCheck(FaultHit("kernel_launch") ? cudaErrorLaunchFailure
+                                            : EvorecLaunchFieldBuild(static_buf_.as<float>(), static_cast<int>(f.points / 4),
+                                                                     f.count, static_cast<int>(f.field), f.info.dims,
+                                                                     f.info.origin, f.info.voxel, stream_),
+                  "evorec_field_build");
+    }
     const int chunks = (p.max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
     size_t done = 0;
     while (done < jobs.size()) {
@@ -143,6 +150,11 @@ class CudaBackend final : public BackendBase {
     }
   }
 
+  bool BuildOnDevice(const FieldInfo& info, int points) const override {
+    if (field_build_ != FieldBuild::kAuto) return field_build_ == FieldBuild::kDevice;
+    return static_cast<double>(info.bytes / 4) * points <= 4e11;  // about 0.1 s of brute force
+  }
+
  private:
   void LaunchCheck(cudaError_t e, const char* kernel) {
     if (e != cudaSuccess) {
@@ -165,6 +177,7 @@ class CudaBackend final : public BackendBase {
         Fail(ExitCode::kTempFail, m.str());
       }
       from = 0;
+      layout_.MarkDeviceFieldsStale();
     }
     Check(cudaMemcpy(static_buf_.as<float>() + from, data.data() + from, (data.size() - from) * sizeof(float),
                      cudaMemcpyHostToDevice),

@@ -105,6 +105,7 @@ void Layout::Compact() {
     e.points = AppendFloats(old.data() + e.points, 4 * static_cast<size_t>(e.count));
     e.normals = AppendFloats(old.data() + e.normals, 4 * static_cast<size_t>(e.count));
     if (e.field >= 0) e.field = static_cast<long>(AppendFloats(old.data() + e.field, e.info.bytes / 4));
+    e.pending = e.on_device && e.field >= 0;  // the whole buffer is re-uploaded: compute it again
   };
   for (Entry& e : refs_) move(e);
   if (target_.count > 0) move(target_);
@@ -112,7 +113,15 @@ void Layout::Compact() {
   dirty_from_ = 0;
 }
 
-void Layout::BuildField(Entry& e) {
+void Layout::BuildField(Entry& e, DeviceBuildPolicy policy, const void* self) {
+  if (policy && policy(e.info, e.count, self)) {
+    if (e.info.bytes > kMaxFieldBytes) fitness::BuildField({}, e.info, 1);  // the same refusal (75)
+    std::vector<float> zeros(e.info.bytes / 4, 0.0f);
+    e.field = static_cast<long>(AppendFloats(zeros.data(), zeros.size()));
+    e.on_device = true;
+    e.pending = true;
+    return;
+  }
   std::vector<Point> pts(e.count);
   for (int i = 0; i < e.count; ++i) {
     const float* p = data_.data() + e.points + 4 * static_cast<size_t>(i);
@@ -122,14 +131,31 @@ void Layout::BuildField(Entry& e) {
   e.field = static_cast<long>(AppendFloats(field.data(), field.size()));
 }
 
-void Layout::EnsureFields(bool reference_centric) {
+void Layout::EnsureFields(bool reference_centric, DeviceBuildPolicy policy, const void* self) {
   if (reference_centric) {
-    if (target_.count > 0 && target_.field < 0) BuildField(target_);
+    if (target_.count > 0 && target_.field < 0) BuildField(target_, policy, self);
   } else {
     for (Entry& e : refs_) {
-      if (e.field < 0) BuildField(e);
+      if (e.field < 0) BuildField(e, policy, self);
     }
   }
+}
+
+void Layout::MarkDeviceFieldsStale() {
+  for (Entry& e : refs_) e.pending = e.on_device && e.field >= 0;
+  target_.pending = target_.on_device && target_.field >= 0;
+}
+
+std::vector<Layout::PendingField> Layout::TakePendingFields() {
+  std::vector<PendingField> out;
+  auto take = [&](Entry& e) {
+    if (!e.pending) return;
+    out.push_back({static_cast<size_t>(e.field), e.points, e.count, e.info});
+    e.pending = false;
+  };
+  for (Entry& e : refs_) take(e);
+  if (target_.count > 0) take(target_);
+  return out;
 }
 
 void Layout::MakeJobs(const std::vector<PoseQuery>& queries, bool reference_centric, bool visibility,

@@ -19,9 +19,23 @@ class Layout {
   size_t references() const { return refs_.size(); }
   bool has_target() const { return target_.count > 0; }
 
-  /// Builds the fields the next evaluation needs: every reference's (target-centric) or the
-  /// target's (reference-centric).
-  void EnsureFields(bool reference_centric);
+  /// A field whose space is reserved (zeros) in the buffer, for the device to compute.
+  struct PendingField {
+    size_t field = 0;   // float index of the field
+    size_t points = 0;  // float index of the cloud's float4 points
+    int count = 0;
+    FieldInfo info;
+  };
+  /// Decides per field whether the device computes it (true) or the host does.
+  using DeviceBuildPolicy = bool (*)(const FieldInfo& info, int points, const void* self);
+
+  /// Makes the fields the next evaluation needs: every reference's (target-centric) or the
+  /// target's (reference-centric); with a policy, some only get reserved for the device.
+  void EnsureFields(bool reference_centric, DeviceBuildPolicy policy = nullptr, const void* self = nullptr);
+  /// The reserved fields the device must compute now (after uploading the buffer); clears them.
+  std::vector<PendingField> TakePendingFields();
+  /// After a full re-upload (the device buffer was reallocated), the device's fields are gone.
+  void MarkDeviceFieldsStale();
   /// One job per query; `max_query` receives the largest query count (it sizes the grid).
   void MakeJobs(const std::vector<PoseQuery>& queries, bool reference_centric, bool visibility,
                 std::vector<evorec_job>& jobs, int& max_query) const;
@@ -42,10 +56,12 @@ class Layout {
     bool has_normals = false;
     long field = -1;     // float index of the field, -1 until built
     FieldInfo info;
+    bool on_device = false;  // field computed by the device (the host copy holds zeros)
+    bool pending = false;    // reserved but not computed yet
   };
   Entry Append(const Cloud& cloud, const char* what);
   size_t AppendFloats(const float* values, size_t n);
-  void BuildField(Entry& e);
+  void BuildField(Entry& e, DeviceBuildPolicy policy, const void* self);
   void Compact();
 
   float voxel_;

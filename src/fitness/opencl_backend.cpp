@@ -130,6 +130,7 @@ class OpenClBackend final : public BackendBase {
   OpenClBackend(const BackendOptions& options, const ClDevice& dev) : BackendBase(options), dev_(dev) {
     name_ = DeviceString(dev.device, CL_DEVICE_NAME);
     max_alloc_ = DeviceValue<cl_ulong>(dev.device, CL_DEVICE_MAX_MEM_ALLOC_SIZE);
+    gpu_ = (DeviceValue<cl_device_type>(dev.device, CL_DEVICE_TYPE) & CL_DEVICE_TYPE_GPU) != 0;
     size_t max_wg = DeviceValue<size_t>(dev.device, CL_DEVICE_MAX_WORK_GROUP_SIZE);
     cl_ulong local = DeviceValue<cl_ulong>(dev.device, CL_DEVICE_LOCAL_MEM_SIZE);
     const size_t need_local = (3 * EVOREC_TILE + 3 * EVOREC_BLOCK) * sizeof(float);
@@ -151,7 +152,7 @@ class OpenClBackend final : public BackendBase {
     jobs_buf_.Reset();
     partial_buf_.Reset();
     result_buf_.Reset();
-    for (cl_kernel k : {exact_, field_, reduce_}) {
+    for (cl_kernel k : {exact_, field_, reduce_, build_}) {
       if (k) clReleaseKernel(k);
     }
     if (program_) clReleaseProgram(program_);
@@ -166,6 +167,7 @@ class OpenClBackend final : public BackendBase {
   void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,
            std::vector<uint32_t>& inliers) override {
     Upload();
+    BuildPendingFields();
     const int chunks = (p.max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
     size_t done = 0;
     while (done < jobs.size()) {
@@ -218,7 +220,31 @@ class OpenClBackend final : public BackendBase {
     }
   }
 
+  bool BuildOnDevice(const FieldInfo& info, int points) const override {
+    if (field_build_ != FieldBuild::kAuto) return field_build_ == FieldBuild::kDevice;
+    return gpu_ && static_cast<double>(info.bytes / 4) * points <= kDeviceBuildPairs;
+  }
+
  private:
+  // Brute-force pairs up to which a GPU builds a field itself (about 0.1 s on a large GPU).
+  static constexpr double kDeviceBuildPairs = 4e11;
+
+  void BuildPendingFields() {
+    for (const Layout::PendingField& f : layout_.TakePendingFields()) {
+      cl_mem sb = static_buf_.get();
+      int a = 0;
+      Arg(build_, a++, sb);
+      Arg(build_, a++, static_cast<int>(f.points / 4));
+      Arg(build_, a++, f.count);
+      Arg(build_, a++, static_cast<int>(f.field));
+      for (int i = 0; i < 3; ++i) Arg(build_, a++, f.info.dims[i]);
+      for (int i = 0; i < 3; ++i) Arg(build_, a++, f.info.origin[i]);
+      Arg(build_, a++, f.info.voxel);
+      size_t total = f.info.bytes / 4;
+      size_t global[1] = {(total + EVOREC_CHUNK - 1) / EVOREC_CHUNK * EVOREC_BLOCK}, local[1] = {EVOREC_BLOCK};
+      Launch(build_, "evorec_field_build", 1, global, local);
+    }
+  }
   void Build() {
     const char* src = kOpenClSource;
     cl_int s = CL_SUCCESS;
@@ -244,7 +270,8 @@ class OpenClBackend final : public BackendBase {
     exact_ = MakeKernel("evorec_exact");
     field_ = MakeKernel("evorec_field");
     reduce_ = MakeKernel("evorec_reduce");
-    for (cl_kernel k : {exact_, field_}) {
+    build_ = MakeKernel("evorec_field_build");
+    for (cl_kernel k : {exact_, field_, build_}) {
       size_t wg = 0;
       Check(clGetKernelWorkGroupInfo(k, dev_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof(wg), &wg, nullptr),
             "clGetKernelWorkGroupInfo");
@@ -287,6 +314,7 @@ class OpenClBackend final : public BackendBase {
         Fail(ExitCode::kTempFail, m.str());
       }
       from = 0;
+      layout_.MarkDeviceFieldsStale();
     }
     Check(clEnqueueWriteBuffer(queue_, static_buf_.get(), CL_TRUE, from * sizeof(float), (data.size() - from) * sizeof(float),
                                data.data() + from, 0, nullptr, nullptr),
@@ -310,7 +338,8 @@ class OpenClBackend final : public BackendBase {
   cl_context ctx_ = nullptr;
   cl_command_queue queue_ = nullptr;
   cl_program program_ = nullptr;
-  cl_kernel exact_ = nullptr, field_ = nullptr, reduce_ = nullptr;
+  cl_kernel exact_ = nullptr, field_ = nullptr, reduce_ = nullptr, build_ = nullptr;
+  bool gpu_ = false;
   Buffer static_buf_, jobs_buf_, partial_buf_, result_buf_;
 };
 

@@ -17,11 +17,13 @@ namespace {
 struct Param {
   BackendKind kind;
   Strategy strategy;
+  FieldBuild build = FieldBuild::kAuto;
 };
 
 std::string ParamName(const ::testing::TestParamInfo<Param>& info) {
   const char* k = info.param.kind == BackendKind::kCpu ? "cpu" : info.param.kind == BackendKind::kOpenCL ? "opencl" : "cuda";
-  return std::string(k) + (info.param.strategy == Strategy::kExact ? "_exact" : "_field");
+  return std::string(k) + (info.param.strategy == Strategy::kExact ? "_exact" : "_field") +
+         (info.param.build == FieldBuild::kDevice ? "_devicebuilt" : "");
 }
 
 class FitnessTest : public ::testing::TestWithParam<Param> {
@@ -29,6 +31,7 @@ class FitnessTest : public ::testing::TestWithParam<Param> {
   void SetUp() override {
     options_.kind = GetParam().kind;
     options_.strategy = GetParam().strategy;
+    options_.field_build = GetParam().build;
     try {
       backend_ = CreateBackend(options_);
     } catch (const Error& e) {
@@ -295,6 +298,8 @@ std::vector<Param> AllParams() {
   for (BackendKind k : {BackendKind::kCpu, BackendKind::kOpenCL, BackendKind::kCuda}) {
     for (Strategy s : {Strategy::kExact, Strategy::kField}) p.push_back({k, s});
   }
+  // Fields computed by the kernel instead of the host's kd-tree (a GPU's default; forced on PoCL).
+  p.push_back({BackendKind::kOpenCL, Strategy::kField, FieldBuild::kDevice});
   return p;
 }
 
