@@ -77,6 +77,10 @@ TEST_F(ToolCli, BadOptionsAreUsageErrors) {
   ASSERT_EQ(RunTool("target" + m + " --model mug" + out), 0);
   EXPECT_EQ(RunTool("target" + m + " --model mug --seed 2" + out), 73);
   EXPECT_EQ(RunTool("target" + m + " --model mug --seed 2 --force" + out), 0);
+  const std::string mug = (dir_ / "models" / "mug.ply").string();
+  const std::string before = Slurp(mug);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --force --out " + mug + " --truth " + (dir_ / "x.json").string()), 73);
+  EXPECT_EQ(Slurp(mug), before);
 }
 
 }  // namespace

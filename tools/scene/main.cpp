@@ -59,10 +59,18 @@ std::string ModelsRef(const std::string& models, const std::string& truth) {
   return rel.empty() ? m.string() : rel.generic_string();
 }
 
-void CheckOutputs(const std::string& cloud, const std::string& truth, bool force) {
+void CheckOutputs(const std::string& cloud, const std::string& truth, bool force,
+                  const std::string& models_dir) {
   if (cloud == truth || io::SameFile(cloud, truth))
     Fail(ExitCode::kCantCreate, "--out and --truth name the same file: " + cloud);
   std::error_code ec;
+  // Never write over the database the scene is made from.
+  if (fs::is_directory(models_dir, ec))
+    for (const auto& e : fs::directory_iterator(models_dir, ec))
+      for (const std::string& f : {cloud, truth})
+        if (io::SameFile(f, e.path().string()))
+          Fail(ExitCode::kCantCreate, f + ": is a file of the model database " + models_dir +
+                                          "; write the scan elsewhere");
   for (const std::string& f : {cloud, truth})
     if (!force && fs::exists(f, ec))
       Fail(ExitCode::kCantCreate, f + ": already exists; pass --force to overwrite");
@@ -220,7 +228,7 @@ int main(int argc, char** argv) {
       t.occlusion_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
       if (!pose.empty()) t.pose = ParsePose(pose);
       target_sensor.Apply(t.sensor_params, t.sensor_origin);
-      CheckOutputs(cloud_out, truth_out, force);
+      CheckOutputs(cloud_out, truth_out, force, models_dir);
       const auto models = scene::LoadSceneModels(models_dir);
       t.cloud_name = fs::path(cloud_out).filename().string();
       t.models_ref = ModelsRef(models_dir, truth_out);
@@ -230,7 +238,7 @@ int main(int argc, char** argv) {
     if (clutter_cmd->parsed()) {
       c.noise_kind = ParseNoiseKind(clutter_noise_kind);
       clutter_sensor.Apply(c.sensor_params, c.sensor_origin);
-      CheckOutputs(cloud_out, truth_out, force);
+      CheckOutputs(cloud_out, truth_out, force, models_dir);
       const auto models = scene::LoadSceneModels(models_dir);
       c.cloud_name = fs::path(cloud_out).filename().string();
       c.models_ref = ModelsRef(models_dir, truth_out);
