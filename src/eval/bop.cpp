@@ -1,3 +1,4 @@
+// BOP CSV rows and text; formatting is fixed (printf) so exports are byte-stable.
 #include "eval/bop.h"
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// Readers of truth and result files, per-object comparison, greedy matching and the summary.
 #include "eval/eval.h"
 
 #include <algorithm>

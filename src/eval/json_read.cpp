@@ -1,3 +1,4 @@
+// JSON reading with located errors (line/column for syntax, key paths for content).
 #include "eval/json_read.h"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// Degradations of simulated scans; every random draw comes from the caller's Rng stream.
 #include "scene/degrade.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Model folders as placeable meshes: names and flags from io's model database, faces from the files.
 #include "scene/load.h"
 
 #include "io/cloud_io.h"

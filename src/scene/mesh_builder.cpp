@@ -1,3 +1,4 @@
+// Mesh primitives; triangle winding is chosen so (b - a) x (c - a) points out of the solid.
 #include "scene/mesh_builder.h"
 
 #include <cmath>

@@ -1,3 +1,5 @@
+// The ten built-in models, built from primitives in metres (z up, base on z = 0), and their
+// writer. Parts are unions: hidden ends are left open so no interior surface is sampled.
 #include "scene/models.h"
 
 #include <nlohmann/json.hpp>

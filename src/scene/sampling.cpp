@@ -1,3 +1,4 @@
+// Area-weighted surface sampling: a face by its cumulative area, then a uniform barycentric point.
 #include "scene/sampling.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Helpers shared by the target and clutter generators.
 #include "scene/scene_common.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// The virtual range sensor: triangles binned by (azimuth, elevation); a point is visible when the
+// ray from the sensor meets no binned triangle before it (exact self- and mutual occlusion).
 #include "scene/sensor.h"
 
 #include <algorithm>
