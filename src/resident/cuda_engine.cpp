@@ -1,7 +1,7 @@
 // CUDA engine: clouds and fields in one device buffer, the run's inputs, swarm state and results
 // each in one allocation, and the whole run (inputs up, init, every generation, bests down)
 // captured once as a CUDA graph and replayed while the run's shape and buffers stay the same.
-#include <cuda_runtime_api.h>
+#include <cuda_runtime.h>
 
 #include <algorithm>
 #include <cstring>
@@ -127,11 +127,14 @@ class CudaEngine final : public EngineBase {
   }
   ~CudaEngine() override {
     DropGraph();
+    DropTextures();
     if (stream_) cudaStreamDestroy(stream_);
   }
   std::string name() const override { return "cuda"; }
   std::string device() const override { return name_; }
-  size_t DeviceBytes() const override { return static_.bytes() + in_.bytes() + work_.bytes() + out_.bytes(); }
+  size_t DeviceBytes() const override {
+    return static_.bytes() + in_.bytes() + work_.bytes() + out_.bytes() + tex_bytes_;
+  }
 
  protected:
   void Execute(const HostRun& r, RawResult& out) override {
@@ -151,6 +154,7 @@ class CudaEngine final : public EngineBase {
     std::memcpy(h + o.hi, r.hi.data(), r.hi.size() * sizeof(double));
     std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
     std::memcpy(h + o.tmpl, r.tmpl.data(), r.tmpl.size() * sizeof(evorec_job));
+    if (options_.texture && Textures(r)) moved = true;
     const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()), options_.fused};
     if (moved || !(key == key_)) DropGraph();
     if (options_.graph) {
@@ -208,6 +212,51 @@ class CudaEngine final : public EngineBase {
              chunks == k.chunks && refs == k.refs && fused == k.fused;
     }
   };
+
+  void DropTextures() {
+    for (cudaTextureObject_t t : texs_) cudaDestroyTextureObject(t);
+    for (cudaArray_t a : arrays_) cudaFreeArray(a);
+    texs_.clear();
+    arrays_.clear();
+    tex_bytes_ = 0;
+  }
+
+  /// One 3-D float texture per reference field (fields never change once built); true when new.
+  bool Textures(const HostRun& r) {
+    if (texs_.size() == r.tmpl.size()) return false;
+    DropTextures();
+    const std::vector<float>& data = layout_.data();
+    for (const evorec_job& job : r.tmpl) {
+      const cudaExtent ext = make_cudaExtent(job.dims[0], job.dims[1], job.dims[2]);
+      cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
+      cudaArray_t array = nullptr;
+      Check(cudaMalloc3DArray(&array, &fmt, ext), "cudaMalloc3DArray (field texture)");
+      arrays_.push_back(array);
+      cudaMemcpy3DParms copy{};
+      copy.srcPtr = make_cudaPitchedPtr(const_cast<float*>(data.data() + job.field_offset), job.dims[0] * sizeof(float),
+                                        job.dims[0], job.dims[1]);
+      copy.dstArray = array;
+      copy.extent = ext;
+      copy.kind = cudaMemcpyHostToDevice;
+      Check(cudaMemcpy3D(&copy), "cudaMemcpy3D (field texture)");
+      cudaResourceDesc res{};
+      res.resType = cudaResourceTypeArray;
+      res.res.array.array = array;
+      cudaTextureDesc td{};
+      td.addressMode[0] = td.addressMode[1] = td.addressMode[2] = cudaAddressModeClamp;
+      td.filterMode = cudaFilterModeLinear;
+      td.readMode = cudaReadModeElementType;
+      cudaTextureObject_t tex = 0;
+      Check(cudaCreateTextureObject(&tex, &res, &td, nullptr), "cudaCreateTextureObject");
+      texs_.push_back(tex);
+      tex_bytes_ += size_t(job.dims[0]) * job.dims[1] * job.dims[2] * sizeof(float);
+    }
+    tex_handles_.Grow(texs_.size() * sizeof(cudaTextureObject_t), "texture handles");
+    Check(cudaMemcpy(tex_handles_.get(), texs_.data(), texs_.size() * sizeof(cudaTextureObject_t),
+                     cudaMemcpyHostToDevice),
+          "cudaMemcpy (texture handles)");
+    return true;
+  }
 
   void DropGraph() {
     if (exec_) cudaGraphExecDestroy(exec_);
@@ -268,7 +317,11 @@ class CudaEngine final : public EngineBase {
     Check(cudaMemsetAsync(counter, 0, r.swarms * sizeof(int), stream_), "cudaMemsetAsync");
     Check(EvorecSearchInit(st, static_cast<int>(r.particles()), stream_), "kernel evorec_search_init");
     for (int g = 0; g <= r.generations; ++g) {
-      if (options_.fused) {
+      if (options_.texture) {
+        Check(EvorecSearchFusedTex(g, buf, tmpl, reinterpret_cast<const unsigned long long*>(tex_handles_.get()),
+                                   partial, counter, st, blocks, stream_),
+              "kernel evorec_search_fused_tex");
+      } else if (options_.fused) {
         Check(EvorecSearchFused(g, buf, tmpl, partial, counter, st, blocks, stream_), "kernel evorec_search_fused");
       } else {
         Check(EvorecSearchEval(buf, tmpl, st, partial, blocks, stream_), "kernel evorec_search_eval");
@@ -282,7 +335,10 @@ class CudaEngine final : public EngineBase {
   int device_;
   std::string name_;
   cudaStream_t stream_ = nullptr;
-  DeviceMem static_, in_, work_, out_;
+  DeviceMem static_, in_, work_, out_, tex_handles_;
+  std::vector<cudaArray_t> arrays_;
+  std::vector<cudaTextureObject_t> texs_;
+  size_t tex_bytes_ = 0;
   PinnedMem pin_in_, pin_out_;
   cudaGraphExec_t exec_ = nullptr;
   Key key_;

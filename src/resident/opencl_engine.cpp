@@ -60,6 +60,10 @@ class OpenClEngine final : public EngineBase {
     name_ = DeviceString(device, CL_DEVICE_NAME);
     fp64_ = DeviceString(device, CL_DEVICE_EXTENSIONS).find("cl_khr_fp64") != std::string::npos;
     real_ = fp64_ ? sizeof(double) : sizeof(float);
+    cl_device_type type = 0;
+    Check(clGetDeviceInfo(device, CL_DEVICE_TYPE, sizeof(type), &type, nullptr), "clGetDeviceInfo");
+    rows_ = options.rows == EngineOptions::Rows::kOn ||
+            (options.rows == EngineOptions::Rows::kAuto && (type & CL_DEVICE_TYPE_CPU) != 0);
     cl_int s = CL_SUCCESS;
     ctx_ = clCreateContext(nullptr, 1, &device_, nullptr, nullptr, &s);
     Check(s, "clCreateContext");
@@ -71,7 +75,7 @@ class OpenClEngine final : public EngineBase {
     for (auto& [name, b] : buffers_) {
       if (b.mem) clReleaseMemObject(b.mem);
     }
-    for (cl_kernel k : {init_, eval_, step_, fused_}) {
+    for (cl_kernel k : {init_, eval_, step_, fused_, rows_kernel_}) {
       if (k) clReleaseKernel(k);
     }
     if (program_) clReleaseProgram(program_);
@@ -79,7 +83,9 @@ class OpenClEngine final : public EngineBase {
     if (ctx_) clReleaseContext(ctx_);
   }
   std::string name() const override { return "opencl"; }
-  std::string device() const override { return name_ + (fp64_ ? " (double state)" : " (float state)"); }
+  std::string device() const override {
+    return name_ + (fp64_ ? " (double state" : " (float state") + (rows_ ? ", per-particle eval)" : ")");
+  }
   size_t DeviceBytes() const override {
     size_t n = 0;
     for (const auto& [name, b] : buffers_) n += b.bytes;
@@ -125,9 +131,11 @@ class OpenClEngine final : public EngineBase {
     (void)a;
     Launch(init_, "evorec_search_init", (N + 63) / 64 * 64, 64);
     const size_t groups = r.blocks();
-    if (!options_.fused) {
+    const bool fused = options_.fused && !rows_;
+    cl_kernel eval = rows_ ? rows_kernel_ : eval_;
+    if (!fused) {
       int k = 0;
-      for (const char* n : {"static", "tmpl", "cfg", "ref", "running", "pose", "partial"}) Arg(eval_, k++, Mem(n));
+      for (const char* n : {"static", "tmpl", "cfg", "ref", "running", "pose", "partial"}) Arg(eval, k++, Mem(n));
       Arg(step_, 1, Mem("tmpl"));
       Arg(step_, 2, Mem("partial"));
       SetState(step_, 3);
@@ -137,11 +145,15 @@ class OpenClEngine final : public EngineBase {
       SetState(fused_, 5);
     }
     for (int g = 0; g <= r.generations; ++g) {
-      if (options_.fused) {
+      if (fused) {
         Arg(fused_, 0, g);
         Launch(fused_, "evorec_search_fused", groups * EVOREC_BLOCK, EVOREC_BLOCK);
       } else {
-        Launch(eval_, "evorec_search_eval", groups * EVOREC_BLOCK, EVOREC_BLOCK);
+        if (rows_) {
+          Launch(eval, "evorec_search_eval_rows", (N + 15) / 16 * 16, 16);
+        } else {
+          Launch(eval, "evorec_search_eval", groups * EVOREC_BLOCK, EVOREC_BLOCK);
+        }
         Arg(step_, 0, g);
         Launch(step_, "evorec_search_step", S * EVOREC_BLOCK, EVOREC_BLOCK);
       }
@@ -184,6 +196,7 @@ class OpenClEngine final : public EngineBase {
     eval_ = Kernel("evorec_search_eval");
     step_ = Kernel("evorec_search_step");
     fused_ = Kernel("evorec_search_fused");
+    rows_kernel_ = Kernel("evorec_search_eval_rows");
   }
   cl_kernel Kernel(const char* name) {
     cl_int s = CL_SUCCESS;
@@ -264,7 +277,8 @@ class OpenClEngine final : public EngineBase {
   cl_context ctx_ = nullptr;
   cl_command_queue queue_ = nullptr;
   cl_program program_ = nullptr;
-  cl_kernel init_ = nullptr, eval_ = nullptr, step_ = nullptr, fused_ = nullptr;
+  cl_kernel init_ = nullptr, eval_ = nullptr, step_ = nullptr, fused_ = nullptr, rows_kernel_ = nullptr;
+  bool rows_ = false;  // evorec_search_eval_rows instead of block evaluation
   std::map<std::string, Buffer> buffers_;
 };
 

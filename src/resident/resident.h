@@ -22,6 +22,12 @@ struct EngineOptions {
   int threads = 0;                      ///< CPU threads for building fields; 0 = all
   bool fused = true;                    ///< one launch per generation (eval + step) instead of two
   bool graph = true;                    ///< CUDA: capture the run once and replay it as a graph
+  /// CUDA: fused launch with lookups through 3-D textures (hardware trilinear: 8-bit weights, so
+  /// fitness values differ from the portable sample by up to ~1/256 of a voxel's value spread).
+  bool texture = false;
+  /// OpenCL: one work-item per particle over all target points (no fused launch); auto = on
+  /// for CPU devices, where it vectorizes across particles instead of synchronizing blocks.
+  enum class Rows { kAuto, kOn, kOff } rows = Rows::kAuto;
 };
 
 /// What a run returns: one SwarmResult per box (best_x, best_f, generations, history).

@@ -82,11 +82,12 @@ class ResidentTest : public ::testing::TestWithParam<DeviceKind> {
     host_->SetTarget(scenario_.target);
     double_state_ = engine_->device().find("float state") == std::string::npos;
   }
-  std::unique_ptr<Engine> Make(bool fused) {
+  std::unique_ptr<Engine> Make(bool fused, EngineOptions::Rows rows = EngineOptions::Rows::kAuto) {
     EngineOptions o;
     o.kind = GetParam();
     o.field_voxel = kVoxel;
     o.fused = fused;
+    o.rows = rows;
     auto e = CreateEngine(o);
     for (const Cloud& r : scenario_.refs) e->AddReference(r);
     e->SetTarget(scenario_.target);
@@ -229,25 +230,30 @@ TEST_P(ResidentTest, StoppingRulesMatchTheHostLoop) {
   EXPECT_LE(dev.swarms[0].generations, 8);
 }
 
-TEST_P(ResidentTest, FusedAndSplitLaunchesAndReplaysAgree) {
+TEST_P(ResidentTest, LaunchShapesAndReplaysAgree) {
   std::vector<optim::Box> boxes;
   std::vector<int> ref;
   Boxes(2, boxes, ref);
-  auto split = Make(false);
+  auto fused = Make(true, EngineOptions::Rows::kOff);
+  auto split = Make(false, EngineOptions::Rows::kOff);
   for (optim::Method m : kMethods) {
     optim::Params p = optim::Params::Defaults(m);
     p.generations = 10;
     p.seed = 9;
-    const ResidentResult a = engine_->Run(p, boxes, ref);
+    const ResidentResult a = fused->Run(p, boxes, ref);
     const ResidentResult b = split->Run(p, boxes, ref);
-    const ResidentResult again = engine_->Run(p, boxes, ref);  // a CUDA graph replay
+    const ResidentResult again = fused->Run(p, boxes, ref);  // a CUDA graph replay
+    const ResidentResult dflt = engine_->Run(p, boxes, ref);  // OpenCL on a CPU: per-particle eval
     p.seed = 10;
-    const ResidentResult other = engine_->Run(p, boxes, ref);  // replay with new inputs
+    const ResidentResult other = fused->Run(p, boxes, ref);  // replay with new inputs
     bool differs = false;
     for (size_t s = 0; s < boxes.size(); ++s) {
+      // same partial sums in the same order: bit for bit
       EXPECT_EQ(a.swarms[s].best_f, b.swarms[s].best_f);
       EXPECT_EQ(a.swarms[s].best_x, b.swarms[s].best_x);
       EXPECT_EQ(a.swarms[s].history, again.swarms[s].history);
+      // another summation order: float rounding only
+      EXPECT_NEAR(dflt.swarms[s].best_f, a.swarms[s].best_f, 1e-5 * a.swarms[s].best_f);
       differs = differs || other.swarms[s].best_x != a.swarms[s].best_x;
     }
     EXPECT_TRUE(differs) << "another seed must give another run";
@@ -272,6 +278,32 @@ TEST_P(ResidentTest, RecognizesTheTransformedCopy) {
   }
   EXPECT_LT(best[0], best[1]) << "the transformed reference must fit best";
   const Pose found = optim::DecodeRigid(best_x[0]);
+  EXPECT_LT(RotationErrorDeg(found, scenario_.truth), 5.0);
+  EXPECT_LT((found.t - scenario_.truth.t).norm(), 0.004);
+}
+
+TEST_P(ResidentTest, TextureLookupsFindThePoseToo) {
+  if (GetParam() != DeviceKind::kCuda) GTEST_SKIP() << "3-D textures are the CUDA engine's option";
+  EngineOptions o;
+  o.kind = DeviceKind::kCuda;
+  o.field_voxel = kVoxel;
+  o.texture = true;
+  auto e = CreateEngine(o);
+  for (const Cloud& r : scenario_.refs) e->AddReference(r);
+  e->SetTarget(scenario_.target);
+  std::vector<optim::Box> boxes;
+  std::vector<int> ref;
+  Boxes(4, boxes, ref);
+  optim::Params p = optim::Params::Defaults(optim::Method::kPsoGlobal);
+  p.population = 32;
+  p.generations = 90;
+  const ResidentResult dev = e->Run(p, boxes, ref);
+  size_t best = 0;
+  for (size_t s = 0; s < boxes.size(); ++s) {
+    if (dev.swarms[s].best_f < dev.swarms[best].best_f) best = s;
+  }
+  EXPECT_EQ(ref[best], 0);
+  const Pose found = optim::DecodeRigid(dev.swarms[best].best_x);
   EXPECT_LT(RotationErrorDeg(found, scenario_.truth), 5.0);
   EXPECT_LT((found.t - scenario_.truth.t).norm(), 0.004);
 }

@@ -5,6 +5,7 @@
 // large one (10 x 16 swarms x 64 x 200). Times are end to end: clouds already uploaded, poses on
 // the host; median of --reps runs after one warm-up (fields, uploads, graph capture).
 #include <algorithm>
+#include <ctime>
 #include <cstdio>
 #include <sstream>
 
@@ -44,7 +45,7 @@ double Median(std::vector<double> v) {
 
 struct Row {
   std::string workload, path;
-  double ms = 0, poses = 0, lookups = 0, best0 = 0;
+  double ms = 0, cpu_s = 0, poses = 0, lookups = 0, best0 = 0;
   bool ref0_wins = false;
 };
 
@@ -53,7 +54,7 @@ void Print(const Row& r, const resident::Ceilings& c) {
   char gather[32] = "n/a", tex[32] = "n/a";
   if (c.gather_glookups > 0) std::snprintf(gather, sizeof gather, "%.0f %%", 100 * r.lookups / s / 1e9 / c.gather_glookups);
   if (c.texture_glookups > 0) std::snprintf(tex, sizeof tex, "%.0f %%", 100 * r.lookups / s / 1e9 / c.texture_glookups);
-  std::printf("| %s | %s | %.3f | %.3g | %.3g | %s | %s | %.3g | %s |\n", r.workload.c_str(), r.path.c_str(), r.ms,
+  std::printf("| %s | %s | %.3f | %.3f | %.3g | %.3g | %s | %s | %.3g | %s |\n", r.workload.c_str(), r.path.c_str(), r.ms, r.cpu_s,
               r.poses / s, r.lookups / s, gather, tex, r.best0, r.ref0_wins ? "yes" : "no");
   std::fflush(stdout);
 }
@@ -87,8 +88,8 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
   const int points = quick ? 1000 : 4000;
   const Scenario sc = MakeScenario(10, points, 7);
   std::printf("\n### Host loop vs device loop (%d target points, %d per reference)\n\n", int(sc.target.size()), points);
-  std::printf("| workload | path | ms | poses/s | lookups/s | of gather ceiling | of texture ceiling | best F ref 0 (m^2) | ref 0 wins |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| workload | path | ms | process CPU s | poses/s | lookups/s | of gather ceiling | of texture ceiling | best F ref 0 (m^2) | ref 0 wins |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Workload& w : loads) {
     std::vector<optim::Box> boxes(size_t(w.refs) * w.swarms, optim::RigidBox(0.1));
     std::vector<int> ref;
@@ -104,24 +105,43 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       if (!resident::EngineAvailable(kind)) continue;
       const bool cpu_device = kind == resident::DeviceKind::kOpenCL && !have_cuda;
       if (big && cpu_device && !large_on_cpu) continue;
-      for (int variant = 0; variant < (kind == resident::DeviceKind::kCuda ? 3 : 2); ++variant) {
-        resident::EngineOptions o;
-        o.kind = kind;
-        o.fused = variant != 1;
-        o.graph = variant != 2;
+      std::vector<std::pair<std::string, resident::EngineOptions>> variants;
+      resident::EngineOptions o;
+      o.kind = kind;
+      if (kind == resident::DeviceKind::kCuda) {
+        variants.push_back({"fused graph", o});
+        o.fused = false;
+        variants.push_back({"split graph", o});
+        o.fused = true;
+        o.graph = false;
+        variants.push_back({"fused stream", o});
+        o.graph = true;
+        o.texture = true;
+        variants.push_back({"fused graph texture", o});
+      } else {
+        o.rows = resident::EngineOptions::Rows::kOn;
+        variants.push_back({"per-particle eval", o});
+        o.rows = resident::EngineOptions::Rows::kOff;
+        variants.push_back({"block eval fused", o});
+        o.fused = false;
+        variants.push_back({"block eval split", o});
+      }
+      for (const auto& [label, o] : variants) {
         std::unique_ptr<resident::Engine> e = resident::CreateEngine(o);
         for (const Cloud& r : sc.refs) e->AddReference(r);
         e->SetTarget(sc.target);
-        Row row{w.name, "device " + e->name() + (o.fused ? " fused" : " split") +
-                            (kind == resident::DeviceKind::kCuda ? (o.graph ? " graph" : " stream") : "")};
+        Row row{w.name, "device " + e->name() + " " + label};
         resident::ResidentResult res = e->Run(p, boxes, ref);  // warm-up
-        std::vector<double> ms;
+        std::vector<double> ms, cpu;
         for (int i = 0; i < (big && cpu_device ? 1 : reps); ++i) {
           p.seed = 1 + i;
+          const std::clock_t c0 = std::clock();
           res = e->Run(p, boxes, ref);
+          cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
           ms.push_back(res.wall_ms);
         }
         row.ms = Median(ms);
+        row.cpu_s = Median(cpu);
         row.poses = poses;
         row.lookups = lookups;
         Score(res.swarms, w.swarms, row);
@@ -155,14 +175,17 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       };
       Row row{w.name, "host loop + " + b->name() + " field"};
       optim::RunResult res = optim::Optimize(p, boxes, batch);  // warm-up (fields)
-      std::vector<double> ms;
+      std::vector<double> ms, cpu;
       for (int i = 0; i < (big ? 1 : std::min(reps, 3)); ++i) {
         p.seed = 1 + i;
         const double t0 = Now();
+        const std::clock_t c0 = std::clock();
         res = optim::Optimize(p, boxes, batch);
+        cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
         ms.push_back((Now() - t0) * 1e3);
       }
       row.ms = Median(ms);
+      row.cpu_s = Median(cpu);
       row.poses = poses;
       row.lookups = lookups;
       Score(res.swarms, w.swarms, row);
