@@ -17,15 +17,15 @@ cmake -S $S -B $B -G Ninja -DCMAKE_BUILD_TYPE=Release -DEVOREC_THIRD_PARTY_DIR=$
 cmake --build $B -j16 --target test_resident evorec-bench > $OUT/build.log 2>&1 || { grep -E "error|FAILED" -A5 $OUT/build.log | head -60; exit 1; }
 grep -E "warning" $OUT/build.log | head -10
 echo "== test_resident"
-timeout 150 $B/tests/resident/test_resident 2>&1 | tee $OUT/test.log | grep -vE "^\[ +(RUN|OK) +\]|Skipped|^no device|SKIPPED"
+timeout 60 $B/tests/resident/test_resident 2>&1 | tee $OUT/test.log | grep -vE "^\[ +(RUN|OK) +\]|Skipped|^no device|SKIPPED"
 echo "test rc ${PIPESTATUS[0]}"
 echo "== memcheck"
-timeout 150 compute-sanitizer --tool memcheck --error-exitcode 9 $B/tests/resident/test_resident \
+timeout 90 compute-sanitizer --tool memcheck --error-exitcode 9 $B/tests/resident/test_resident \
   --gtest_filter='*cuda:-*Recognizes*:*Texture*' > $OUT/memcheck.log 2>&1
 echo "memcheck rc $?"; grep -E "ERROR SUMMARY|PASSED|FAILED" $OUT/memcheck.log | head -5
 echo "== racecheck"
-timeout 120 compute-sanitizer --tool racecheck --error-exitcode 9 $B/tests/resident/test_resident \
+timeout 60 compute-sanitizer --tool racecheck --error-exitcode 9 $B/tests/resident/test_resident \
   --gtest_filter='*Initial*cuda:*LaunchShapes*cuda' > $OUT/racecheck.log 2>&1
 echo "racecheck rc $?"; grep -E "RACECHECK SUMMARY|ERROR SUMMARY|PASSED|FAILED" $OUT/racecheck.log | head -5
 echo "== bench"
-timeout 200 $B/tools/bench/evorec-bench resident "$@" 2>&1 | tee $OUT/bench.md
+timeout 120 $B/tools/bench/evorec-bench resident "$@" 2>&1 | tee $OUT/bench.md
