@@ -1,6 +1,10 @@
 set(_detect_tests preprocess_test.cpp grid_index_test.cpp)
-if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim
-   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/detector_test.cpp)
+if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET evorec_scene
+   AND EXISTS ${PROJECT_SOURCE_DIR}/src/detect/detector.cpp)
   list(APPEND _detect_tests detector_test.cpp)
+  # The recall/precision/time experiment (not a test): build it with --target detect_experiment.
+  add_executable(detect_experiment EXCLUDE_FROM_ALL detect_experiment.cpp)
+  target_link_libraries(detect_experiment PRIVATE evorec_detect evorec_scene)
+  evorec_target(detect_experiment)
 endif()
-evorec_test(test_detect SOURCES ${_detect_tests} LIBS evorec_detect)
+evorec_test(test_detect SOURCES ${_detect_tests} LIBS evorec_detect $<TARGET_NAME_IF_EXISTS:evorec_scene>)

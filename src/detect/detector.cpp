@@ -1,0 +1,501 @@
+// The detector's pipeline: preprocess -> seed swarms at clusters -> one lockstep optimization of
+// every swarm of every model per round -> ICP -> verification -> greedy cross-model selection
+// -> mask what was explained -> next round.
+#include "detect/detector.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "detect/grid_index.h"
+#include "detect/icp.h"
+#include "detect/preprocess.h"
+#include "detect/range_image.h"
+#include "detect/verify.h"
+#include "optim/encoding.h"
+
+namespace evorec::detect {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// A model prepared for the search: clouds centred on the model's centroid (double precision).
+struct Slot {
+  int model = 0;
+  int reference = 0;
+  Cloud search, verify;
+  Eigen::Vector3d centroid;
+  double radius = 0, diameter = 0;
+};
+
+// A hypothesis in the working frame: centred model -> centred scene.
+struct Hypothesis {
+  int slot = 0;
+  int round = 0;
+  Pose pose;
+  Evidence evidence;
+  bool passes = false;
+};
+
+void Require(bool ok, const std::string& option, double value, const std::string& expected) {
+  if (!ok)
+    Fail(ExitCode::kUsage, option + " " + std::to_string(value) + " is invalid: expected " + expected);
+}
+
+Eigen::Vector3d MedianPoint(const std::vector<Point>& pts) {
+  Eigen::Vector3d m;
+  std::vector<float> v(pts.size());
+  for (int a = 0; a < 3; ++a) {
+    for (size_t i = 0; i < pts.size(); ++i) v[i] = pts[i][a];
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    m[a] = v[v.size() / 2];
+  }
+  return m;
+}
+
+std::vector<optim::Box> SeedBoxes(const std::vector<Point>& pts, const std::vector<int>& cluster,
+                                  const Slot& slot, size_t min_points, int max_seeds,
+                                  double min_fraction) {
+  Bounds b;
+  b.min = b.max = pts[cluster[0]].cast<double>();
+  for (int i : cluster) {
+    b.min = b.min.cwiseMin(pts[i].cast<double>());
+    b.max = b.max.cwiseMax(pts[i].cast<double>());
+  }
+  // A cluster much smaller than the model cannot be most of a visible instance of it.
+  if (b.Extent().norm() < min_fraction * slot.diameter) return {};
+  const double pad = 0.5 * slot.radius;
+  auto make = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    optim::Box box = optim::RigidBox(1.0);
+    for (int a = 0; a < 3; ++a) box.lower[3 + a] = lo[a] - pad, box.upper[3 + a] = hi[a] + pad;
+    return box;
+  };
+  std::vector<optim::Box> boxes;
+  if (b.Extent().maxCoeff() <= 1.5 * slot.diameter) {
+    boxes.push_back(make(b.min, b.max));
+    return boxes;
+  }
+  // A cluster larger than the model (several objects, or a big one): one seed per occupied
+  // cell of a grid of the model's radius, the best-filled cells first.
+  const double cell = slot.radius;
+  std::map<std::array<int64_t, 3>, std::pair<Bounds, size_t>> cells;
+  for (int i : cluster) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    std::array<int64_t, 3> k;
+    for (int a = 0; a < 3; ++a) k[a] = int64_t(std::floor((p[a] - b.min[a]) / cell));
+    auto [it, fresh] = cells.try_emplace(k, Bounds{p, p}, 0);
+    it->second.first.min = it->second.first.min.cwiseMin(p);
+    it->second.first.max = it->second.first.max.cwiseMax(p);
+    ++it->second.second;
+  }
+  std::vector<std::pair<size_t, Bounds>> ranked;
+  for (const auto& [k, v] : cells)
+    if (v.second >= min_points) ranked.emplace_back(v.second, v.first);
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& x, const auto& y) { return x.first > y.first; });
+  if (int(ranked.size()) > max_seeds) ranked.resize(size_t(max_seeds));
+  for (const auto& [count, cb] : ranked) boxes.push_back(make(cb.min, cb.max));
+  return boxes;
+}
+
+double Quality(const Hypothesis& h) { return double(h.evidence.explained.size()) * h.evidence.score; }
+bool BetterExplains(const Hypothesis& a, const Hypothesis& b) { return Quality(a) > Quality(b); }
+
+bool Conflicts(const Hypothesis& h, const std::vector<Hypothesis>& accepted, double max_overlap) {
+  for (const Hypothesis& a : accepted) {
+    const size_t shared = Overlap(h.evidence.explained, a.evidence.explained);
+    const size_t smaller = std::min(h.evidence.explained.size(), a.evidence.explained.size());
+    if (smaller == 0 || double(shared) > max_overlap * double(smaller)) return true;
+  }
+  return false;
+}
+
+void ToQuery(const optim::Vec& x, int reference, fitness::PoseQuery& q) {
+  const Pose p = optim::DecodeRigid(x);
+  q.reference = reference;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(p.R(r, c));
+    q.t[r] = float(x[3 + r]);
+  }
+}
+
+bool SamePose(const Pose& a, const Pose& b, double radius) {
+  const double angle = Eigen::AngleAxisd(a.R.transpose() * b.R).angle();
+  return (a.t - b.t).norm() < 0.1 * radius && angle < 10.0 * M_PI / 180.0;
+}
+
+}  // namespace
+
+optim::Params DetectOptions::DefaultSearch() {
+  optim::Params p = optim::Params::Defaults(optim::Method::kPsoGlobal);
+  p.population = 24;
+  p.generations = 50;
+  p.stagnation_generations = 12;
+  return p;
+}
+
+void ValidateOptions(const DetectOptions& o) {
+  Require(std::isfinite(o.max_range) && o.max_range >= 0, "--max-range", o.max_range, "metres > 0");
+  Require(std::isfinite(o.voxel) && o.voxel >= 0, "--voxel", o.voxel, "metres > 0");
+  Require(std::isfinite(o.tau) && o.tau >= 0, "--tau", o.tau, "metres > 0");
+  Require(std::isfinite(o.plane_threshold) && o.plane_threshold >= 0, "--plane-threshold",
+          o.plane_threshold, "metres > 0");
+  Require(o.min_score >= 0 && o.min_score <= 1, "--min-score", o.min_score, "a value in [0, 1]");
+  Require(o.min_inlier_fraction >= 0 && o.min_inlier_fraction <= 1, "--min-inlier-fraction",
+          o.min_inlier_fraction, "a value in [0, 1]");
+  Require(o.max_overlap > 0 && o.max_overlap <= 1, "--max-overlap", o.max_overlap, "a value in (0, 1]");
+  Require(o.swarms_per_seed >= 1 && o.swarms_per_seed <= 256, "--swarms", o.swarms_per_seed, "1 .. 256");
+  Require(o.max_instances >= 0, "--max-instances", o.max_instances, "an integer >= 0");
+  Require(o.max_rounds >= 1 && o.max_rounds <= 100, "--rounds", o.max_rounds, "1 .. 100");
+  Require(std::isfinite(o.time_budget_ms) && o.time_budget_ms >= 0, "--time-budget-ms",
+          o.time_budget_ms, "milliseconds >= 0");
+  Require(o.search.population >= 4 && o.search.population <= 100000, "--particles",
+          o.search.population, "4 .. 100000");
+  Require(o.search.generations >= 0 && o.search.generations <= 1000000, "--generations",
+          o.search.generations, "0 .. 1000000");
+  Require(o.min_cluster_fraction >= 0 && o.min_cluster_fraction <= 10, "--min-cluster-fraction",
+          o.min_cluster_fraction, "0 .. 10");
+  Require(std::isfinite(o.search_tau_factor) && o.search_tau_factor >= 1 && o.search_tau_factor <= 10,
+          "--search-tau-factor", o.search_tau_factor, "1 .. 10");
+  Require(o.search_points >= 10, "--search-points", double(o.search_points), ">= 10");
+  Require(o.verify_points >= 10, "--verify-points", double(o.verify_points), ">= 10");
+  if (o.crop) {
+    const Bounds& c = *o.crop;
+    if (!c.min.allFinite() || !c.max.allFinite() || (c.min.array() > c.max.array()).any())
+      Fail(ExitCode::kUsage, "--crop: expected finite \"xmin ymin zmin xmax ymax zmax\" with min <= max");
+  }
+  if (o.viewpoint && !o.viewpoint->allFinite())
+    Fail(ExitCode::kUsage, "--viewpoint: expected three finite numbers");
+}
+
+DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const DetectOptions& o,
+                    fitness::Backend& backend, const DetectProgress& progress) {
+  const auto t0 = Clock::now();
+  ValidateOptions(o);
+  if (db.models.empty())
+    Fail(ExitCode::kDataErr, "models '" + db.folder + "': the database holds no model; expected "
+                             "model files (PLY, PCD, OBJ, STL, XYZ) or a models.json");
+  DetectResult res;
+  auto warn = [&](const std::string& w) { res.warnings.push_back(w); };
+  Cloud s = input;
+  res.dropped = DropNonFinite(s);
+  if (res.dropped.nan + res.dropped.inf)
+    warn("dropped " + std::to_string(res.dropped.nan) + " NaN and " + std::to_string(res.dropped.inf) +
+         " infinite scene points");
+  res.sensor_known = o.viewpoint.has_value() || s.sensor_origin.has_value();
+  const Eigen::Vector3d vp = o.viewpoint ? *o.viewpoint : s.sensor_origin.value_or(Eigen::Vector3d::Zero());
+
+  // Range first, so that a far outlier cannot inflate the voxel grid or the working frame.
+  if (!s.empty()) {
+    const bool user = o.max_range > 0;
+    const double range = user ? o.max_range : 1000.0;
+    const size_t n = DropBeyondRange(s, user ? vp : MedianPoint(s.points), range);
+    res.dropped_range = n;
+    if (n)
+      warn("dropped " + std::to_string(n) + " points farther than " + std::to_string(range) + " m " +
+           (user ? "from the viewpoint (--max-range)" : "from the scene's median point (set --max-range)"));
+  }
+  if (o.crop) CropBox(s, *o.crop);
+  if (o.voxel > 0 && !s.empty()) {
+    std::string w;
+    s = VoxelDownsample(s, o.voxel, &w);
+    if (!w.empty()) warn(w);
+  }
+  if (o.sor && !s.empty()) StatisticalOutlierRemoval(s);
+  res.scene = s;
+  if (s.size() < 3) {
+    warn("the scene has no usable points (" + std::to_string(s.size()) + " after preprocessing): nothing to detect");
+    res.timing.total = res.timing.prepare = MsSince(t0);
+    return res;
+  }
+
+  // Working frame: the scene centred in double precision (scenes at 1e6 m stay exact in float).
+  const Eigen::Vector3d offset = Centroid(s.points);
+  const Cloud local = Translated(s, offset);
+  const Eigen::Vector3d vp_local = vp - offset;
+  const double spacing = MedianSpacing(local.points);
+  std::vector<double> diameters;
+  for (const io::Model& m : db.models)
+    diameters.push_back(m.diameter > 0 ? m.diameter : Diameter(m.cloud.points));
+  std::vector<double> sorted_d = diameters;
+  std::nth_element(sorted_d.begin(), sorted_d.begin() + sorted_d.size() / 2, sorted_d.end());
+  const double median_d = sorted_d[sorted_d.size() / 2];
+  const double tau = o.tau > 0 ? o.tau : std::max(0.05 * median_d, 2.5 * spacing);
+  res.tau = tau;
+  const double scene_diag = ComputeBounds(local.points).Extent().norm();
+  if (median_d > 2.0 * scene_diag || median_d * 1000.0 < scene_diag)
+    warn("the models' median diameter is " + std::to_string(median_d) + " m but the scene spans " +
+         std::to_string(scene_diag) + " m: are they in the same units?");
+
+  std::optional<RangeImage> range;
+  if (res.sensor_known && o.free_space) range.emplace(local.points, vp_local);
+
+  // Objects = the scene without its support plane; `full_index` maps back to res.scene.
+  std::vector<int> full_index;
+  Cloud objects;
+  {
+    std::vector<bool> keep(local.size(), true);
+    if (o.remove_plane) {
+      PlaneOptions po;
+      po.threshold = o.plane_threshold > 0 ? o.plane_threshold : std::max(0.5 * tau, 1.5 * spacing);
+      po.seed = o.seed;
+      const std::optional<Plane> plane = FindDominantPlane(local, po);
+      if (!plane) warn("--remove-plane: no dominant plane found; the scene is used as is");
+      else
+        for (size_t i = 0; i < local.size(); ++i)
+          keep[i] = std::abs(plane->Distance(local.points[i].cast<double>())) > po.threshold;
+    }
+    for (size_t i = 0; i < local.size(); ++i)
+      if (keep[i]) full_index.push_back(int(i)), objects.points.push_back(local.points[i]);
+  }
+
+  // Models, centred on their centroids, uploaded once.
+  std::vector<Slot> slots;
+  for (size_t m = 0; m < db.models.size(); ++m) {
+    Cloud mc = db.models[m].cloud;
+    if (!mc.has_normals()) EstimateNormals(mc, 12, mc.sensor_origin);
+    Slot slot;
+    slot.model = int(m);
+    slot.centroid = db.models[m].centroid;
+    const Cloud centred = Translated(mc, slot.centroid);
+    slot.search = DownsampleTo(centred, o.search_points);
+    slot.verify = DownsampleTo(centred, o.verify_points);
+    for (const Point& p : centred.points) slot.radius = std::max(slot.radius, double(p.norm()));
+    slot.diameter = diameters[m];
+    slot.reference = backend.AddReference(slot.search);
+    slots.push_back(std::move(slot));
+  }
+  res.timing.prepare = MsSince(t0);
+
+  const GridIndex grid(objects.points, tau);
+  const GridIndex& fine_grid = grid;
+  VerifyContext ctx;
+  ctx.scene = &objects.points;
+  ctx.grid = &grid;
+  ctx.range = range ? &*range : nullptr;
+  ctx.viewpoint = vp_local;
+  ctx.tau = tau;
+  ctx.clutter_radius = o.clutter_radius_tau * tau;
+  ctx.clutter_weight = o.clutter_weight;
+  // Generous: a sparse surface split into fragments loses its seeds, while merged objects
+  // only get grid seeds.
+  const double cluster_tolerance = std::max(3.0 * spacing, tau);
+  std::vector<int> labels(objects.size(), -1);
+  {
+    const auto components = EuclideanClusters(objects.points, cluster_tolerance, 1);
+    for (size_t c = 0; c < components.size(); ++c)
+      for (int i : components[c]) labels[size_t(i)] = int(c);
+  }
+  ctx.labels = &labels;
+  // The search uses a wider truncation than verification: wider basins let the swarms find
+  // a rotation from afar; ICP and verification then work at tau.
+  const double search_tau = o.search_tau_factor * tau;
+  fitness::ReferenceCentricOptions rco;
+  rco.tau = float(search_tau);
+  rco.visibility = true;
+  for (int a = 0; a < 3; ++a) rco.viewpoint[a] = float(vp_local[a]);
+
+  std::vector<bool> taken(objects.size(), false);
+  std::vector<Hypothesis> accepted, rejected, pool;
+  const size_t max_instances = o.max_instances > 0 ? size_t(o.max_instances) : SIZE_MAX;
+  for (int round = 0; round < o.max_rounds && accepted.size() < max_instances; ++round) {
+    if (Interrupted()) {
+      res.status = optim::Status::kInterrupted;
+      break;
+    }
+    const double left_ms = o.time_budget_ms > 0 ? o.time_budget_ms - MsSince(t0) : 0.0;
+    if (o.time_budget_ms > 0 && left_ms <= 0) {
+      res.status = optim::Status::kTimeout;
+      break;
+    }
+    Cloud rest;
+    for (size_t i = 0; i < objects.size(); ++i)
+      if (!taken[i]) rest.points.push_back(objects.points[i]);
+    if (rest.size() < o.min_inliers) break;
+    const auto t_search = Clock::now();
+    backend.SetTarget(rest);
+
+    // Seeds: per model, the clusters of what is left.
+    const auto clusters = EuclideanClusters(rest.points, cluster_tolerance, o.min_inliers);
+    std::vector<optim::Box> boxes;
+    std::vector<int> box_slot;
+    for (size_t k = 0; k < slots.size(); ++k)
+      for (const auto& cluster : clusters)
+        for (const optim::Box& b : SeedBoxes(rest.points, cluster, slots[k], o.min_inliers,
+                                                      o.max_seeds_per_cluster, o.min_cluster_fraction))
+          for (int r = 0; r < o.swarms_per_seed; ++r) boxes.push_back(b), box_slot.push_back(int(k));
+    if (std::getenv("EVOREC_DETECT_DEBUG")) {
+      for (const auto& cluster : clusters) {
+        Bounds cb = ComputeBounds({});
+        std::vector<Point> cp;
+        for (int i : cluster) cp.push_back(rest.points[size_t(i)]);
+        cb = ComputeBounds(cp);
+        std::fprintf(stderr, "cluster r%d n %zu min %.3f %.3f %.3f max %.3f %.3f %.3f\n", round, cluster.size(),
+                     cb.min.x() + offset.x(), cb.min.y() + offset.y(), cb.min.z() + offset.z(),
+                     cb.max.x() + offset.x(), cb.max.y() + offset.y(), cb.max.z() + offset.z());
+      }
+      for (size_t b = 0; b < boxes.size(); ++b)
+        if (db.models[size_t(slots[size_t(box_slot[b])].model)].name == "box_cereal")
+          std::fprintf(stderr, "box cereal %.3f %.3f %.3f - %.3f %.3f %.3f\n", boxes[b].lower[3] + offset.x(),
+                       boxes[b].lower[4] + offset.y(), boxes[b].lower[5] + offset.z(), boxes[b].upper[3] + offset.x(),
+                       boxes[b].upper[4] + offset.y(), boxes[b].upper[5] + offset.z());
+    }
+    if (boxes.empty()) break;
+    res.swarms += int(boxes.size());
+
+    optim::Params params = o.search;
+    params.seed = o.seed + 0x9E3779B97F4A7C15ULL * uint64_t(round);
+    params.time_budget_ms = o.time_budget_ms > 0 ? left_ms : 0.0;
+    std::vector<fitness::PoseQuery> queries;
+    std::vector<float> fit;
+    std::vector<uint32_t> inl;
+    const optim::SwarmBatchFitness batch = [&](const std::vector<optim::Vec>& x,
+                                               const std::vector<int>& swarm, std::vector<double>& f) {
+      queries.resize(x.size());
+      for (size_t k = 0; k < x.size(); ++k) ToQuery(x[k], slots[box_slot[swarm[k]]].reference, queries[k]);
+      backend.EvaluateReferenceCentric(queries, rco, fit, inl);
+      f.resize(x.size());
+      // Mean truncated distance of the visible points, minus the share of the model that lies
+      // on the scene: a pose showing only a sliver of the model must not win by fitting it.
+      for (size_t k = 0; k < x.size(); ++k) {
+        const double n = double(slots[box_slot[swarm[k]]].search.size());
+        f[k] = double(fit[k]) / (search_tau * search_tau) - double(inl[k]) / n;
+      }
+    };
+    const optim::RunResult run = optim::Optimize(params, boxes, batch, [&](int g, double best) {
+      if (progress) progress(round, g, best);
+    });
+    res.evaluations += run.evaluations;
+    res.generations += run.generations;
+    res.rounds = round + 1;
+    res.timing.search += MsSince(t_search);
+    if (run.status == optim::Status::kInterrupted || Interrupted()) {
+      res.status = optim::Status::kInterrupted;
+      break;
+    }
+    if (run.status == optim::Status::kTimeout) res.status = optim::Status::kTimeout;
+
+    // Refine and verify each swarm's best, skipping repeats of a pose already refined.
+    const auto t_refine = Clock::now();
+    const GridIndex rest_grid(rest.points, std::max(2.0 * tau, search_tau));
+    IcpOptions icp;
+    icp.max_dist_start = std::max(2.0 * tau, search_tau);
+    icp.max_dist_end = 0.7 * tau;
+    icp.viewpoint = vp_local;
+    std::vector<size_t> order(boxes.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return run.swarms[a].best_f < run.swarms[b].best_f; });
+    std::vector<Hypothesis> round_h;
+    std::vector<std::pair<int, Pose>> seen;
+    for (size_t s_i : order) {
+      const int k = box_slot[s_i];
+      const Slot& slot = slots[size_t(k)];
+      Pose pose = optim::DecodeRigid(run.swarms[s_i].best_x);
+      pose.t = Eigen::Vector3d(run.swarms[s_i].best_x[3], run.swarms[s_i].best_x[4], run.swarms[s_i].best_x[5]);
+      bool repeat = false;
+      for (const auto& [sk, sp] : seen) repeat = repeat || (sk == k && SamePose(sp, pose, slot.radius));
+      if (repeat) continue;
+      seen.emplace_back(k, pose);
+      if (o.icp) pose = RefineIcp(slot.search, pose, rest.points, rest_grid, icp).pose;
+      Hypothesis h;
+      h.round = round;
+      h.slot = k;
+      h.pose = pose;
+      h.evidence = Verify(slot.verify, pose, ctx, &slot.search);
+      const Evidence& e = h.evidence;
+      const size_t expected = e.visible - e.occluded;
+      h.passes = e.score >= o.min_score && e.inlier_fraction >= o.min_inlier_fraction &&
+                 e.inliers >= o.min_inliers &&
+                 double(expected) >= o.min_expected_fraction * double(e.visible);
+      if (std::getenv("EVOREC_DETECT_DEBUG")) {
+        const Pose fp = Pose{pose.R, pose.t + offset};
+        std::fprintf(stderr, "hyp r%d %s f %.3f t %.3f %.3f %.3f score %.3f inl %.3f vis %zu occ %zu free %zu clutter %.3f expl %zu pass %d\n", round,
+                     db.models[size_t(slot.model)].name.c_str(), run.swarms[s_i].best_f, fp.t.x(), fp.t.y(), fp.t.z(), e.score,
+                     e.inlier_fraction, e.visible, e.occluded, e.free_space, e.clutter_fraction, e.explained.size(), int(h.passes));
+      }
+      round_h.push_back(std::move(h));
+    }
+    // Cross-model selection: the hypothesis explaining the most scene points well goes first;
+    // one that shares most of its points with an accepted one is explained away.
+    std::stable_sort(round_h.begin(), round_h.end(), BetterExplains);
+    size_t fresh = 0;
+    for (Hypothesis& h : round_h) {
+      if (!h.passes || accepted.size() >= max_instances || Conflicts(h, accepted, o.max_overlap)) {
+        rejected.push_back(std::move(h));
+        continue;
+      }
+      if (o.icp) {
+        // Final fit with the denser model and a tighter correspondence radius.
+        IcpOptions fine = icp;
+        fine.max_dist_start = tau;
+        fine.max_dist_end = 0.4 * tau;
+        const Slot& slot = slots[size_t(h.slot)];
+        const Pose refined = RefineIcp(slot.verify, h.pose, objects.points, fine_grid, fine).pose;
+        Evidence e = Verify(slot.verify, refined, ctx, &slot.search);
+        if (e.score >= h.evidence.score) h.pose = refined, h.evidence = std::move(e);
+      }
+      // Explain away: every scene point near the posed model is taken.
+      std::vector<int> near;
+      for (const Point& p : slots[size_t(h.slot)].verify.points) {
+        grid.Radius(h.pose * p.cast<double>(), 1.5 * tau, near);
+        for (int j : near) taken[size_t(j)] = true;
+      }
+      accepted.push_back(h);
+      pool.push_back(std::move(h));
+      ++fresh;
+    }
+    // A later round may find what an earlier one explained with the wrong model (a small box
+    // on a corner of a big object): rejected hypotheses that pass compete in the final pass.
+    for (const Hypothesis& h : rejected)
+      if (h.passes && h.round == round) pool.push_back(h);
+    res.timing.refine += MsSince(t_refine);
+    if (fresh == 0 || res.status == optim::Status::kTimeout) break;
+  }
+
+  // The final selection over every round's passing hypotheses.
+  std::stable_sort(pool.begin(), pool.end(), BetterExplains);
+  accepted.clear();
+  for (const Hypothesis& h : pool)
+    if (accepted.size() < max_instances && !Conflicts(h, accepted, o.max_overlap)) accepted.push_back(h);
+  auto to_detection = [&](const Hypothesis& h) {
+    const Slot& slot = slots[size_t(h.slot)];
+    Detection d;
+    d.model_index = slot.model;
+    d.model = db.models[size_t(slot.model)].name;
+    // p_scene = R (p - c) + t' + offset = R p + (t' - R c + offset).
+    d.pose.R = h.pose.R;
+    d.pose.t = h.pose.t - h.pose.R * slot.centroid + offset;
+    d.score = h.evidence.score;
+    d.fitness = h.evidence.fitness;
+    d.inlier_fraction = h.evidence.inlier_fraction;
+    d.rmse = h.evidence.rmse;
+    d.inliers = h.evidence.inliers;
+    d.free_space = h.evidence.free_space;
+    d.clutter_fraction = h.evidence.clutter_fraction;
+    for (int j : h.evidence.explained) d.scene_points.push_back(full_index[size_t(j)]);
+    return d;
+  };
+  if (res.status != optim::Status::kInterrupted) {
+    for (const Hypothesis& h : accepted) res.detections.push_back(to_detection(h));
+    std::stable_sort(rejected.begin(), rejected.end(), [](const Hypothesis& a, const Hypothesis& b) {
+      return a.evidence.score > b.evidence.score;
+    });
+    for (size_t i = 0; i < rejected.size() && i < 10; ++i) res.candidates.push_back(to_detection(rejected[i]));
+    std::stable_sort(res.detections.begin(), res.detections.end(),
+                     [](const Detection& a, const Detection& b) { return a.score > b.score; });
+  }
+  res.timing.total = MsSince(t0);
+  return res;
+}
+
+}  // namespace evorec::detect

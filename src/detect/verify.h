@@ -1,0 +1,50 @@
+// Hypothesis verification: how well a posed model explains the scene, with visibility,
+// robust truncation, occlusion and free-space reasoning, all on the CPU in double precision.
+#pragma once
+#include <optional>
+#include <vector>
+
+#include "core/cloud.h"
+#include "core/pose.h"
+#include "detect/grid_index.h"
+#include "detect/range_image.h"
+
+namespace evorec::detect {
+
+/// The evidence for one hypothesis.
+struct Evidence {
+  size_t points = 0;      ///< model points evaluated
+  size_t visible = 0;     ///< facing the sensor
+  size_t occluded = 0;    ///< visible but hidden behind observed surface (not counted)
+  size_t inliers = 0;     ///< visible points within tau of the scene
+  size_t free_space = 0;  ///< visible points the sensor should have seen but saw through
+  double fitness = 0.0;   ///< mean min(d^2, tau^2) over the expected points (visible - occluded)
+  double rmse = 0.0;      ///< over the inliers (m)
+  double inlier_fraction = 0.0;  ///< inliers / expected
+  size_t clutter = 0;     ///< unexplained scene points within clutter_radius of the posed model
+  double clutter_fraction = 0.0;  ///< clutter / explained scene points
+  double score = 0.0;     ///< in [0, 1]: sum over inliers of (1 - d^2/tau^2) / expected, minus the free-space fraction and clutter_weight * clutter_fraction
+  std::vector<int> explained;  ///< scene points within tau of the posed model, sorted
+};
+
+struct VerifyContext {
+  const std::vector<Point>* scene = nullptr;  ///< the points hypotheses must explain
+  const GridIndex* grid = nullptr;            ///< over *scene, cell >= tau
+  const RangeImage* range = nullptr;          ///< full observed scene; null without a known sensor
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  double tau = 0.01;
+  double clutter_radius = 0.025;  ///< m; 0 disables the clutter term
+  const std::vector<int>* labels = nullptr;  ///< connected component of each scene point: clutter counts only the explained points' components
+  double clutter_weight = 0.5;
+};
+
+/// Evaluates `model` (with normals) under `pose` against the context's scene.
+/// `shell_model` (a sparser copy of the model, may be null) probes for clutter: scene points
+/// near the posed model that it does not explain (a small model inside a larger object).
+Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
+                const Cloud* shell_model = nullptr);
+
+/// |a ∩ b| for sorted index lists.
+size_t Overlap(const std::vector<int>& a, const std::vector<int>& b);
+
+}  // namespace evorec::detect

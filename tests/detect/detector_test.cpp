@@ -1,0 +1,116 @@
+// The detector on small seeded clutter scenes from src/scene (CPU backend): every instance at
+// least 40 % visible found with ADD(-S) < 0.1 d, no false positives; noise only -> nothing.
+#include <gtest/gtest.h>
+
+#include "clutter_fixture.h"
+#include "core/error.h"
+#include "detect/random.h"
+#include "fitness/backend.h"
+
+namespace evorec::detect {
+namespace {
+
+std::unique_ptr<fitness::Backend> Cpu() {
+  fitness::BackendOptions bo;
+  bo.kind = fitness::BackendKind::kCpu;
+  return fitness::CreateBackend(bo);
+}
+
+scene::Scene Clutter(uint64_t seed, size_t objects, const std::vector<std::string>& names = {}) {
+  scene::ClutterOptions co;
+  co.seed = seed;
+  co.objects = objects;
+  co.points = 1500;
+  co.plane = true;
+  co.noise = 0.001;
+  return scene::MakeClutter(testing::SceneModels(names), co);
+}
+
+DetectOptions Options() {
+  DetectOptions o;
+  o.remove_plane = true;
+  return o;
+}
+
+void ExpectAllFound(const scene::Scene& sc, const DetectResult& r) {
+  const auto& db = testing::BuiltinDatabase();
+  const testing::Tally t = testing::Evaluate(db, testing::TruthObjects(sc.truth), r.detections);
+  EXPECT_GT(t.relevant, 0);
+  EXPECT_EQ(t.found, t.relevant);
+  EXPECT_EQ(t.false_positives, 0);
+  for (const auto& m : t.misses) ADD_FAILURE() << "missed " << m;
+  for (const auto& f : t.false_alarms) ADD_FAILURE() << "false positive " << f;
+}
+
+TEST(Detector, FindsEveryVisibleInstanceInClutter) {
+  for (uint64_t seed : {11u, 12u}) {
+    const scene::Scene sc = Clutter(seed, 4);
+    auto backend = Cpu();
+    const DetectResult r = Detect(testing::BuiltinDatabase(), sc.cloud, Options(), *backend);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    ExpectAllFound(sc, r);
+    for (const Detection& d : r.detections) {
+      EXPECT_GE(d.score, 0.0);
+      EXPECT_LE(d.score, 1.0);
+      EXPECT_FALSE(d.scene_points.empty());
+    }
+  }
+}
+
+TEST(Detector, FindsTwoInstancesOfTheSameModel) {
+  // The first seed whose two cubes are both at least 40 % visible.
+  scene::Scene sc;
+  for (uint64_t seed = 21;; ++seed) {
+    sc = Clutter(seed, 2, {"box_cube"});
+    const auto truth = testing::TruthObjects(sc.truth);
+    if (truth[0].visible_fraction >= 0.4 && truth[1].visible_fraction >= 0.4) break;
+  }
+  auto backend = Cpu();
+  const DetectResult r = Detect(testing::BuiltinDatabase(), sc.cloud, Options(), *backend);
+  ExpectAllFound(sc, r);
+  int cubes = 0;
+  for (const Detection& d : r.detections) cubes += d.model == "box_cube";
+  EXPECT_EQ(cubes, 2);
+}
+
+TEST(Detector, NoiseOnlySceneGivesNoDetections) {
+  Cloud c;
+  SplitMix64 rng(4);
+  for (int i = 0; i < 6000; ++i)
+    c.points.emplace_back(float(0.3 * rng.Uniform()), float(0.3 * rng.Uniform()), float(0.2 * rng.Uniform()));
+  c.sensor_origin = Eigen::Vector3d(0, -0.8, 0.8);
+  auto backend = Cpu();
+  const DetectResult r = Detect(testing::BuiltinDatabase(), c, Options(), *backend);
+  EXPECT_TRUE(r.detections.empty());
+}
+
+TEST(Detector, EmptySceneWarnsAndFindsNothing) {
+  Cloud c;
+  c.points.emplace_back(std::nanf(""), 0.0f, 0.0f);
+  auto backend = Cpu();
+  const DetectResult r = Detect(testing::BuiltinDatabase(), c, Options(), *backend);
+  EXPECT_TRUE(r.detections.empty());
+  EXPECT_EQ(r.dropped.nan, 1u);
+  EXPECT_FALSE(r.warnings.empty());
+}
+
+TEST(Detector, BadOptionsAreUsageErrors) {
+  auto backend = Cpu();
+  Cloud c;
+  c.points.emplace_back(0.0f, 0.0f, 0.0f);
+  DetectOptions o;
+  o.min_score = 2;
+  try {
+    Detect(testing::BuiltinDatabase(), c, o, *backend);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kUsage);
+    EXPECT_NE(std::string(e.what()).find("--min-score"), std::string::npos);
+  }
+  o = DetectOptions();
+  o.voxel = std::nan("");
+  EXPECT_THROW(Detect(testing::BuiltinDatabase(), c, o, *backend), Error);
+}
+
+}  // namespace
+}  // namespace evorec::detect
