@@ -150,6 +150,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
     }
     // Host loop over each fitness backend (one fitness call and round trip per generation).
     for (const std::string& h : hosts) {
+      if (h != "cpu" && h != "opencl" && h != "cuda") continue;  // e.g. "none"
       fitness::BackendOptions bo;
       bo.kind = h == "cpu" ? fitness::BackendKind::kCpu : (h == "opencl" ? fitness::BackendKind::kOpenCL : fitness::BackendKind::kCuda);
       bo.strategy = fitness::Strategy::kField;
@@ -208,7 +209,7 @@ Table MakeResidentTable() {
     sub.add_option("--reps", *reps, "timed runs per row (median)");
     sub.add_flag("--large-on-cpu", *large, "also run the large workload on CPU engines (minutes)");
     sub.add_flag("--no-ceilings", *no_ceilings, "skip the card's ceiling tests");
-    sub.add_option("--host-backends", *hosts, "fitness backends for the host-loop rows");
+    sub.add_option("--host-backends", *hosts, "fitness backends for the host-loop rows (none: no host rows)");
     return [&quick, reps, large, no_ceilings, hosts] {
       return RunTables(quick, *reps, *large, *hosts, !*no_ceilings);
     };
