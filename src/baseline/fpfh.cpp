@@ -53,8 +53,8 @@ void Validate(const FpfhOptions& o) {
   Require(o.iterations >= 0, "iterations must be >= 0, got " + std::to_string(o.iterations));
   Require(o.samples >= 3, "samples must be >= 3 (a rigid transform needs 3 pairs), got " +
                               std::to_string(o.samples));
-  Require(o.correspondence_randomness >= 1,
-          "correspondence_randomness must be >= 1, got " + std::to_string(o.correspondence_randomness));
+  Require(o.correspondence_randomness >= 1, "correspondence_randomness must be >= 1, got " +
+                                                std::to_string(o.correspondence_randomness));
   Require(o.similarity_threshold >= 0 && o.similarity_threshold < 1,
           "similarity_threshold must be in [0, 1), got " + std::to_string(o.similarity_threshold));
   Require(o.inlier_fraction >= 0 && o.inlier_fraction <= 1,
@@ -71,9 +71,9 @@ Scales Resolve(const FpfhOptions& o, double diameter) {
   s.feature_radius = o.feature_radius > 0 ? o.feature_radius : 5.0 * s.voxel;
   s.min_sample_distance = o.min_sample_distance > 0 ? o.min_sample_distance : diameter / 10.0;
   s.max_correspondence = o.max_correspondence > 0 ? o.max_correspondence : 2.0 * s.voxel;
-  s.icp_max_correspondence = o.icp_max_correspondence > 0 ? o.icp_max_correspondence : 2.0 * s.voxel;
-  s.iterations = o.iterations > 0 ? o.iterations
-                                  : (o.variant == FpfhVariant::kSacIa ? 1000 : 5000);
+  s.icp_max_correspondence =
+      o.icp_max_correspondence > 0 ? o.icp_max_correspondence : 2.0 * s.voxel;
+  s.iterations = o.iterations > 0 ? o.iterations : (o.variant == FpfhVariant::kSacIa ? 1000 : 5000);
   return s;
 }
 
@@ -128,13 +128,15 @@ Described Describe(const CloudT::ConstPtr& cloud, const Scales& s, int threads) 
   NormalsT::Ptr kept_normals(new NormalsT);
   for (size_t i = 0; i < down->size(); ++i) {
     const pcl::Normal& n = (*normals)[i];
-    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z)) continue;
+    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z))
+      continue;
     kept->push_back((*down)[i]);
     kept_normals->push_back(n);
   }
 
   FeaturesT::Ptr features(new FeaturesT);
-  pcl::FPFHEstimationOMP<PointT, pcl::Normal, pcl::FPFHSignature33> fe(static_cast<unsigned>(threads));
+  pcl::FPFHEstimationOMP<PointT, pcl::Normal, pcl::FPFHSignature33> fe(
+      static_cast<unsigned>(threads));
   fe.setInputCloud(kept);
   fe.setInputNormals(kept_normals);
   fe.setRadiusSearch(s.feature_radius);
@@ -143,7 +145,8 @@ Described Describe(const CloudT::ConstPtr& cloud, const Scales& s, int threads) 
   Described d;
   for (size_t i = 0; i < kept->size() && i < features->size(); ++i) {
     const auto& h = (*features)[i].histogram;
-    if (!std::all_of(std::begin(h), std::end(h), [](float v) { return std::isfinite(v); })) continue;
+    if (!std::all_of(std::begin(h), std::end(h), [](float v) { return std::isfinite(v); }))
+      continue;
     d.points->push_back((*kept)[i]);
     d.features->push_back((*features)[i]);
   }
@@ -284,7 +287,8 @@ Consensus RunConsensus(const Described& model, const Described& target, const Sc
         best.found = true;
         best.T = T;
       } else {
-        const HypothesisScore score = ScoreHypothesis(*model.points, target_tree, T, s.max_correspondence);
+        const HypothesisScore score =
+            ScoreHypothesis(*model.points, target_tree, T, s.max_correspondence);
         if (!best.found || Better(o.variant, score, best_score)) {
           best.found = true;
           best.T = T;
@@ -305,7 +309,9 @@ Pose ToFilePose(const Eigen::Matrix4f& T, const Eigen::Vector3d& model_centre,
   // q - ct = R (p - cm) + tc  =>  q = R p + (ct + tc - R cm)
   Pose p;
   // PCL's float rotation is orthonormal to ~1e-7 only; re-normalise it in double.
-  p.R = Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0).cast<double>())).normalized().toRotationMatrix();
+  p.R = Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0).cast<double>()))
+            .normalized()
+            .toRotationMatrix();
   const Eigen::Vector3d tc = T.block<3, 1>(0, 3).cast<double>();
   p.t = target_centre + tc - p.R * model_centre;
   return p;
@@ -346,7 +352,8 @@ FpfhResult AlignFpfh(const Cloud& model, const Cloud& target, const FpfhOptions&
   for (const PointT& p : *model_pcl) model_points.emplace_back(p.x, p.y, p.z);
   const double diameter = Diameter(model_points);
   const Scales s = Resolve(options, diameter > 0 ? diameter : 1.0);
-  if (model_finite < 3 || diameter <= 0) Fail(ExitCode::kDataErr, CountMessage("model", model_finite, 0, s));
+  if (model_finite < 3 || diameter <= 0)
+    Fail(ExitCode::kDataErr, CountMessage("model", model_finite, 0, s));
   if (target_finite < 3) Fail(ExitCode::kDataErr, CountMessage("target", target_finite, 0, s));
 
   FpfhResult r;
@@ -355,8 +362,10 @@ FpfhResult AlignFpfh(const Cloud& model, const Cloud& target, const FpfhOptions&
   r.model_keypoints = m.points->size();
   r.target_keypoints = t.points->size();
   const size_t need = static_cast<size_t>(options.samples);
-  if (r.model_keypoints < need) Fail(ExitCode::kDataErr, CountMessage("model", model_finite, r.model_keypoints, s));
-  if (r.target_keypoints < need) Fail(ExitCode::kDataErr, CountMessage("target", target_finite, r.target_keypoints, s));
+  if (r.model_keypoints < need)
+    Fail(ExitCode::kDataErr, CountMessage("model", model_finite, r.model_keypoints, s));
+  if (r.target_keypoints < need)
+    Fail(ExitCode::kDataErr, CountMessage("target", target_finite, r.target_keypoints, s));
   r.timing_ms.features = MsSince(start);
 
   const Clock::time_point consensus_start = Clock::now();
@@ -412,7 +421,8 @@ FpfhResult AlignFpfh(const Cloud& model, const Cloud& target, const FpfhOptions&
 
 std::vector<FpfhCandidate> RecognizeFpfh(const std::vector<NamedCloud>& models, const Cloud& target,
                                          const FpfhOptions& options) {
-  if (models.empty()) Fail(ExitCode::kUsage, "fpfh recognition: no models given; expected at least one");
+  if (models.empty())
+    Fail(ExitCode::kUsage, "fpfh recognition: no models given; expected at least one");
   const Clock::time_point start = Clock::now();
   std::vector<FpfhCandidate> out;
   out.reserve(models.size());

@@ -23,36 +23,39 @@ std::string FpfhVariantName(FpfhVariant variant);
 /// Parameters in metres; a 0 length means "derived from the model diameter d" as noted.
 struct FpfhOptions {
   FpfhVariant variant = FpfhVariant::kSacIa;
-  double voxel = 0.0;                    ///< downsampling voxel edge; 0 = d / 40
-  double normal_radius = 0.0;            ///< normal estimation radius; 0 = 2 voxels
-  double feature_radius = 0.0;           ///< FPFH radius; 0 = 5 voxels
-  double min_sample_distance = 0.0;      ///< SAC-IA: min distance between samples; 0 = d / 10
-  double max_correspondence = 0.0;       ///< inlier distance of the consensus (not squared); 0 = 2 voxels
-  int iterations = 0;                    ///< consensus hypotheses; 0 = 1000 (SAC-IA) or 5000 (prerejective)
-  int samples = 3;                       ///< correspondences per hypothesis
-  int correspondence_randomness = 5;     ///< a sample's match is drawn from its k nearest features
-  double similarity_threshold = 0.9;     ///< prerejective: polygon edge-length similarity in [0, 1)
-  double inlier_fraction = 0.25;         ///< prerejective: model points that must be inliers, [0, 1]
-  int icp_iterations = 50;               ///< ICP refinement iterations; 0 = no ICP
-  double icp_max_correspondence = 0.0;   ///< ICP pair distance; 0 = 2 voxels
-  uint64_t seed = 1;                     ///< PCL draws from std::rand: srand(seed) precedes each consensus
-  double time_budget_ms = 0.0;           ///< 0 = none; counted from the call's start, checked between consensus chunks (features and ICP always run)
-  int threads = 1;                       ///< OpenMP threads for normals and features; 0 = all
+  double voxel = 0.0;                ///< downsampling voxel edge; 0 = d / 40
+  double normal_radius = 0.0;        ///< normal estimation radius; 0 = 2 voxels
+  double feature_radius = 0.0;       ///< FPFH radius; 0 = 5 voxels
+  double min_sample_distance = 0.0;  ///< SAC-IA: min distance between samples; 0 = d / 10
+  double max_correspondence = 0.0;   ///< consensus inlier distance (not squared); 0 = 2 voxels
+  int iterations = 0;  ///< consensus hypotheses; 0 = 1000 (SAC-IA), 5000 (prerejective)
+  int samples = 3;     ///< correspondences per hypothesis
+  int correspondence_randomness = 5;    ///< a sample's match is drawn from its k nearest features
+  double similarity_threshold = 0.9;    ///< prerejective: polygon edge-length similarity in [0, 1)
+  double inlier_fraction = 0.25;        ///< prerejective: model points that must be inliers, [0, 1]
+  int icp_iterations = 50;              ///< ICP refinement iterations; 0 = no ICP
+  double icp_max_correspondence = 0.0;  ///< ICP pair distance; 0 = 2 voxels
+  uint64_t seed = 1;  ///< PCL draws from std::rand: srand(seed) before each consensus
+  /// 0 = none; counted from the call's start and checked between chunks of the consensus (the
+  /// features and ICP always run in full).
+  double time_budget_ms = 0.0;
+  int threads = 1;  ///< OpenMP threads for normals and features; 0 = all
 };
 
 /// Wall-clock time of each stage, in milliseconds.
 struct FpfhTimings {
-  double features = 0.0;  ///< centring, downsampling, normals and FPFH of model and target
-  double consensus = 0.0; ///< SAC-IA or prerejective
+  double features = 0.0;   ///< centring, downsampling, normals and FPFH of model and target
+  double consensus = 0.0;  ///< SAC-IA or prerejective
   double icp = 0.0;
   double total = 0.0;
 };
 
 /// One alignment: `pose` maps model coordinates to target coordinates (p_target = R p_model + t).
 struct FpfhResult {
-  bool found = false;          ///< false: the consensus produced no hypothesis; pose is meaningless
+  bool found = false;  ///< false: the consensus produced no hypothesis; pose is meaningless
   Pose pose;
-  double fitness = std::numeric_limits<double>::infinity();  ///< paper: mean over target points of squared distance to the posed model (m^2)
+  /// The paper's fitness: mean over target points of the squared distance to the posed model (m^2).
+  double fitness = std::numeric_limits<double>::infinity();
   double inlier_fraction = 0.0;  ///< target points within max_correspondence of the posed model
   double rmse = 0.0;             ///< RMS of those inlier distances (m)
   bool icp_used = false;         ///< ICP ran and lowered the fitness

@@ -1,5 +1,7 @@
 // FPFH baseline: pose recovery on synthetic asymmetric shapes (both variants), repeatability,
 // recognition among shapes, prerejective's "not found", option checks, and a real Tombari scene.
+#include "baseline/fpfh.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 #include <functional>
 #include <random>
 
-#include "baseline/fpfh.h"
 #include "core/error.h"
 #include "core/metrics.h"
 
@@ -31,7 +32,9 @@ struct Part {
   bool Inside(const Eigen::Vector3d& p) const {  // strictly inside, with a tiny margin
     const Eigen::Vector3d d = (p - centre).cwiseAbs();
     const double e = 1e-6;
-    if (cylinder) return std::hypot(p.x() - centre.x(), p.y() - centre.y()) < half.x() - e && d.z() < half.z() - e;
+    if (cylinder)
+      return std::hypot(p.x() - centre.x(), p.y() - centre.y()) < half.x() - e &&
+             d.z() < half.z() - e;
     return (d.array() < half.array() - e).all();
   }
   Eigen::Vector3d Sample(std::mt19937& rng) const {
@@ -40,12 +43,14 @@ struct Part {
       const double side = 2 * M_PI * half.x() * 2 * half.z();
       if (std::uniform_real_distribution<double>(0, Area())(rng) < side) {
         const double a = M_PI * u(rng);
-        return centre + Eigen::Vector3d(half.x() * std::cos(a), half.x() * std::sin(a), half.z() * u(rng));
+        return centre +
+               Eigen::Vector3d(half.x() * std::cos(a), half.x() * std::sin(a), half.z() * u(rng));
       }
       double x, y;
       do x = u(rng), y = u(rng);
       while (x * x + y * y > 1);
-      return centre + Eigen::Vector3d(half.x() * x, half.y() * y, u(rng) < 0 ? -half.z() : half.z());
+      return centre +
+             Eigen::Vector3d(half.x() * x, half.y() * y, u(rng) < 0 ? -half.z() : half.z());
     }
     const double ax = half.y() * half.z(), ay = half.x() * half.z(), az = half.x() * half.y();
     const double pick = std::uniform_real_distribution<double>(0, ax + ay + az)(rng);
@@ -137,11 +142,12 @@ Outcome RunSeeds(FpfhVariant variant, int seeds) {
     const FpfhResult r = AlignFpfh(model, MakeTarget(ShapeA(), truth, uint32_t(s)), opt);
     const double re = r.found ? RotationErrorDeg(r.pose, truth) : 180.0;
     const double te = r.found ? TranslationError(r.pose, truth, c) : 1.0;
-    std::printf("  %s seed %d: found %d RE %.2f deg TE %.2f mm fitness %.3g icp %d, %d it, %.0f ms "
-                "(features %.0f, consensus %.0f, icp %.0f)\n",
-                FpfhVariantName(variant).c_str(), s, r.found, re, te * 1e3, r.fitness, r.icp_used,
-                r.iterations_run, r.timing_ms.total, r.timing_ms.features, r.timing_ms.consensus,
-                r.timing_ms.icp);
+    std::printf(
+        "  %s seed %d: found %d RE %.2f deg TE %.2f mm fitness %.3g icp %d, %d it, %.0f ms "
+        "(features %.0f, consensus %.0f, icp %.0f)\n",
+        FpfhVariantName(variant).c_str(), s, r.found, re, te * 1e3, r.fitness, r.icp_used,
+        r.iterations_run, r.timing_ms.total, r.timing_ms.features, r.timing_ms.consensus,
+        r.timing_ms.icp);
     o.successes += (re < kMaxReDeg && te < kMaxTeM) ? 1 : 0;
     o.worst_re = std::max(o.worst_re, re);
     o.worst_te = std::max(o.worst_te, te);
@@ -155,8 +161,8 @@ Outcome RunSeeds(FpfhVariant variant, int seeds) {
 TEST(Fpfh, SacIaRecoversRandomPoses) {
   const int seeds = 6;
   const Outcome o = RunSeeds(FpfhVariant::kSacIa, seeds);
-  std::printf("sac-ia: %d/%d within %.0f deg / %.0f mm, mean %.0f ms\n", o.successes, seeds, kMaxReDeg,
-              kMaxTeM * 1e3, o.mean_ms);
+  std::printf("sac-ia: %d/%d within %.0f deg / %.0f mm, mean %.0f ms\n", o.successes, seeds,
+              kMaxReDeg, kMaxTeM * 1e3, o.mean_ms);
   EXPECT_GE(o.successes, 5);
 }
 

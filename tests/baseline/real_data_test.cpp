@@ -13,7 +13,8 @@
 namespace evorec::baseline {
 namespace {
 
-const std::filesystem::path kRetrieval = std::filesystem::path(EVOREC_DATA_DIR) / "tombari-retrieval";
+const std::filesystem::path kRetrieval =
+    std::filesystem::path(EVOREC_DATA_DIR) / "tombari-retrieval";
 
 Cloud LoadPly(const std::filesystem::path& path) { return io::ReadCloud(path.string()); }
 
@@ -39,11 +40,11 @@ TEST(FpfhRealData, TombariScene0BunnyPose) {
     const FpfhResult r = AlignFpfh(bunny, scene, opt);
     ASSERT_TRUE(r.found) << FpfhVariantName(v);
     const double re = RotationErrorDeg(r.pose, truth), te = TranslationError(r.pose, truth, c);
-    std::printf("%s: RE %.3f deg TE %.3f mm fitness %.3g, %zu/%zu keypoints, %.0f ms "
-                "(features %.0f, consensus %.0f, icp %.0f)\n",
-                FpfhVariantName(v).c_str(), re, te * 1e3, r.fitness, r.model_keypoints,
-                r.target_keypoints, r.timing_ms.total, r.timing_ms.features, r.timing_ms.consensus,
-                r.timing_ms.icp);
+    std::printf(
+        "%s: RE %.3f deg TE %.3f mm fitness %.3g, %zu/%zu keypoints, %.0f ms "
+        "(features %.0f, consensus %.0f, icp %.0f)\n",
+        FpfhVariantName(v).c_str(), re, te * 1e3, r.fitness, r.model_keypoints, r.target_keypoints,
+        r.timing_ms.total, r.timing_ms.features, r.timing_ms.consensus, r.timing_ms.icp);
     EXPECT_LT(re, 2.0) << FpfhVariantName(v);
     EXPECT_LT(te, 0.002) << FpfhVariantName(v);
   }
@@ -54,7 +55,8 @@ TEST(FpfhRealData, TombariScene0RecognizedAmongSixModels) {
   std::vector<NamedCloud> models;
   for (const auto& dir : std::filesystem::directory_iterator(kRetrieval / "models"))
     for (const auto& file : std::filesystem::directory_iterator(dir.path()))
-      if (file.path().extension() == ".ply") models.push_back({dir.path().filename().string(), LoadPly(file.path())});
+      if (file.path().extension() == ".ply")
+        models.push_back({dir.path().filename().string(), LoadPly(file.path())});
   ASSERT_EQ(models.size(), 6u);
   FpfhOptions opt;
   opt.variant = FpfhVariant::kPrerejective;
@@ -62,8 +64,9 @@ TEST(FpfhRealData, TombariScene0RecognizedAmongSixModels) {
   opt.voxel = 0.008;  // about diameter / 25 for the bunny: coarser keeps six models quick
   const auto ranked = RecognizeFpfh(models, LoadPly(kRetrieval / "scenes/Scene0_0.3.ply"), opt);
   for (const auto& c : ranked)
-    std::printf("  %-15s found %d fitness %.3g inliers %.2f %.0f ms\n", c.name.c_str(), c.result.found,
-                c.result.fitness, c.result.inlier_fraction, c.result.timing_ms.total);
+    std::printf("  %-15s found %d fitness %.3g inliers %.2f %.0f ms\n", c.name.c_str(),
+                c.result.found, c.result.fitness, c.result.inlier_fraction,
+                c.result.timing_ms.total);
   EXPECT_EQ(ranked.front().name, "bunny");
   // The runner-up must be clearly worse, not a near tie.
   EXPECT_LT(ranked[0].result.fitness * 10, ranked[1].result.fitness);
