@@ -276,6 +276,19 @@ TEST(Fpfh, TimeBudgetStopsTheConsensusEarly) {
   EXPECT_LT(r.iterations_run, 1000);
 }
 
+TEST(Fpfh, RecognitionSharesTheTimeBudget) {
+  const std::vector<NamedCloud> models = {{"a", SampleShape(ShapeA(), 2000, 1)},
+                                          {"b", SampleShape(ShapeB(), 2000, 2)}};
+  FpfhOptions opt;
+  opt.time_budget_ms = 1.0;
+  const auto ranked = RecognizeFpfh(models, MakeTarget(ShapeA(), RandomPose(4), 4), opt);
+  ASSERT_EQ(ranked.size(), 2u);
+  for (const auto& c : ranked) {
+    EXPECT_TRUE(c.result.timed_out) << c.name;
+    EXPECT_LT(c.result.iterations_run, 1000) << c.name;
+  }
+}
+
 ExitCode CodeOf(const std::function<void()>& f) {
   try {
     f();

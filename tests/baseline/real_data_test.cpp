@@ -68,6 +68,12 @@ TEST(FpfhRealData, TombariScene0RecognizedAmongSixModels) {
                 c.result.found, c.result.fitness, c.result.inlier_fraction,
                 c.result.timing_ms.total);
   EXPECT_EQ(ranked.front().name, "bunny");
+  for (size_t i = 1; i < ranked.size(); ++i) {  // found first, then by fitness
+    EXPECT_GE(ranked[i - 1].result.found, ranked[i].result.found);
+    if (ranked[i].result.found) {
+      EXPECT_LE(ranked[i - 1].result.fitness, ranked[i].result.fitness);
+    }
+  }
   // The runner-up must be clearly worse, not a near tie.
   EXPECT_LT(ranked[0].result.fitness * 10, ranked[1].result.fitness);
 }
