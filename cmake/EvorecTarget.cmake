@@ -8,5 +8,8 @@ function(evorec_target target)
     target_compile_options(${target} PRIVATE
       $<$<COMPILE_LANGUAGE:CXX>:-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined>)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    # Under ASan Eigen would use its own aligned allocator, while Debian's prebuilt PCL frees
+    # Eigen-owned memory with plain free(): ASan reports a bad free. glibc's malloc is aligned.
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
 endfunction()
