@@ -5,7 +5,7 @@ set(_detect_libs evorec_core)
 # preprocessing part is built, so the tree keeps compiling while the layers land.
 if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/detector.cpp)
-  list(APPEND _detect_sources detector.cpp)
+  list(APPEND _detect_sources detector.cpp labels.cpp)
   list(APPEND _detect_libs evorec_io evorec_fitness evorec_optim)
 endif()
 add_library(evorec_detect ${_detect_sources})

@@ -1,0 +1,240 @@
+// `evorec detect`: every known object, every instance, in a cluttered scan (src/detect).
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include "cli/command.h"
+#include "cli/options.h"
+#include "cli/result_json.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "detect/detector.h"
+#include "detect/labels.h"
+#include "io/atomic_file.h"
+#include "io/cloud_io.h"
+#include "io/model_db.h"
+
+namespace evorec::cli {
+namespace {
+
+struct DetectArgs {
+  std::string models, scene, backend = "auto", strategy = "field", method = "pso";
+  std::string json, bop, save_labels, crop, viewpoint;
+  int max_instances = 0, particles = 0, generations = -1, swarms = 0, rounds = 0;
+  double min_score = -1, voxel = 0, max_range = 0, time_budget_ms = 0, tau = 0, field_voxel = 0;
+  uint64_t seed = 1;
+  bool remove_plane = false, sor = false, fail_if_none = false;
+  int scene_id = 0, im_id = 0;
+};
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<double> Numbers(const std::string& option, const std::string& text, size_t count) {
+  std::istringstream in(text);
+  std::vector<double> v;
+  std::string token;
+  while (in >> token) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size() || !std::isfinite(x))
+      Fail(ExitCode::kUsage, option + " '" + text + "': '" + token + "' is not a finite number");
+    v.push_back(x);
+  }
+  if (v.size() != count)
+    Fail(ExitCode::kUsage, option + " '" + text + "': expected " + std::to_string(count) +
+                               " numbers, found " + std::to_string(v.size()));
+  return v;
+}
+
+std::string StatusName(optim::Status s) {
+  switch (s) {
+    case optim::Status::kTimeout: return "timeout";
+    case optim::Status::kInterrupted: return "interrupted";
+    default: return "ok";
+  }
+}
+
+std::string BopCsv(const detect::DetectResult& r, int scene_id, int im_id) {
+  std::ostringstream out;
+  out << "scene_id,im_id,obj_id,score,R,t,time\n" << std::setprecision(9);
+  for (const detect::Detection& d : r.detections) {
+    out << scene_id << ',' << im_id << ',' << d.model_index + 1 << ',' << d.score << ',';
+    for (int i = 0; i < 9; ++i) out << (i ? " " : "") << d.pose.R(i / 3, i % 3);
+    out << ',';
+    for (int i = 0; i < 3; ++i) out << (i ? " " : "") << d.pose.t[i] * 1000.0;
+    out << ',' << r.timing.total / 1000.0 << '\n';
+  }
+  return out.str();
+}
+
+int Run(const DetectArgs& a, const CLI::App& app) {
+  const auto t_start = std::chrono::steady_clock::now();
+  detect::DetectOptions opt;
+  opt.search.method = optim::ParseMethod(a.method);
+  opt.search = optim::Params::Defaults(opt.search.method);
+  const optim::Params base = detect::DetectOptions::DefaultSearch();
+  opt.search.population = base.population;
+  opt.search.generations = base.generations;
+  opt.search.stagnation_generations = base.stagnation_generations;
+  if (app.count("--particles")) opt.search.population = a.particles;
+  if (app.count("--generations")) opt.search.generations = a.generations;
+  if (app.count("--swarms")) opt.swarms_per_seed = a.swarms;
+  if (app.count("--rounds")) opt.max_rounds = a.rounds;
+  if (app.count("--min-score")) opt.min_score = a.min_score;
+  if (app.count("--voxel")) {
+    if (!(a.voxel > 0) || !std::isfinite(a.voxel))
+      Fail(ExitCode::kUsage, "--voxel " + std::to_string(a.voxel) + " is invalid: expected metres > 0");
+    opt.voxel = a.voxel;
+  }
+  if (app.count("--max-range")) {
+    if (!(a.max_range > 0) || !std::isfinite(a.max_range))
+      Fail(ExitCode::kUsage, "--max-range " + std::to_string(a.max_range) + " is invalid: expected metres > 0");
+    opt.max_range = a.max_range;
+  }
+  if (app.count("--tau")) {
+    if (!(a.tau > 0) || !std::isfinite(a.tau))
+      Fail(ExitCode::kUsage, "--tau " + std::to_string(a.tau) + " is invalid: expected metres > 0");
+    opt.tau = a.tau;
+  }
+  RequireRange("--field-voxel", a.field_voxel, 0.0, 1.0);
+  RequireRange("--time-budget-ms", a.time_budget_ms, 0.0, 1e10);
+  if (a.max_instances < 0)
+    Fail(ExitCode::kUsage, "--max-instances " + std::to_string(a.max_instances) + " is invalid: expected >= 0 (0 = no limit)");
+  opt.max_instances = a.max_instances;
+  opt.time_budget_ms = a.time_budget_ms;
+  opt.remove_plane = a.remove_plane;
+  opt.sor = a.sor;
+  opt.seed = a.seed;
+  if (!a.crop.empty()) {
+    const auto v = Numbers("--crop", a.crop, 6);
+    Bounds b;
+    b.min = {v[0], v[1], v[2]};
+    b.max = {v[3], v[4], v[5]};
+    if ((b.min.array() > b.max.array()).any())
+      Fail(ExitCode::kUsage, "--crop '" + a.crop + "': expected xmin ymin zmin xmax ymax zmax with min <= max");
+    opt.crop = b;
+  }
+  if (!a.viewpoint.empty()) {
+    const auto v = Numbers("--viewpoint", a.viewpoint, 3);
+    opt.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  detect::ValidateOptions(opt);
+  fitness::BackendOptions bopt;
+  bopt.kind = ParseBackend(a.backend);
+  bopt.strategy = ParseStrategy(a.strategy);
+  bopt.field_voxel = float(a.field_voxel);
+  const std::vector<std::string> inputs = {a.scene, a.models};
+  for (const std::string* out : {&a.json, &a.bop, &a.save_labels})
+    for (const std::string& in : inputs)
+      if (!out->empty() && *out != "-" && io::SameFile(*out, in))
+        Fail(ExitCode::kCantCreate, "output '" + *out + "' is an input file; choose another path");
+
+  const io::ModelDatabase db = io::LoadModelDatabase(a.models);
+  io::FileInfo info;
+  const Cloud scene = io::ReadCloud(a.scene, &info);
+  const double load_ms = MsSince(t_start);
+  if (Interrupted()) {
+    log::Warn("interrupted: no output files written");
+    return int(ExitCode::kInterrupted);
+  }
+  std::string note;
+  std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bopt, &note);
+  if (!note.empty()) log::Info(note);
+
+  const bool progress = log::ProgressEnabled();
+  const detect::DetectResult r = detect::Detect(db, scene, opt, *backend, [&](int round, int g, double best) {
+    if (progress) std::fprintf(stderr, "\rround %d generation %d  best %.3f", round + 1, g, best);
+  });
+  if (progress) std::fprintf(stderr, "\n");
+  if (r.status == optim::Status::kInterrupted || Interrupted()) {
+    log::Warn("interrupted: no output files written");
+    return int(ExitCode::kInterrupted);
+  }
+
+  nlohmann::json out = ResultSkeleton("detect", StatusName(r.status), a.seed);
+  out["backend"] = {{"name", backend->name()}, {"device", backend->device()}, {"strategy", a.strategy}};
+  out["method"] = optim::MethodName(opt.search.method);
+  out["timing_ms"] = {{"load", load_ms},          {"prepare", r.timing.prepare},
+                      {"search", r.timing.search}, {"refine", r.timing.refine},
+                      {"total", MsSince(t_start)}};
+  out["input"] = {{"points", scene.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
+  out["search"] = {{"particles", opt.search.population}, {"generations", opt.search.generations},
+                   {"swarms", r.swarms}, {"rounds", r.rounds}, {"evaluations", r.evaluations},
+                   {"tau", r.tau}, {"sensor_known", r.sensor_known}, {"scene_points", r.scene.size()}};
+  auto detection_json = [](const detect::Detection& d) {
+    nlohmann::json j = {{"model", d.model}, {"score", d.score}, {"fitness", d.fitness},
+                        {"inlier_fraction", d.inlier_fraction}, {"rmse", d.rmse}};
+    j.update(PoseJson(d.pose));
+    j["free_space_points"] = d.free_space;
+    j["clutter_fraction"] = d.clutter_fraction;
+    j["scene_points"] = d.scene_points.size();
+    return j;
+  };
+  for (const auto& d : r.detections) out["detections"].push_back(detection_json(d));
+  for (const auto& d : r.candidates) out["candidates"].push_back(detection_json(d));
+  for (const auto& w : db.warnings) out["warnings"].push_back(w);
+  for (const auto& w : r.warnings) out["warnings"].push_back(w);
+  for (const auto& w : out["warnings"]) log::Warn(w.get<std::string>());
+
+  std::ostringstream summary;
+  summary << "detected " << r.detections.size() << " instance(s) in " << MsSince(t_start) << " ms on "
+          << backend->name();
+  for (const auto& d : r.detections) summary << "\n  " << d.model << " score " << d.score;
+  log::Info(summary.str());
+  if (!a.save_labels.empty()) io::WriteFileAtomic(a.save_labels, detect::LabelsPly(r, db), true, inputs);
+  if (!a.bop.empty()) io::WriteFileAtomic(a.bop, BopCsv(r, a.scene_id, a.im_id), true, inputs);
+  EmitResult(out, a.json, inputs);
+  if (a.fail_if_none && r.detections.empty()) return int(ExitCode::kNoneFound);
+  return 0;
+}
+
+}  // namespace
+
+Command AddDetectCommand(CLI::App& root) {
+  auto args = std::make_shared<DetectArgs>();
+  CLI::App* app = root.add_subcommand("detect", "Find every known object, every instance, in a cluttered scan");
+  app->add_option("--models", args->models, "Model database folder")->required();
+  app->add_option("--scene", args->scene, "Scene cloud (PCD, PLY, XYZ; - for stdin)")->required();
+  app->add_option("--backend", args->backend, "auto | cuda | opencl | cpu")->capture_default_str();
+  app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
+  app->add_option("--method", args->method, "pso | pso-ring | de")->capture_default_str();
+  app->add_option("--max-instances", args->max_instances, "At most this many detections (0 = no limit)");
+  app->add_option("--min-score", args->min_score, "Accept hypotheses scoring at least this, in [0, 1] (default 0.7)");
+  app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
+  app->add_option("--bop", args->bop, "Also write the detections as a BOP CSV");
+  app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP rows")->capture_default_str();
+  app->add_option("--bop-im-id", args->im_id, "im_id of the BOP rows")->capture_default_str();
+  app->add_option("--save-labels", args->save_labels, "PLY: scene coloured by detection, posed models overlaid");
+  app->add_flag("--remove-plane", args->remove_plane, "Remove the dominant (support) plane first (RANSAC)");
+  app->add_option("--crop", args->crop, "Keep only \"xmin ymin zmin xmax ymax zmax\" (m)");
+  app->add_option("--voxel", args->voxel, "Voxel-grid downsample the scene (m)");
+  app->add_flag("--sor", args->sor, "Statistical outlier removal on the scene");
+  app->add_option("--max-range", args->max_range, "Drop scene points farther than this from the viewpoint (m)");
+  app->add_option("--viewpoint", args->viewpoint, "Sensor position \"x y z\" (default: the cloud's, else the origin)");
+  app->add_option("--tau", args->tau, "Robust truncation distance (m; default from the models' size)");
+  app->add_option("--particles", args->particles, "Particles per swarm");
+  app->add_option("--generations", args->generations, "Generations per swarm");
+  app->add_option("--swarms", args->swarms, "Swarms per (model, seed position)");
+  app->add_option("--rounds", args->rounds, "Explain-away rounds");
+  app->add_option("--field-voxel", args->field_voxel, "Distance-field voxel (m, 0 = default)");
+  app->add_option("--time-budget-ms", args->time_budget_ms, "Wall-clock budget (0 = none; best so far, status timeout)");
+  app->add_flag("--fail-if-none", args->fail_if_none, "Exit 1 when nothing is detected");
+  app->footer(
+      "Examples:\n"
+      "  evorec detect --models scenes/models --scene scan.pcd --remove-plane\n"
+      "  evorec detect --models db --scene scan.ply --voxel 0.003 --max-instances 10 --json out.json\n"
+      "  evorec detect --models db --scene scan.pcd --save-labels labels.ply --bop result.csv");
+  CLI::App* self = app;
+  return {app, [args, self] { return Run(*args, *self); }};
+}
+
+}  // namespace evorec::cli
