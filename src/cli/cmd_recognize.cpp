@@ -1,6 +1,7 @@
 // `evorec recognize`: which model is the target, and in which pose (the paper's recognizer).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -15,6 +16,9 @@
 #include "io/model_db.h"
 #include "optim/optimizer.h"
 #include "recognize/recognizer.h"
+#ifdef EVOREC_HAVE_BASELINE
+#include "baseline/fpfh.h"
+#endif
 
 namespace evorec::cli {
 namespace {
@@ -25,6 +29,7 @@ struct RecognizeArgs {
   int particles = 24, generations = 90, swarms = 1;
   double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0;
   uint64_t seed = 1;
+  bool device_loop = false;
   size_t max_points = 4000, search_points = 1000;
 };
 
@@ -40,12 +45,78 @@ std::string StatusName(optim::Status s) {
   }
 }
 
+// What both methods report, in the caller's coordinates.
+struct Outcome {
+  std::string backend, device, method;
+  recognize::RecognizeResult result;
+};
+
+Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& target) {
+  recognize::RecognizerOptions opt;
+  opt.search = optim::Params::Defaults(optim::ParseMethod(a.method));
+  opt.search.population = a.particles;
+  opt.search.generations = a.generations;
+  opt.search.seed = a.seed;
+  opt.search.time_budget_ms = a.time_budget_ms;
+  opt.swarms = a.swarms;
+  opt.translation_range = a.translation_range;
+  opt.max_target_points = opt.max_reference_points = a.max_points;
+  opt.search_target_points = std::min(a.search_points, a.max_points);
+  opt.refine = a.refine == "icp";
+  opt.device_loop = a.device_loop;
+  fitness::BackendOptions bopt;
+  bopt.kind = ParseBackend(a.backend);
+  bopt.strategy = ParseStrategy(a.strategy);
+  bopt.field_voxel = float(a.field_voxel);
+
+  std::string note;
+  std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bopt, &note);
+  if (!note.empty()) log::Info(note);
+  recognize::Recognizer recognizer(db, *backend, opt);
+  const bool progress = log::ProgressEnabled();
+  Outcome out{backend->name(), backend->device(), optim::MethodName(opt.search.method), {}};
+  out.result = recognizer.Recognize(target, [&](int g, double best) {
+    if (progress)
+      std::fprintf(stderr, "\rgeneration %d/%d  best fitness %.3e", g, a.generations, best);
+  });
+  if (progress) std::fprintf(stderr, "\n");
+  return out;
+}
+
+#ifdef EVOREC_HAVE_BASELINE
+Outcome RunFpfh(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& input) {
+  baseline::FpfhOptions opt;
+  opt.seed = a.seed;
+  opt.time_budget_ms = a.time_budget_ms;
+  if (a.refine == "none") opt.icp_iterations = 0;
+  std::vector<baseline::NamedCloud> models;
+  for (const io::Model& m : db.models) models.push_back({m.name, m.cloud});
+  Outcome out{"cpu", "PCL", "fpfh", {}};
+  recognize::RecognizeResult& r = out.result;
+  Cloud target = input;
+  r.dropped = DropNonFinite(target);
+  for (const baseline::FpfhCandidate& c : baseline::RecognizeFpfh(models, target, opt)) {
+    recognize::Candidate k;
+    k.model = c.name;
+    k.model_index = int(c.index);
+    k.pose = c.result.pose;
+    k.fitness = c.result.fitness;
+    k.rmse = std::sqrt(c.result.fitness);
+    k.inlier_fraction = k.score = c.result.inlier_fraction;
+    k.refined = c.result.icp_used;
+    if (c.result.timed_out) r.status = optim::Status::kTimeout;
+    if (!c.result.found) r.warnings.push_back(c.name + ": no FPFH hypothesis found");
+    r.timing.prepare += c.result.timing_ms.features;
+    r.timing.search += c.result.timing_ms.consensus;
+    r.timing.refine += c.result.timing_ms.icp;
+    r.candidates.push_back(k);
+  }
+  return out;
+}
+#endif
+
 int Run(const RecognizeArgs& a) {
   const auto t_start = std::chrono::steady_clock::now();
-  recognize::RecognizerOptions opt;
-  if (a.method == "fpfh")
-    Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
-  opt.search = optim::Params::Defaults(optim::ParseMethod(a.method));
   RequireRange("--particles", a.particles, 4, 100000);
   RequireRange("--generations", a.generations, 1, 10000000);
   RequireRange("--swarms", a.swarms, 1, 4096);
@@ -56,40 +127,30 @@ int Run(const RecognizeArgs& a) {
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
   if (a.refine != "icp" && a.refine != "none")
     Fail(ExitCode::kUsage, "--refine '" + a.refine + "' is unknown: expected icp or none");
-  opt.search.population = a.particles;
-  opt.search.generations = a.generations;
-  opt.search.seed = a.seed;
-  opt.search.time_budget_ms = a.time_budget_ms;
-  opt.swarms = a.swarms;
-  opt.translation_range = a.translation_range;
-  opt.max_target_points = opt.max_reference_points = a.max_points;
-  opt.search_target_points = std::min(a.search_points, a.max_points);
-  opt.refine = a.refine == "icp";
-  fitness::BackendOptions bopt;
-  bopt.kind = ParseBackend(a.backend);
-  bopt.strategy = ParseStrategy(a.strategy);
-  bopt.field_voxel = float(a.field_voxel);
+  const bool fpfh = a.method == "fpfh";
+  if (!fpfh) optim::ParseMethod(a.method);  // reject a bad --method before loading anything
+  ParseBackend(a.backend);
+  ParseStrategy(a.strategy);
+#ifndef EVOREC_HAVE_BASELINE
+  if (fpfh) Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
+#endif
 
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
   io::FileInfo info;
   const Cloud target = io::ReadCloud(a.target, &info);
   const double load_ms = MsSince(t_start);
-
-  std::string note;
-  std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bopt, &note);
-  if (!note.empty()) log::Info(note);
-  recognize::Recognizer recognizer(db, *backend, opt);
-  const bool progress = log::ProgressEnabled();
-  const recognize::RecognizeResult r =
-      recognizer.Recognize(target, [&](int g, double best) {
-        if (progress) std::fprintf(stderr, "\rgeneration %d/%d  best fitness %.3e", g, a.generations, best);
-      });
-  if (progress) std::fprintf(stderr, "\n");
+#ifdef EVOREC_HAVE_BASELINE
+  const Outcome o = fpfh ? RunFpfh(a, db, target) : RunEvolutionary(a, db, target);
+#else
+  const Outcome o = RunEvolutionary(a, db, target);
+#endif
+  const recognize::RecognizeResult& r = o.result;
+  if (r.candidates.empty()) Fail(ExitCode::kDataErr, "no model could be aligned to '" + a.target + "'");
 
   nlohmann::ordered_json out = ResultSkeleton("recognize", StatusName(r.status), a.seed);
-  out["backend"] = {{"name", backend->name()}, {"device", backend->device()},
-                    {"strategy", a.strategy}};
-  out["method"] = optim::MethodName(opt.search.method);
+  out["backend"] = {{"name", o.backend}, {"device", o.device}, {"strategy", a.strategy},
+                    {"device_loop", r.device_loop}};
+  out["method"] = o.method;
   out["timing_ms"] = {{"load", load_ms},
                       {"prepare", r.timing.prepare},
                       {"search", r.timing.search},
@@ -103,15 +164,16 @@ int Run(const RecognizeArgs& a) {
   for (const auto& w : db.warnings) out["warnings"].push_back(w);
   for (const auto& w : r.warnings) out["warnings"].push_back(w);
   if (r.dropped.nan + r.dropped.inf > 0)
-    out["warnings"].push_back("dropped " + std::to_string(r.dropped.nan + r.dropped.inf) +
-                              " non-finite target points");
+    out["warnings"].push_back("dropped " + std::to_string(r.dropped.nan) + " NaN and " +
+                              std::to_string(r.dropped.inf) + " Inf target points");
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const recognize::Candidate& c = r.candidates[i];
-    nlohmann::ordered_json j = PoseJson(c.pose);
-    j["model"] = c.model;
-    j["fitness"] = c.fitness;
-    j["rmse"] = c.rmse;
-    j["score"] = c.score;
+    nlohmann::ordered_json j = {{"model", c.model},
+                                {"score", c.score},
+                                {"fitness", c.fitness},
+                                {"inlier_fraction", c.inlier_fraction},
+                                {"rmse", c.rmse}};
+    j.update(PoseJson(c.pose));
     j["refined"] = c.refined;
     if (i == 0) {
       nlohmann::ordered_json d = j;
@@ -131,7 +193,7 @@ int Run(const RecognizeArgs& a) {
   std::ostringstream summary;
   summary << "recognized " << best.model << " (fitness " << best.fitness << " m^2, rmse "
           << best.rmse * 1000 << " mm, margin " << r.margin() << ") in " << MsSince(t_start)
-          << " ms on " << backend->name();
+          << " ms on " << o.backend << (r.status == optim::Status::kTimeout ? " (timeout)" : "");
   log::Info(summary.str());
   const std::vector<std::string> inputs = {a.target, a.models};
   if (!a.save_aligned.empty()) {
@@ -174,6 +236,8 @@ Command AddRecognizeCommand(CLI::App& root) {
       ->capture_default_str();
   app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   app->add_option("--refine", args->refine, "icp | none")->capture_default_str();
+  app->add_flag("--device-loop", args->device_loop,
+               "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
   app->add_option("--save-aligned", args->save_aligned, "Write the posed winning model here");
   app->footer(

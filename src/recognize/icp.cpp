@@ -19,6 +19,15 @@ double TargetCentricFitness(const NearestIndex& index, const std::vector<Point>&
   return sum / double(target.size());
 }
 
+double InlierFraction(const NearestIndex& index, const std::vector<Point>& target,
+                      const Pose& pose, double tau) {
+  if (target.empty()) return 0.0;
+  const Pose inv = pose.Inverse();
+  size_t inliers = 0;
+  for (const Point& p : target) inliers += index.Nearest(inv * p.cast<double>(), nullptr, tau) >= 0;
+  return double(inliers) / double(target.size());
+}
+
 IcpResult RefineIcp(const NearestIndex& index, const std::vector<Point>& reference,
                     const std::vector<Point>& target, const Pose& initial,
                     const IcpOptions& options) {

@@ -27,6 +27,10 @@ struct IcpResult {
 double TargetCentricFitness(const NearestIndex& reference_index, const std::vector<Point>& target,
                             const Pose& pose);
 
+/// The fraction of target points within `tau` of the posed reference.
+double InlierFraction(const NearestIndex& reference_index, const std::vector<Point>& target,
+                      const Pose& pose, double tau);
+
 /// Refines `initial` (reference -> target).
 IcpResult RefineIcp(const NearestIndex& reference_index, const std::vector<Point>& reference,
                     const std::vector<Point>& target, const Pose& initial,

@@ -16,6 +16,9 @@
 namespace evorec::recognize {
 namespace {
 
+// Sampling spacing and a few mm of sensor noise stay well inside 2.5 % of an object's size.
+constexpr double kInlierDiameterFraction = 0.025;
+
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -192,7 +195,9 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     c.pose.R = m.R;
     c.pose.t = m.t + target_centroid - m.R * references_[r].centroid;
     c.rmse = std::sqrt(std::max(0.0, c.fitness));
-    c.score = std::exp(-c.rmse / std::max(1e-9, 0.01 * references_[r].diameter));
+    c.inlier_fraction = InlierFraction(*references_[r].index, centred.points, m,
+                                       kInlierDiameterFraction * references_[r].diameter);
+    c.score = c.inlier_fraction;
   }
   std::stable_sort(cands.begin(), cands.end(),
                    [](const Candidate& a, const Candidate& b) { return a.fitness < b.fitness; });

@@ -43,7 +43,8 @@ struct Candidate {
   Pose pose;
   double fitness = 0;  ///< mean squared nearest distance (m^2), lower is better
   double rmse = 0;     ///< sqrt(fitness)
-  double score = 0;    ///< in [0,1], higher is better: exp(-rmse / (0.01 * diameter))
+  double inlier_fraction = 0;  ///< target points within 0.025 * diameter of the posed model
+  double score = 0;            ///< in [0,1], higher is better: the inlier fraction
   bool refined = false;
 };
 
