@@ -7,7 +7,7 @@ tools/setup.sh build
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 build/tools/scene/evorec-scene models --out "$out/models"
-build/tools/scene/evorec-scene target --models "$out/models" --model mallet --seed 7 \
+build/tools/scene/evorec-scene target --models "$out/models" --model mug --seed 7 \
   --noise 0.001 --occlusion 0.2 --out "$out/target.pcd" --truth "$out/truth.json"
 build/src/cli/evorec recognize --models "$out/models" --target "$out/target.pcd" \
   --json "$out/result.json"
