@@ -3,11 +3,10 @@
 // -> mask what was explained -> next round.
 #include "detect/detector.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 
 #include "core/error.h"
@@ -35,6 +34,7 @@ struct Slot {
   Cloud search, verify;
   Eigen::Vector3d centroid;
   double radius = 0, diameter = 0;
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes (columns), model frame
 };
 
 // A hypothesis in the working frame: centred model -> centred scene.
@@ -81,7 +81,16 @@ std::vector<optim::Box> SeedBoxes(const std::vector<Point>& pts, const std::vect
   };
   std::vector<optim::Box> boxes;
   if (b.Extent().maxCoeff() <= 1.5 * slot.diameter) {
-    boxes.push_back(make(b.min, b.max));
+    // The centroid of an instance lies within the model radius of each of its points: the
+    // box shrinks to where that holds for the cluster's extremes (with a margin for noise).
+    const double reach = 1.1 * slot.radius;
+    Eigen::Vector3d lo = b.min, hi = b.max;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(b.min[a] - pad, b.max[a] - reach) + pad;
+      hi[a] = std::min(b.max[a] + pad, b.min[a] + reach) - pad;
+      if (lo[a] > hi[a]) lo[a] = hi[a] = 0.5 * (b.min[a] + b.max[a]);
+    }
+    boxes.push_back(make(lo, hi));
     return boxes;
   }
   // A cluster larger than the model (several objects, or a big one): one seed per occupied
@@ -166,6 +175,7 @@ void ValidateOptions(const DetectOptions& o) {
           o.min_cluster_fraction, "0 .. 10");
   Require(std::isfinite(o.search_tau_factor) && o.search_tau_factor >= 1 && o.search_tau_factor <= 10,
           "--search-tau-factor", o.search_tau_factor, "1 .. 10");
+  Require(o.spin_steps >= 0 && o.spin_steps <= 360, "--spin-steps", o.spin_steps, "0 .. 360");
   Require(o.search_points >= 10, "--search-points", double(o.search_points), ">= 10");
   Require(o.verify_points >= 10, "--verify-points", double(o.verify_points), ">= 10");
   if (o.crop) {
@@ -271,6 +281,9 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     slot.verify = DownsampleTo(centred, o.verify_points);
     for (const Point& p : centred.points) slot.radius = std::max(slot.radius, double(p.norm()));
     slot.diameter = diameters[m];
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Point& p : slot.verify.points) cov += p.cast<double>() * p.cast<double>().transpose();
+    slot.axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
     slot.reference = backend.AddReference(slot.search);
     slots.push_back(std::move(slot));
   }
@@ -333,22 +346,6 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
         for (const optim::Box& b : SeedBoxes(rest.points, cluster, slots[k], o.min_inliers,
                                                       o.max_seeds_per_cluster, o.min_cluster_fraction))
           for (int r = 0; r < o.swarms_per_seed; ++r) boxes.push_back(b), box_slot.push_back(int(k));
-    if (std::getenv("EVOREC_DETECT_DEBUG")) {
-      for (const auto& cluster : clusters) {
-        Bounds cb = ComputeBounds({});
-        std::vector<Point> cp;
-        for (int i : cluster) cp.push_back(rest.points[size_t(i)]);
-        cb = ComputeBounds(cp);
-        std::fprintf(stderr, "cluster r%d n %zu min %.3f %.3f %.3f max %.3f %.3f %.3f\n", round, cluster.size(),
-                     cb.min.x() + offset.x(), cb.min.y() + offset.y(), cb.min.z() + offset.z(),
-                     cb.max.x() + offset.x(), cb.max.y() + offset.y(), cb.max.z() + offset.z());
-      }
-      for (size_t b = 0; b < boxes.size(); ++b)
-        if (db.models[size_t(slots[size_t(box_slot[b])].model)].name == "box_cereal")
-          std::fprintf(stderr, "box cereal %.3f %.3f %.3f - %.3f %.3f %.3f\n", boxes[b].lower[3] + offset.x(),
-                       boxes[b].lower[4] + offset.y(), boxes[b].lower[5] + offset.z(), boxes[b].upper[3] + offset.x(),
-                       boxes[b].upper[4] + offset.y(), boxes[b].upper[5] + offset.z());
-    }
     if (boxes.empty()) break;
     res.swarms += int(boxes.size());
 
@@ -412,17 +409,44 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       h.slot = k;
       h.pose = pose;
       h.evidence = Verify(slot.verify, pose, ctx, &slot.search);
+      if (o.spin_steps > 0 && h.evidence.inlier_fraction >= 0.5) {
+        // Right place, wrong turn (a handle or spout on the far side): try the pose turned
+        // about each principal axis in one batched call; ICP and verify the best turn.
+        std::vector<Pose> turns;
+        for (int a = 0; a < 3; ++a)
+          for (int step = 1; step <= o.spin_steps; ++step) {
+            const double angle = 2.0 * M_PI * step / (o.spin_steps + 1);
+            Pose t = pose;
+            t.R = pose.R * Eigen::AngleAxisd(angle, slot.axes.col(a)).toRotationMatrix();
+            turns.push_back(t);
+          }
+        turns.push_back(pose);
+        queries.resize(turns.size());
+        for (size_t q = 0; q < turns.size(); ++q) {
+          queries[q].reference = slot.reference;
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) queries[q].R[3 * r + c] = float(turns[q].R(r, c));
+            queries[q].t[r] = float(turns[q].t[r]);
+          }
+        }
+        backend.EvaluateReferenceCentric(queries, rco, fit, inl);
+        size_t best = turns.size() - 1;
+        auto objective = [&](size_t q) {
+          return double(fit[q]) / (search_tau * search_tau) - double(inl[q]) / double(slot.search.size());
+        };
+        for (size_t q = 0; q + 1 < turns.size(); ++q)
+          if (objective(q) < objective(best)) best = q;
+        if (best + 1 < turns.size()) {
+          const Pose turned = o.icp ? RefineIcp(slot.search, turns[best], rest.points, rest_grid, icp).pose : turns[best];
+          Evidence e = Verify(slot.verify, turned, ctx, &slot.search);
+          if (e.score > h.evidence.score) h.pose = pose = turned, h.evidence = std::move(e);
+        }
+      }
       const Evidence& e = h.evidence;
       const size_t expected = e.visible - e.occluded;
       h.passes = e.score >= o.min_score && e.inlier_fraction >= o.min_inlier_fraction &&
                  e.inliers >= o.min_inliers &&
                  double(expected) >= o.min_expected_fraction * double(e.visible);
-      if (std::getenv("EVOREC_DETECT_DEBUG")) {
-        const Pose fp = Pose{pose.R, pose.t + offset};
-        std::fprintf(stderr, "hyp r%d %s f %.3f t %.3f %.3f %.3f score %.3f inl %.3f vis %zu occ %zu free %zu clutter %.3f expl %zu pass %d\n", round,
-                     db.models[size_t(slot.model)].name.c_str(), run.swarms[s_i].best_f, fp.t.x(), fp.t.y(), fp.t.z(), e.score,
-                     e.inlier_fraction, e.visible, e.occluded, e.free_space, e.clutter_fraction, e.explained.size(), int(h.passes));
-      }
       round_h.push_back(std::move(h));
     }
     // Cross-model selection: the hypothesis explaining the most scene points well goes first;

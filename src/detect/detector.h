@@ -44,6 +44,7 @@ struct DetectOptions {
   int max_instances = 0;        ///< 0 = no limit
   int max_rounds = 2;           ///< explain-away rounds
   double min_cluster_fraction = 0.35;  ///< a model is not seeded on clusters smaller than this fraction of its diameter
+  int spin_steps = 11;          ///< turns tried about each principal axis of a well-placed hypothesis (0 = off)
   bool icp = true;              ///< refine hypotheses with point-to-point ICP
   bool free_space = true;       ///< use occlusion and free-space reasoning when the sensor is known
   double time_budget_ms = 0.0;  ///< 0 = none
