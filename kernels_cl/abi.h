@@ -7,6 +7,10 @@
 #define EVOREC_QPT 4                              /* query points per thread (register blocking) */
 #define EVOREC_TILE 512                           /* data points per local-memory tile */
 #define EVOREC_CHUNK (EVOREC_BLOCK * EVOREC_QPT)  /* query points per block */
+#ifndef EVOREC_FIELD_QPT /* overridable (host and CUDA alike) for tuning runs */
+#define EVOREC_FIELD_QPT 16                       /* query points per thread of evorec_field */
+#endif
+#define EVOREC_FIELD_CHUNK (EVOREC_BLOCK * EVOREC_FIELD_QPT) /* query points per evorec_field block */
 #define EVOREC_PARTIAL 3                          /* floats per (pose, chunk): sum, count, inliers */
 #define EVOREC_FAR 3.0e38f                        /* "no neighbour yet" squared distance */
 

@@ -1,5 +1,6 @@
 /* The fitness kernels in a portable subset of OpenCL C (compiled for OpenCL, and for CUDA via
-   kernels_cuda/fitness.cu). A block handles EVOREC_CHUNK query points of one job: it writes
+   kernels_cuda/fitness.cu). A block handles EVOREC_CHUNK (field: EVOREC_FIELD_CHUNK) query points
+   of one job: it writes
    (sum of rho(d2), counted points, inliers) to partial[(job * chunks + chunk) * 3], and
    evorec_reduce turns the chunks into one fitness and inlier count per job.
    tau2: robust truncation (EVOREC_FAR: none); visibility: drop points whose posed normal
@@ -8,9 +9,11 @@
 /* Loads this thread's query points of job (posed into the data frame) and marks the valid ones. */
 EVOREC_FUNC void evorec_load_queries(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* job,
                                      const float* m, int chunk, int lid, int visibility, float vx,
-                                     float vy, float vz, float* qx, float* qy, float* qz, int* valid) {
-  for (int k = 0; k < EVOREC_QPT; ++k) {
-    int i = chunk * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
+                                     float vy, float vz, const int qpt, float* qx, float* qy, float* qz,
+                                     int* valid) {
+#pragma unroll
+  for (int k = 0; k < qpt; ++k) {
+    int i = chunk * qpt * EVOREC_BLOCK + k * EVOREC_BLOCK + lid;
     valid[k] = i < job->query_count;
     qx[k] = 0.0f;
     qy[k] = 0.0f;
@@ -30,10 +33,11 @@ EVOREC_FUNC void evorec_load_queries(EVOREC_GLOBAL const float* buf, EVOREC_GLOB
 
 /* Sums (rho(d2), count, inliers) over the block and writes them as this chunk's partial. */
 EVOREC_FUNC void evorec_reduce_block(EVOREC_LOCAL float* rs, EVOREC_LOCAL float* rc,
-                                     EVOREC_LOCAL float* ri, int lid, const float* best,
+                                     EVOREC_LOCAL float* ri, int lid, const int qpt, const float* best,
                                      const int* valid, float tau2, EVOREC_GLOBAL float* out) {
   float s = 0.0f, c = 0.0f, in = 0.0f;
-  for (int k = 0; k < EVOREC_QPT; ++k) {
+#pragma unroll
+  for (int k = 0; k < qpt; ++k) {
     if (valid[k]) {
       s += evorec_rho(best[k], tau2);
       c += 1.0f;
@@ -85,7 +89,7 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
   for (int i = 0; i < 3; ++i) m[9 + i] = job->t[i];
   float qx[EVOREC_QPT], qy[EVOREC_QPT], qz[EVOREC_QPT], best[EVOREC_QPT];
   int valid[EVOREC_QPT];
-  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, qx, qy, qz, valid);
+  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, EVOREC_QPT, qx, qy, qz, valid);
   for (int k = 0; k < EVOREC_QPT; ++k) best[k] = EVOREC_FAR;
   const int doff = job->data_offset, dcount = job->data_count;
   for (int base = 0; base < dcount; base += EVOREC_TILE) {
@@ -108,10 +112,11 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
       }
     }
   }
-  evorec_reduce_block(rs, rc, ri, lid, best, valid, tau2, out);
+  evorec_reduce_block(rs, rc, ri, lid, EVOREC_QPT, best, valid, tau2, out);
 }
 
-/* Field: one trilinear lookup per query point in the data cloud's squared-distance grid. */
+/* Field: one trilinear lookup per query point in the data cloud's squared-distance grid; a block
+   takes EVOREC_FIELD_CHUNK points (more per thread than exact, to amortize the block reduction). */
 EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* jobs,
                                  EVOREC_GLOBAL float* partial, int chunks, float tau2, int visibility,
                                  float vx, float vy, float vz) {
@@ -121,7 +126,7 @@ EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
   const int j = EVOREC_GROUP_X(), chunk = EVOREC_GROUP_Y(), lid = EVOREC_LOCAL_ID();
   EVOREC_GLOBAL const evorec_job* job = jobs + j;
   EVOREC_GLOBAL float* out = partial + (j * chunks + chunk) * EVOREC_PARTIAL;
-  if (chunk * EVOREC_CHUNK >= job->query_count) {
+  if (chunk * EVOREC_FIELD_CHUNK >= job->query_count) {
     if (lid == 0) {
       out[0] = 0.0f;
       out[1] = 0.0f;
@@ -132,19 +137,19 @@ EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
   float m[12];
   for (int i = 0; i < 9; ++i) m[i] = job->r[i];
   for (int i = 0; i < 3; ++i) m[9 + i] = job->t[i];
-  float qx[EVOREC_QPT], qy[EVOREC_QPT], qz[EVOREC_QPT], best[EVOREC_QPT];
-  int valid[EVOREC_QPT];
-  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, qx, qy, qz, valid);
+  float qx[EVOREC_FIELD_QPT], qy[EVOREC_FIELD_QPT], qz[EVOREC_FIELD_QPT], best[EVOREC_FIELD_QPT];
+  int valid[EVOREC_FIELD_QPT];
+  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, EVOREC_FIELD_QPT, qx, qy, qz, valid);
   EVOREC_GLOBAL const float* field = buf + job->field_offset;
   const int nx = job->dims[0], ny = job->dims[1], nz = job->dims[2];
   const float ox = job->origin[0], oy = job->origin[1], oz = job->origin[2];
   const float h = job->voxel, ih = job->inv_voxel;
 #pragma unroll
-  for (int k = 0; k < EVOREC_QPT; ++k) {
+  for (int k = 0; k < EVOREC_FIELD_QPT; ++k) {
     best[k] = valid[k] ? evorec_field_sample(field, nx, ny, nz, ox, oy, oz, h, ih, qx[k], qy[k], qz[k])
                        : 0.0f;
   }
-  evorec_reduce_block(rs, rc, ri, lid, best, valid, tau2, out);
+  evorec_reduce_block(rs, rc, ri, lid, EVOREC_FIELD_QPT, best, valid, tau2, out);
 }
 
 /* One thread per job: sums the chunks; fitness = sum / count, or empty_value with no points. */

@@ -168,7 +168,8 @@ class OpenClBackend final : public BackendBase {
            std::vector<uint32_t>& inliers) override {
     Upload();
     BuildPendingFields();
-    const int chunks = (p.max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
+    const int per_block = p.field ? EVOREC_FIELD_CHUNK : EVOREC_CHUNK;
+    const int chunks = (p.max_query + per_block - 1) / per_block;
     size_t done = 0;
     while (done < jobs.size()) {
       size_t n = std::min(jobs.size() - done, batch_);

@@ -29,7 +29,7 @@ struct Options {
   double budget = 1.0;  // seconds per measured case before extrapolating from a subset
   int threads = 0;
   float voxel = 0;
-  bool paper = true, resolution = true, throughput = true;
+  bool paper = true, resolution = true, throughput = true, baseline = true;
   unsigned seed = 1;
 };
 
@@ -154,16 +154,24 @@ void ThroughputTables(const Options& o, const std::vector<std::string>& backends
     MakePair(rng, n, r, t, R, tr);
     clouds[n] = {r, t};
     queries[n] = NearPoses(rng, max_batch, R, tr, 1);
+    if (!o.baseline) continue;
     auto b = Make("cpu", Strategy::kExact, 1, 0);
     b->AddReference(r);
     b->SetTarget(t);
     Timing tm = Measure(*b, std::vector<PoseQuery>(queries[n].begin(), queries[n].begin() + 240), o.budget);
     base[n] = {tm.seconds / 240, tm.poses_run};
   }
+  auto speedup = [&](int n, int batch, double seconds) {
+    char buf[32] = "-";
+    if (base[n].first > 0) std::snprintf(buf, sizeof buf, "%.3gx", base[n].first * batch / seconds);
+    return std::string(buf);
+  };
   std::printf("\n### Baseline: single-thread C++ exact\n\n| N_T = N_R | s per pose | pairs/s | measured on |\n|---|---|---|---|\n");
   for (int n : o.sizes) {
-    std::printf("| %d | %.3g | %s | %d poses |\n", n, base[n].first, Si(double(n) * n / base[n].first).c_str(),
-                base[n].second);
+    if (base[n].first > 0) {
+      std::printf("| %d | %.3g | %s | %d poses |\n", n, base[n].first, Si(double(n) * n / base[n].first).c_str(),
+                  base[n].second);
+    }
   }
   for (const std::string& bk : backends) {
     for (const std::string& st : o.strategies) {
@@ -180,9 +188,9 @@ void ThroughputTables(const Options& o, const std::vector<std::string>& backends
           Timing tm = Measure(*b, q, o.budget);
           double evals = s == Strategy::kField ? double(batch) * n : double(batch) * n * n;
           char line[400];
-          std::snprintf(line, sizeof line, "| %d | %d | %.4g | %s | %s | %.3gx | %s%s |\n", n, batch, 1e3 * tm.seconds,
+          std::snprintf(line, sizeof line, "| %d | %d | %.4g | %s | %s | %s | %s%s |\n", n, batch, 1e3 * tm.seconds,
                         Si(batch / tm.seconds).c_str(), Si(evals / tm.seconds).c_str(),
-                        base[n].first * batch / tm.seconds, tm.estimated ? "est. from " : "",
+                        speedup(n, batch, tm.seconds).c_str(), tm.estimated ? "est. from " : "",
                         tm.estimated ? (std::to_string(tm.poses_run) + " poses").c_str() : "");
           rows << line;
         }
@@ -253,9 +261,13 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
     }
     return r;
   };
-  Row base = run("cpu", Strategy::kExact, 1);
-  base.name = "cpu / exact, 1 thread (baseline)";
-  std::vector<Row> rows = {base};
+  Row base;
+  std::vector<Row> rows;
+  if (o.baseline) {
+    base = run("cpu", Strategy::kExact, 1);
+    base.name = "cpu / exact, 1 thread (baseline)";
+    rows.push_back(base);
+  }
   for (const std::string& bk : backends) {
     for (const std::string& st : o.strategies) rows.push_back(run(bk, st == "field" ? Strategy::kField : Strategy::kExact, o.threads));
   }
@@ -269,8 +281,10 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
     if (r.one_call_est) note += (note.empty() ? "" : "; ") + std::string("one call est. from a subset");
     char one[32] = "-";
     if (r.one_call > 0) std::snprintf(one, sizeof one, "%.4g", 1e3 * r.one_call);
-    std::printf("| %s | %.1f | %.4g | %.4g | %.3gx | %.3g | %s | %s | %s |\n", r.name.c_str(), 1e3 * r.setup, 1e3 * r.total,
-                1e3 * r.total / kGenerations, base.total / r.total, r.cpu, one, Si(double(r.bytes)).c_str(), note.c_str());
+    char speed[32] = "-";
+    if (base.total > 0) std::snprintf(speed, sizeof speed, "%.3gx", base.total / r.total);
+    std::printf("| %s | %.1f | %.4g | %.4g | %s | %.3g | %s | %s | %s |\n", r.name.c_str(), 1e3 * r.setup, 1e3 * r.total,
+                1e3 * r.total / kGenerations, speed, r.cpu, one, Si(double(r.bytes)).c_str(), note.c_str());
   }
   std::fflush(stdout);
 }
@@ -332,6 +346,7 @@ Table MakeFitnessTable() {
             sub.add_flag("!--no-paper", o.paper, "skip the paper-workload table");
             sub.add_flag("!--no-resolution", o.resolution, "skip the field-resolution table");
             sub.add_flag("!--no-throughput", o.throughput, "skip the throughput tables");
+            sub.add_flag("!--no-baseline", o.baseline, "skip the single-thread C++ baseline (no speed-ups)");
             return [options, &quick]() {
               Options o = *options;
               if (quick) {
