@@ -200,11 +200,43 @@ EVOREC_KERNEL void evorec_search_eval_rows(EVOREC_GLOBAL const float* buf, EVORE
   for (k = 1; k < chunks; ++k) partial[p * chunks + k] = 0.0f;
 }
 
+/* evorec_argmin(f, n) by nt work-items: the lowest value (NaN above +inf, as evorec_better
+   orders them), the lowest index among equals. lv, li: nt local slots each. */
+EVOREC_FUNC int evorec_search_argmin(EVOREC_GLOBAL const evorec_real* f, int n, int lid, int nt,
+                                     EVOREC_LOCAL_PTR evorec_real* lv, EVOREC_LOCAL_PTR int* li) {
+  int best = -1, i, w;
+  evorec_real bv = EVOREC_R(0.0);
+  for (i = lid; i < n; i += nt) {
+    const evorec_real v = f[i];
+    if (best < 0 || evorec_better(v, bv)) {
+      best = i;
+      bv = v;
+    }
+  }
+  lv[lid] = bv;
+  li[lid] = best;
+  EVOREC_BARRIER();
+  for (w = nt / 2; w > 0; w >>= 1) {
+    if (lid < w) {
+      const int j = li[lid + w], k = li[lid];
+      if (j >= 0 && (k < 0 || evorec_better(lv[lid + w], lv[lid]) || (!evorec_better(lv[lid], lv[lid + w]) && j < k))) {
+        li[lid] = j;
+        lv[lid] = lv[lid + w];
+      }
+    }
+    EVOREC_BARRIER();
+  }
+  best = li[0];
+  EVOREC_BARRIER();
+  return best;
+}
+
 /* Absorbs generation g of swarm s (fitness = sum of its partials / target points) and, unless it
-   stopped or g is the last generation, moves it to g + 1. Run by one block of nt work-items;
-   lflag is one local int. Reads partials through a volatile pointer: in the fused kernel other
+   stopped or g is the last generation, moves it to g + 1. Run by one block of nt work-items (a
+   power of 2); lflag is one local int, lv / li nt local slots each. Reads partials through a volatile pointer: in the fused kernel other
    blocks wrote them during this launch. */
 EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_LOCAL_PTR int* lflag,
+                                          EVOREC_LOCAL_PTR evorec_real* lv, EVOREC_LOCAL_PTR int* li,
                                           EVOREC_GLOBAL const evorec_job* tmpl,
                                           EVOREC_GLOBAL volatile const float* partial,
                                           EVOREC_STATE_PARAMS) {
@@ -239,8 +271,9 @@ EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_
     }
   }
   EVOREC_BARRIER();
+  i = evorec_search_argmin(pf + base, P, lid, nt, lv, li);
   if (lid == 0) {
-    const int b = evorec_argmin(pf + base, P);
+    const int b = i;
     const evorec_real bf = pf[base + b];
     int go = 1;
     if (bf < res_f[s]) {
@@ -300,7 +333,9 @@ EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_
 EVOREC_BLOCK_KERNEL evorec_search_step(int g, EVOREC_GLOBAL const evorec_job* tmpl,
                                        EVOREC_GLOBAL const float* partial, EVOREC_STATE_PARAMS) {
   EVOREC_LOCAL int lflag;
-  evorec_search_step_swarm(EVOREC_GROUP_X(), g, EVOREC_LOCAL_ID(), EVOREC_BLOCK, &lflag, tmpl, partial,
+  EVOREC_LOCAL evorec_real lv[EVOREC_BLOCK];
+  EVOREC_LOCAL int li[EVOREC_BLOCK];
+  evorec_search_step_swarm(EVOREC_GROUP_X(), g, EVOREC_LOCAL_ID(), EVOREC_BLOCK, &lflag, lv, li, tmpl, partial,
                            EVOREC_STATE_ARGS);
 }
 
@@ -312,6 +347,8 @@ EVOREC_BLOCK_KERNEL evorec_search_fused(int g, EVOREC_GLOBAL const float* buf,
   EVOREC_LOCAL float lsum[EVOREC_BLOCK];
   EVOREC_LOCAL int lflag;
   EVOREC_LOCAL int llast;
+  EVOREC_LOCAL evorec_real lv[EVOREC_BLOCK];
+  EVOREC_LOCAL int li[EVOREC_BLOCK];
   const int blk = EVOREC_GROUP_X(), lid = EVOREC_LOCAL_ID();
   const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
   const int p = blk / chunks, s = p / P;
@@ -330,5 +367,5 @@ EVOREC_BLOCK_KERNEL evorec_search_fused(int g, EVOREC_GLOBAL const float* buf,
   }
   EVOREC_BARRIER();
   if (!llast) return; /* uniform */
-  evorec_search_step_swarm(s, g, lid, EVOREC_BLOCK, &lflag, tmpl, partial, EVOREC_STATE_ARGS);
+  evorec_search_step_swarm(s, g, lid, EVOREC_BLOCK, &lflag, lv, li, tmpl, partial, EVOREC_STATE_ARGS);
 }

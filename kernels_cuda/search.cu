@@ -54,19 +54,11 @@ static __device__ __forceinline__ float EvorecTexSample(cudaTextureObject_t tex,
   return tex3D<float>(tex, cx + 0.5f, cy + 0.5f, cz + 0.5f) + (ex * ex + ey * ey + ez * ez);
 }
 
-extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
-    evorec_search_fused_tex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                            float* partial, int* counter, EVOREC_STATE_PARAMS) {
-  __shared__ float lsum[EVOREC_BLOCK];
-  __shared__ int lflag, llast;
-  const int blk = blockIdx.x, lid = threadIdx.x;
-  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
-  const int p = blk / chunks, s = p / P, chunk = blk - p * chunks;
-  if (!running[s]) return;
-  const evorec_job* job = tmpl + ref[s];
-  const cudaTextureObject_t tex = texs[ref[s]];
+// Sum of texture lookups over chunk `chunk` of the target under particle p's pose.
+static __device__ __forceinline__ float EvorecTexChunk(const float* buf, const evorec_job* job, cudaTextureObject_t tex,
+                                                       const float* mp, int chunk, int lid) {
   float m[12], sum = 0.0f;
-  for (int k = 0; k < 12; ++k) m[k] = pose[12 * p + k];
+  for (int k = 0; k < 12; ++k) m[k] = mp[k];
 #pragma unroll
   for (int k = 0; k < EVOREC_QPT; ++k) {
     const int i = chunk * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
@@ -77,6 +69,34 @@ extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
       sum += EvorecTexSample(tex, job, qx, qy, qz);
     }
   }
+  return sum;
+}
+
+extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
+    evorec_search_eval_tex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs, const int* cfg,
+                           const int* ref, const int* running, const float* pose, float* partial) {
+  __shared__ float lsum[EVOREC_BLOCK];
+  const int blk = blockIdx.x, lid = threadIdx.x;
+  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
+  const int p = blk / chunks, s = p / P;
+  if (!running[s]) return;
+  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], pose + 12 * p, blk - p * chunks, lid);
+  sum = evorec_search_block_sum(lsum, lid, sum);
+  if (lid == 0) partial[blk] = sum;
+}
+
+extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
+    evorec_search_fused_tex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
+                            float* partial, int* counter, EVOREC_STATE_PARAMS) {
+  __shared__ float lsum[EVOREC_BLOCK];
+  __shared__ double lv[EVOREC_BLOCK];
+  __shared__ int li[EVOREC_BLOCK];
+  __shared__ int lflag, llast;
+  const int blk = blockIdx.x, lid = threadIdx.x;
+  const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
+  const int p = blk / chunks, s = p / P;
+  if (!running[s]) return;
+  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], pose + 12 * p, blk - p * chunks, lid);
   sum = evorec_search_block_sum(lsum, lid, sum);
   if (lid == 0) {
     partial[blk] = sum;
@@ -89,7 +109,14 @@ extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
   }
   __syncthreads();
   if (!llast) return;
-  evorec_search_step_swarm(s, g, lid, EVOREC_BLOCK, &lflag, tmpl, partial, EVOREC_STATE_ARGS);
+  evorec_search_step_swarm(s, g, lid, EVOREC_BLOCK, &lflag, lv, li, tmpl, partial, EVOREC_STATE_ARGS);
+}
+
+cudaError_t EvorecSearchEvalTex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
+                                const EvorecSearchState& st, float* partial, int blocks, cudaStream_t stream) {
+  evorec_search_eval_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, tmpl, texs, st.cfg, st.ref, st.running, st.pose,
+                                                              partial);
+  return cudaGetLastError();
 }
 
 cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
@@ -113,23 +140,42 @@ __device__ __forceinline__ unsigned Hash(unsigned v) {
 
 __device__ __forceinline__ float Unit(unsigned v) { return (v >> 8) * (1.0f / 16777216.0f); }
 
-__global__ void GatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, float* out) {
+// Lookup k of thread id: random over the field (coherent = 0), or a random spot per warp and
+// iteration with the warp's 32 lanes on neighbouring voxels (coherent = 1), as mapped target
+// points in Morton order land.
+__device__ __forceinline__ void Position(unsigned id, int k, int coherent, int nx, int ny, int nz, float* x, float* y,
+                                         float* z) {
+  const unsigned key = coherent ? (id >> 5) : id;
+  unsigned h = Hash(key * 2654435761U + k * 0x9E3779B9U);
+  *x = Unit(h) * (nx - 1);
+  *y = Unit(Hash(h)) * (ny - 1);
+  *z = Unit(Hash(h ^ 0x5bd1e995U)) * (nz - 1);
+  if (coherent) {
+    const unsigned lane = id & 31u;
+    *x = fminf(*x + 0.37f * (lane & 3u), nx - 1.0f);
+    *y = fminf(*y + 0.37f * ((lane >> 2) & 3u), ny - 1.0f);
+    *z = fminf(*z + 0.37f * (lane >> 4), nz - 1.0f);
+  }
+}
+
+__global__ void GatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int coherent, float* out) {
   const unsigned id = blockIdx.x * blockDim.x + threadIdx.x;
   float sum = 0.0f;
   for (int k = 0; k < per_thread; ++k) {
-    unsigned h = Hash(id * 2654435761U + k * 0x9E3779B9U);
-    float x = Unit(h) * (nx - 1), y = Unit(Hash(h)) * (ny - 1), z = Unit(Hash(h ^ 0x5bd1e995U)) * (nz - 1);
+    float x, y, z;
+    Position(id, k, coherent, nx, ny, nz, &x, &y, &z);
     sum += evorec_field_sample(field, nx, ny, nz, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, x, y, z);
   }
   out[id] = sum;
 }
 
-__global__ void TextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, int per_thread, float* out) {
+__global__ void TextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, int per_thread, int coherent,
+                               float* out) {
   const unsigned id = blockIdx.x * blockDim.x + threadIdx.x;
   float sum = 0.0f;
   for (int k = 0; k < per_thread; ++k) {
-    unsigned h = Hash(id * 2654435761U + k * 0x9E3779B9U);
-    float x = Unit(h) * (nx - 1), y = Unit(Hash(h)) * (ny - 1), z = Unit(Hash(h ^ 0x5bd1e995U)) * (nz - 1);
+    float x, y, z;
+    Position(id, k, coherent, nx, ny, nz, &x, &y, &z);
     sum += tex3D<float>(tex, x + 0.5f, y + 0.5f, z + 0.5f);
   }
   out[id] = sum;
@@ -137,14 +183,14 @@ __global__ void TextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, 
 
 }  // namespace
 
-cudaError_t EvorecGatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int threads,
+cudaError_t EvorecGatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int threads, int coherent,
                                 float* out, cudaStream_t stream) {
-  GatherCeiling<<<threads / 256, 256, 0, stream>>>(field, nx, ny, nz, per_thread, out);
+  GatherCeiling<<<threads / 256, 256, 0, stream>>>(field, nx, ny, nz, per_thread, coherent, out);
   return cudaGetLastError();
 }
 
 cudaError_t EvorecTextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, int per_thread, int threads,
-                                 float* out, cudaStream_t stream) {
-  TextureCeiling<<<threads / 256, 256, 0, stream>>>(tex, nx, ny, nz, per_thread, out);
+                                 int coherent, float* out, cudaStream_t stream) {
+  TextureCeiling<<<threads / 256, 256, 0, stream>>>(tex, nx, ny, nz, per_thread, coherent, out);
   return cudaGetLastError();
 }

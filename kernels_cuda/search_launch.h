@@ -36,10 +36,15 @@ cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl
                                  float* partial, int* counter, const EvorecSearchState& st, int blocks,
                                  cudaStream_t stream);
 
-/// Ceiling: `lookups` trilinear samples (evorec_field_sample, 8 scattered loads each) at hashed
-/// positions inside a field of dims[0..2] floats; one float per thread into out.
-cudaError_t EvorecGatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int threads,
+/// Field partials with lookups through 3-D textures (the split form of EvorecSearchFusedTex).
+cudaError_t EvorecSearchEvalTex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
+                                const EvorecSearchState& st, float* partial, int blocks, cudaStream_t stream);
+
+/// Ceiling: threads x per_thread trilinear samples (evorec_field_sample, 8 loads each) at hashed
+/// positions in a field of nx x ny x nz floats: random (coherent 0) or with each warp's lanes on
+/// neighbouring voxels (coherent 1, like the fitness); one float per thread into out.
+cudaError_t EvorecGatherCeiling(const float* field, int nx, int ny, int nz, int per_thread, int threads, int coherent,
                                 float* out, cudaStream_t stream);
 /// The same through a 3-D float texture with hardware trilinear filtering.
 cudaError_t EvorecTextureCeiling(cudaTextureObject_t tex, int nx, int ny, int nz, int per_thread, int threads,
-                                 float* out, cudaStream_t stream);
+                                 int coherent, float* out, cudaStream_t stream);

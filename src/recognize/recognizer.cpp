@@ -70,6 +70,7 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     try {
       resident::EngineOptions eo;
       eo.kind = kind == "cuda" ? resident::DeviceKind::kCuda : resident::DeviceKind::kOpenCL;
+      eo.texture = eo.kind == resident::DeviceKind::kCuda;  // measured faster; ranking is exact anyway
       std::shared_ptr<resident::Engine> engine = resident::CreateEngine(eo);
       for (const Reference& ref : references_) {
         Cloud upload;

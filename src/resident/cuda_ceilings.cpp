@@ -80,10 +80,12 @@ Ceilings MeasureCudaCeilings(int device_index) {
   Check(cudaMalloc(&out, threads * sizeof(float)), "cudaMalloc (out)");
   Check(cudaMemcpy(field, host.data(), host.size() * sizeof(float), cudaMemcpyHostToDevice), "cudaMemcpy (field)");
   const double lookups = double(threads) * per_thread;
-  const double gather_ms = MedianMs(s, 10, [&] {
-    Check(EvorecGatherCeiling(field, n, n, n, per_thread, threads, out, s), "kernel GatherCeiling");
-  });
-  c.gather_glookups = lookups / (gather_ms * 1e6);
+  for (int coherent : {0, 1}) {
+    const double ms = MedianMs(s, 10, [&] {
+      Check(EvorecGatherCeiling(field, n, n, n, per_thread, threads, coherent, out, s), "kernel GatherCeiling");
+    });
+    (coherent ? c.gather_coherent_glookups : c.gather_glookups) = lookups / (ms * 1e6);
+  }
   // Texture: the same field as a cudaArray with linear filtering.
   cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
   cudaArray_t array = nullptr;
@@ -104,10 +106,12 @@ Ceilings MeasureCudaCeilings(int device_index) {
   td.normalizedCoords = 0;
   cudaTextureObject_t tex = 0;
   Check(cudaCreateTextureObject(&tex, &res, &td, nullptr), "cudaCreateTextureObject");
-  const double tex_ms = MedianMs(s, 10, [&] {
-    Check(EvorecTextureCeiling(tex, n, n, n, per_thread, threads, out, s), "kernel TextureCeiling");
-  });
-  c.texture_glookups = lookups / (tex_ms * 1e6);
+  for (int coherent : {0, 1}) {
+    const double ms = MedianMs(s, 10, [&] {
+      Check(EvorecTextureCeiling(tex, n, n, n, per_thread, threads, coherent, out, s), "kernel TextureCeiling");
+    });
+    (coherent ? c.texture_coherent_glookups : c.texture_glookups) = lookups / (ms * 1e6);
+  }
   cudaDestroyTextureObject(tex);
   cudaFreeArray(array);
   cudaFree(field);

@@ -123,6 +123,7 @@ class CudaEngine final : public EngineBase {
     cudaDeviceProp prop{};
     Check(cudaGetDeviceProperties(&prop, device_), "cudaGetDeviceProperties");
     name_ = prop.name;
+    wave_blocks_ = prop.multiProcessorCount * (prop.maxThreadsPerMultiProcessor / EVOREC_BLOCK);
     Check(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking), "cudaStreamCreateWithFlags");
   }
   ~CudaEngine() override {
@@ -155,14 +156,16 @@ class CudaEngine final : public EngineBase {
     std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
     std::memcpy(h + o.tmpl, r.tmpl.data(), r.tmpl.size() * sizeof(evorec_job));
     if (options_.texture && Textures(r)) moved = true;
-    const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()), options_.fused};
+    const bool fused = options_.launch == EngineOptions::Launch::kFused ||
+                       (options_.launch == EngineOptions::Launch::kAuto && r.blocks() <= 2 * size_t(wave_blocks_));
+    const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()), fused};
     if (moved || !(key == key_)) DropGraph();
     if (options_.graph) {
       if (!exec_) {
         cudaGraph_t graph = nullptr;
         Check(cudaStreamBeginCapture(stream_, cudaStreamCaptureModeThreadLocal), "cudaStreamBeginCapture");
         try {
-          Enqueue(r, o);
+          Enqueue(r, o, fused);
         } catch (...) {
           cudaStreamEndCapture(stream_, &graph);
           if (graph) cudaGraphDestroy(graph);
@@ -176,7 +179,7 @@ class CudaEngine final : public EngineBase {
       }
       Check(cudaGraphLaunch(exec_, stream_), "cudaGraphLaunch");
     } else {
-      Enqueue(r, o);
+      Enqueue(r, o, fused);
     }
     Check(cudaStreamSynchronize(stream_), "the device loop (cudaStreamSynchronize)");
     const char* ph = pin_out_.get();
@@ -280,7 +283,7 @@ class CudaEngine final : public EngineBase {
   }
 
   /// The whole run on stream_: inputs up, init, generations, results down.
-  void Enqueue(const HostRun& r, const Offsets& o) {
+  void Enqueue(const HostRun& r, const Offsets& o, bool fused) {
     char* in = in_.get();
     char* w = work_.get();
     char* ob = out_.get();
@@ -317,14 +320,18 @@ class CudaEngine final : public EngineBase {
     Check(cudaMemsetAsync(counter, 0, r.swarms * sizeof(int), stream_), "cudaMemsetAsync");
     Check(EvorecSearchInit(st, static_cast<int>(r.particles()), stream_), "kernel evorec_search_init");
     for (int g = 0; g <= r.generations; ++g) {
-      if (options_.texture) {
-        Check(EvorecSearchFusedTex(g, buf, tmpl, reinterpret_cast<const unsigned long long*>(tex_handles_.get()),
-                                   partial, counter, st, blocks, stream_),
+      const auto* texs = reinterpret_cast<const unsigned long long*>(tex_handles_.get());
+      if (fused && options_.texture) {
+        Check(EvorecSearchFusedTex(g, buf, tmpl, texs, partial, counter, st, blocks, stream_),
               "kernel evorec_search_fused_tex");
-      } else if (options_.fused) {
+      } else if (fused) {
         Check(EvorecSearchFused(g, buf, tmpl, partial, counter, st, blocks, stream_), "kernel evorec_search_fused");
       } else {
-        Check(EvorecSearchEval(buf, tmpl, st, partial, blocks, stream_), "kernel evorec_search_eval");
+        if (options_.texture) {
+          Check(EvorecSearchEvalTex(buf, tmpl, texs, st, partial, blocks, stream_), "kernel evorec_search_eval_tex");
+        } else {
+          Check(EvorecSearchEval(buf, tmpl, st, partial, blocks, stream_), "kernel evorec_search_eval");
+        }
         Check(EvorecSearchStep(g, tmpl, partial, st, r.swarms, stream_), "kernel evorec_search_step");
       }
     }
@@ -334,6 +341,7 @@ class CudaEngine final : public EngineBase {
 
   int device_;
   std::string name_;
+  int wave_blocks_ = 0;  // blocks of EVOREC_BLOCK threads the device holds at once
   cudaStream_t stream_ = nullptr;
   DeviceMem static_, in_, work_, out_, tex_handles_;
   std::vector<cudaArray_t> arrays_;

@@ -131,7 +131,7 @@ class OpenClEngine final : public EngineBase {
     (void)a;
     Launch(init_, "evorec_search_init", (N + 63) / 64 * 64, 64);
     const size_t groups = r.blocks();
-    const bool fused = options_.fused && !rows_;
+    const bool fused = options_.launch != EngineOptions::Launch::kSplit && !rows_;
     cl_kernel eval = rows_ ? rows_kernel_ : eval_;
     if (!fused) {
       int k = 0;

@@ -20,10 +20,12 @@ struct EngineOptions {
   int device_index = 0;                 ///< device ordinal within the chosen API
   float field_voxel = 0.0f;             ///< reference field resolution (m); 0: fitness' default
   int threads = 0;                      ///< CPU threads for building fields; 0 = all
-  bool fused = true;                    ///< one launch per generation (eval + step) instead of two
+  /// fused: one launch per generation (the last block of a swarm steps it); split: eval and step
+  /// launches; auto: fused while a generation fits about two waves of blocks, else split.
+  enum class Launch { kAuto, kFused, kSplit } launch = Launch::kAuto;
   bool graph = true;                    ///< CUDA: capture the run once and replay it as a graph
-  /// CUDA: fused launch with lookups through 3-D textures (hardware trilinear: 8-bit weights, so
-  /// fitness values differ from the portable sample by up to ~1/256 of a voxel's value spread).
+  /// CUDA: lookups through 3-D textures (hardware trilinear: 8-bit weights, so fitness values
+  /// differ from the portable sample by up to ~1/256 of a voxel's value spread).
   bool texture = false;
   /// OpenCL: one work-item per particle over all target points (no fused launch); auto = on
   /// for CPU devices, where it vectorizes across particles instead of synchronizing blocks.
@@ -76,8 +78,10 @@ inline ResidentResult RunResident(Engine& engine, const optim::Params& params,
 /// Ceilings measured on the engine's device (evorec-bench): GB/s and G lookups/s; 0 = not run.
 struct Ceilings {
   double copy_gbs = 0;             ///< large device-to-device copy, bytes read + written
-  double gather_glookups = 0;      ///< trilinear lookups/s, 8 scattered loads (L2-resident field)
-  double texture_glookups = 0;     ///< trilinear lookups/s through a 3-D texture (CUDA only)
+  double gather_glookups = 0;      ///< trilinear lookups/s, 8 loads each, random points (L2-resident field)
+  double texture_glookups = 0;     ///< the same through a 3-D texture (CUDA only)
+  double gather_coherent_glookups = 0;   ///< 8-load lookups, each warp on neighbouring voxels
+  double texture_coherent_glookups = 0;  ///< texture lookups, each warp on neighbouring voxels
   std::string detail;              ///< sizes used
 };
 /// Measures the ceilings on the CUDA device `device_index`; throws Error(kUnavailable) without.

@@ -72,7 +72,7 @@ class ResidentTest : public ::testing::TestWithParam<DeviceKind> {
     std::string why;
     if (!EngineAvailable(GetParam(), &why)) GTEST_SKIP() << "no device for the device loop: " << why;
     scenario_ = MakeScenario();
-    engine_ = Make(true);
+    engine_ = Make(EngineOptions::Launch::kAuto);
     fitness::BackendOptions bo;
     bo.kind = fitness::BackendKind::kCpu;
     bo.strategy = fitness::Strategy::kField;
@@ -82,11 +82,11 @@ class ResidentTest : public ::testing::TestWithParam<DeviceKind> {
     host_->SetTarget(scenario_.target);
     double_state_ = engine_->device().find("float state") == std::string::npos;
   }
-  std::unique_ptr<Engine> Make(bool fused, EngineOptions::Rows rows = EngineOptions::Rows::kAuto) {
+  std::unique_ptr<Engine> Make(EngineOptions::Launch launch, EngineOptions::Rows rows = EngineOptions::Rows::kAuto) {
     EngineOptions o;
     o.kind = GetParam();
     o.field_voxel = kVoxel;
-    o.fused = fused;
+    o.launch = launch;
     o.rows = rows;
     auto e = CreateEngine(o);
     for (const Cloud& r : scenario_.refs) e->AddReference(r);
@@ -234,8 +234,8 @@ TEST_P(ResidentTest, LaunchShapesAndReplaysAgree) {
   std::vector<optim::Box> boxes;
   std::vector<int> ref;
   Boxes(2, boxes, ref);
-  auto fused = Make(true, EngineOptions::Rows::kOff);
-  auto split = Make(false, EngineOptions::Rows::kOff);
+  auto fused = Make(EngineOptions::Launch::kFused, EngineOptions::Rows::kOff);
+  auto split = Make(EngineOptions::Launch::kSplit, EngineOptions::Rows::kOff);
   for (optim::Method m : kMethods) {
     optim::Params p = optim::Params::Defaults(m);
     p.generations = 10;
@@ -284,10 +284,12 @@ TEST_P(ResidentTest, RecognizesTheTransformedCopy) {
 
 TEST_P(ResidentTest, TextureLookupsFindThePoseToo) {
   if (GetParam() != DeviceKind::kCuda) GTEST_SKIP() << "3-D textures are the CUDA engine's option";
+  for (EngineOptions::Launch launch : {EngineOptions::Launch::kFused, EngineOptions::Launch::kSplit}) {
   EngineOptions o;
   o.kind = DeviceKind::kCuda;
   o.field_voxel = kVoxel;
   o.texture = true;
+  o.launch = launch;
   auto e = CreateEngine(o);
   for (const Cloud& r : scenario_.refs) e->AddReference(r);
   e->SetTarget(scenario_.target);
@@ -306,6 +308,7 @@ TEST_P(ResidentTest, TextureLookupsFindThePoseToo) {
   const Pose found = optim::DecodeRigid(dev.swarms[best].best_x);
   EXPECT_LT(RotationErrorDeg(found, scenario_.truth), 5.0);
   EXPECT_LT((found.t - scenario_.truth.t).norm(), 0.004);
+  }
 }
 
 TEST_P(ResidentTest, RejectsWhatItCannotRun) {

@@ -52,8 +52,10 @@ struct Row {
 void Print(const Row& r, const resident::Ceilings& c) {
   const double s = r.ms / 1e3;
   char gather[32] = "n/a", tex[32] = "n/a";
-  if (c.gather_glookups > 0) std::snprintf(gather, sizeof gather, "%.0f %%", 100 * r.lookups / s / 1e9 / c.gather_glookups);
-  if (c.texture_glookups > 0) std::snprintf(tex, sizeof tex, "%.0f %%", 100 * r.lookups / s / 1e9 / c.texture_glookups);
+  if (c.gather_coherent_glookups > 0)
+    std::snprintf(gather, sizeof gather, "%.0f %%", 100 * r.lookups / s / 1e9 / c.gather_coherent_glookups);
+  if (c.texture_coherent_glookups > 0)
+    std::snprintf(tex, sizeof tex, "%.0f %%", 100 * r.lookups / s / 1e9 / c.texture_coherent_glookups);
   std::printf("| %s | %s | %.3f | %.3f | %.3g | %.3g | %s | %s | %.3g | %s |\n", r.workload.c_str(), r.path.c_str(), r.ms, r.cpu_s,
               r.poses / s, r.lookups / s, gather, tex, r.best0, r.ref0_wins ? "yes" : "no");
   std::fflush(stdout);
@@ -79,8 +81,10 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
     c = resident::MeasureCudaCeilings(0);
     std::printf("\n### Ceilings of the card (same run)\n\n| test | value |\n|---|---|\n");
     std::printf("| device-to-device copy (read + write) | %.0f GB/s |\n", c.copy_gbs);
-    std::printf("| trilinear gather, 8 loads, 128^3 float field (L2) | %.1f G lookups/s |\n", c.gather_glookups);
-    std::printf("| trilinear 3-D texture, 128^3 float | %.1f G lookups/s |\n", c.texture_glookups);
+    std::printf("| trilinear gather, 8 loads, 128^3 float field, random points | %.1f G lookups/s |\n", c.gather_glookups);
+    std::printf("| same, each warp on neighbouring voxels (coherent) | %.1f G lookups/s |\n", c.gather_coherent_glookups);
+    std::printf("| trilinear 3-D texture, 128^3 float, random points | %.1f G lookups/s |\n", c.texture_glookups);
+    std::printf("| same, coherent | %.1f G lookups/s |\n", c.texture_coherent_glookups);
     std::printf("\n(%s)\n", c.detail.c_str());
   }
   std::vector<Workload> loads = {{"paper 10x1x24x90", 10, 1, 24, 90}, {"large 10x16x64x200", 10, 16, 64, 200}};
@@ -88,7 +92,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
   const int points = quick ? 1000 : 4000;
   const Scenario sc = MakeScenario(10, points, 7);
   std::printf("\n### Host loop vs device loop (%d target points, %d per reference)\n\n", int(sc.target.size()), points);
-  std::printf("| workload | path | ms | process CPU s | poses/s | lookups/s | of gather ceiling | of texture ceiling | best F ref 0 (m^2) | ref 0 wins |\n");
+  std::printf("| workload | path | ms | process CPU s | poses/s | lookups/s | of coherent gather | of coherent texture | best F ref 0 (m^2) | ref 0 wins |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Workload& w : loads) {
     std::vector<optim::Box> boxes(size_t(w.refs) * w.swarms, optim::RigidBox(0.1));
@@ -108,22 +112,26 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       std::vector<std::pair<std::string, resident::EngineOptions>> variants;
       resident::EngineOptions o;
       o.kind = kind;
+      using L = resident::EngineOptions::Launch;
       if (kind == resident::DeviceKind::kCuda) {
-        variants.push_back({"fused graph", o});
-        o.fused = false;
-        variants.push_back({"split graph", o});
-        o.fused = true;
+        for (bool tex : {false, true}) {
+          o.texture = tex;
+          o.launch = L::kFused;
+          variants.push_back({std::string("fused graph") + (tex ? " texture" : ""), o});
+          o.launch = L::kSplit;
+          variants.push_back({std::string("split graph") + (tex ? " texture" : ""), o});
+        }
+        o.texture = false;
+        o.launch = L::kAuto;
         o.graph = false;
-        variants.push_back({"fused stream", o});
-        o.graph = true;
-        o.texture = true;
-        variants.push_back({"fused graph texture", o});
+        variants.push_back({"auto stream (no graph)", o});
       } else {
         o.rows = resident::EngineOptions::Rows::kOn;
         variants.push_back({"per-particle eval", o});
         o.rows = resident::EngineOptions::Rows::kOff;
+        o.launch = L::kFused;
         variants.push_back({"block eval fused", o});
-        o.fused = false;
+        o.launch = L::kSplit;
         variants.push_back({"block eval split", o});
       }
       for (const auto& [label, o] : variants) {

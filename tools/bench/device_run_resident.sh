@@ -29,3 +29,10 @@ timeout 60 compute-sanitizer --tool racecheck --error-exitcode 9 $B/tests/reside
 echo "racecheck rc $?"; grep -E "RACECHECK SUMMARY|ERROR SUMMARY|PASSED|FAILED" $OUT/racecheck.log | head -5
 echo "== bench"
 timeout 120 $B/tools/bench/evorec-bench resident "$@" 2>&1 | tee $OUT/bench.md
+if [ -n "$EVOREC_NCU" ]; then
+  echo "== ncu (per-kernel durations, paper workload)"
+  for k in 'evorec_search_fused$' 'evorec_search_(eval|step)$' 'evorec_search_fused_tex$'; do
+    timeout 90 ncu --clock-control none --metrics gpu__time_duration.sum -k "regex:$k" --launch-skip 20 --launch-count 4 \
+      $B/tools/bench/evorec-bench resident --reps 1 --no-ceilings --host-backends none 2>&1 | grep -E "evorec_search|gpu__time_duration" | head -8
+  done
+fi
