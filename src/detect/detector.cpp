@@ -309,6 +309,8 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       for (int i : components[c]) labels[size_t(i)] = int(c);
   }
   ctx.labels = &labels;
+  VerifyContext quick_ctx = ctx;
+  quick_ctx.clutter_radius = 0;
   // The search uses a wider truncation than verification: wider basins let the swarms find
   // a rotation from afar; ICP and verification then work at tau.
   const double search_tau = o.search_tau_factor * tau;
@@ -388,6 +390,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     icp.max_dist_start = std::max(2.0 * tau, search_tau);
     icp.max_dist_end = 0.7 * tau;
     icp.viewpoint = vp_local;
+    icp.iterations = 12;  // a coarse pull-in for screening; accepted poses get a fine ICP later
     std::vector<size_t> order(boxes.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),
@@ -408,6 +411,12 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       h.round = round;
       h.slot = k;
       h.pose = pose;
+      // Most swarms end on clutter: a cheap check with the sparse model screens them out.
+      h.evidence = Verify(slot.search, pose, quick_ctx);
+      if (h.evidence.inlier_fraction < 0.4) {
+        rejected.push_back(std::move(h));
+        continue;
+      }
       h.evidence = Verify(slot.verify, pose, ctx, &slot.search);
       if (o.spin_steps > 0 && h.evidence.inlier_fraction >= 0.5) {
         // Right place, wrong turn (a handle or spout on the far side): try the pose turned
@@ -463,6 +472,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
         IcpOptions fine = icp;
         fine.max_dist_start = tau;
         fine.max_dist_end = 0.4 * tau;
+        fine.iterations = 30;
         const Slot& slot = slots[size_t(h.slot)];
         const Pose refined = RefineIcp(slot.verify, h.pose, objects.points, fine_grid, fine).pose;
         Evidence e = Verify(slot.verify, refined, ctx, &slot.search);
