@@ -8,7 +8,7 @@
 #define EVOREC_TILE 512                           /* data points per local-memory tile */
 #define EVOREC_CHUNK (EVOREC_BLOCK * EVOREC_QPT)  /* query points per block */
 #ifndef EVOREC_FIELD_QPT /* overridable (host and CUDA alike) for tuning runs */
-#define EVOREC_FIELD_QPT 16                       /* query points per thread of evorec_field */
+#define EVOREC_FIELD_QPT 4 /* points per thread of evorec_field; 4 is what the H100 run measured */
 #endif
 #define EVOREC_FIELD_CHUNK (EVOREC_BLOCK * EVOREC_FIELD_QPT) /* query points per evorec_field block */
 #define EVOREC_PARTIAL 3                          /* floats per (pose, chunk): sum, count, inliers */
