@@ -1,7 +1,9 @@
 // Validation and job building common to all backends.
 #include "fitness/backend_base.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "core/error.h"
 
@@ -14,8 +16,22 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
   if (queries.empty()) return;
   params.field = strategy_ == Strategy::kField;
   if (params.field) layout_.EnsureFields(reference_centric, &BackendBase::Policy, this);
-  layout_.MakeJobs(queries, reference_centric, params.visibility != 0, jobs_, params.max_query);
-  Run(jobs_, params, fitness, inliers);
+  // Jobs grouped by reference, so consecutive jobs (threads, blocks) share one cloud's field in
+  // the caches; results go back to the caller's order.
+  std::vector<size_t> order(queries.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return queries[a].reference < queries[b].reference; });
+  std::vector<PoseQuery> sorted(queries.size());
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = queries[order[i]];
+  layout_.MakeJobs(sorted, reference_centric, params.visibility != 0, jobs_, params.max_query);
+  std::vector<float> f(queries.size());
+  std::vector<uint32_t> in(queries.size());
+  Run(jobs_, params, f, in);
+  for (size_t i = 0; i < order.size(); ++i) {
+    fitness[order[i]] = f[i];
+    inliers[order[i]] = in[i];
+  }
 }
 
 void BackendBase::EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) {
