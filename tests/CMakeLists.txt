@@ -17,3 +17,9 @@ foreach(layer core io fitness optim resident recognize scene eval baseline detec
     add_subdirectory(${layer})
   endif()
 endforeach()
+
+# libFuzzer targets (clang only): tools/ci_fuzz.sh configures a build with EVOREC_FUZZ=ON.
+option(EVOREC_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+if(EVOREC_FUZZ)
+  add_subdirectory(fuzz)
+endif()

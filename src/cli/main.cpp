@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 #include <new>
+#include <string>
 
 #include "cli/command.h"
 #include "core/error.h"
@@ -11,6 +12,22 @@
 #include "core/version.h"
 
 using evorec::ExitCode;
+
+namespace {
+
+// One "error:" line, as scripts expect: further lines of a message (an OpenCL build log whose
+// own lines start with "error:") are indented beneath it.
+void PrintError(const std::string& message) {
+  std::string text = "error: ";
+  for (char c : message) {
+    text += c;
+    if (c == '\n') text += "  ";
+  }
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\n')) text.pop_back();
+  std::fprintf(stderr, "%s\n", text.c_str());
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"evorec: recognize known objects in 3D scans and tell their 6-DoF pose.", "evorec"};
@@ -62,13 +79,13 @@ int main(int argc, char** argv) {
     for (auto& c : commands)
       if (c.app->parsed()) return c.run();
   } catch (const evorec::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    PrintError(e.what());
     return int(e.code());
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "error: out of host memory; try --voxel or fewer points\n");
     return int(ExitCode::kTempFail);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: internal: %s\n", e.what());
+    PrintError(std::string("internal: ") + e.what());
     return int(ExitCode::kSoftware);
   }
   return int(ExitCode::kUsage);

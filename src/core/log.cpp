@@ -4,12 +4,21 @@
 
 #include <atomic>
 #include <cstdio>
+#include <string>
 
 namespace evorec::log {
 namespace {
 std::atomic<Level> g_level{Level::kInfo};
+// Continuation lines of a multi-line message (an OpenCL build log, whose own lines start with
+// "error:") are indented, so scripts that look for lines starting "error:" see only real errors.
 void Emit(const char* prefix, const std::string& message) {
-  std::fprintf(stderr, "%s%s\n", prefix, message.c_str());
+  std::string text = prefix;
+  for (char c : message) {
+    text += c;
+    if (c == '\n') text += "  ";
+  }
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\n')) text.pop_back();
+  std::fprintf(stderr, "%s\n", text.c_str());
 }
 }  // namespace
 

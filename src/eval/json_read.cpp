@@ -31,6 +31,9 @@ nlohmann::json ReadJsonFile(const std::string& path) {
     Fail(ExitCode::kDataErr, path + ": line " + std::to_string(line) + ", column " +
                                  std::to_string(column) + ": malformed JSON (" + what +
                                  "); check the file was written completely");
+  } catch (const nlohmann::json::exception& e) {
+    // out_of_range.406: a number beyond double (found by fuzz_truth_json/fuzz_models_json).
+    Fail(ExitCode::kDataErr, path + ": malformed JSON (" + std::string(e.what()) + ")");
   }
 }
 

@@ -53,7 +53,8 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
   nlohmann::json root;
   try {
     root = nlohmann::json::parse(ReadFile(json_path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double (found by fuzz_models_json).
     Fail(ExitCode::kDataErr, json_path + ": not valid JSON: " + e.what() +
                                  "; hint: expected {\"models\": [{\"name\": ..., \"file\": ...}]}");
   }

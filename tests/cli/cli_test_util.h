@@ -1,0 +1,54 @@
+// Running the evorec binaries as subprocesses for the end-to-end tests: exit code, stdout,
+// stderr, wall time, optional stdin file, extra environment and a signal sent mid-run.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace evorec::clitest {
+
+/// What one run of a binary gave.
+struct Proc {
+  int code = -1;                 ///< exit status (128 + signal when killed by a signal)
+  std::string out, err;          ///< captured stdout and stderr
+  double seconds = 0;            ///< wall time of the whole run
+  double after_signal = -1;      ///< seconds from the signal to the exit (-1: none sent)
+};
+
+/// How to run it.
+struct RunOptions {
+  std::vector<std::pair<std::string, std::string>> env;  ///< set in the child (EVOREC_FAULT=...)
+  std::string stdin_file;        ///< fed on stdin ("" = /dev/null)
+  int signal = 0;                ///< sent `signal_after_s` after the start when non-zero
+  double signal_after_s = 0;
+  double timeout_s = 60;         ///< SIGKILL after this long (the test then fails on the code)
+};
+
+Proc Exec(const std::vector<std::string>& argv, const RunOptions& options = {});
+
+/// The stderr lines that start with "error:".
+std::vector<std::string> ErrorLines(const std::string& err);
+/// The stderr lines that start with "warning:" (or "warn").
+std::vector<std::string> WarningLines(const std::string& err);
+
+std::string ReadAll(const std::string& path);
+void WriteAll(const std::string& path, const std::string& bytes);
+bool Exists(const std::string& path);
+/// A fresh empty folder under the system temp dir, removed by the caller (RemoveTree).
+std::string MakeTempDir(const std::string& tag);
+void RemoveTree(const std::string& path);
+/// Files in `dir` whose name contains `part` (to catch leftover temporaries).
+std::vector<std::string> FilesContaining(const std::string& dir, const std::string& part);
+
+}  // namespace evorec::clitest
+
+/// One "error:" line that names `needle`, and the exit code `code`.
+#define EXPECT_ONE_ERROR(proc, code_, needle)                                                  \
+  do {                                                                                         \
+    const auto& p_ = (proc);                                                                   \
+    EXPECT_EQ(p_.code, (code_)) << "stderr:\n" << p_.err;                                      \
+    const auto lines_ = evorec::clitest::ErrorLines(p_.err);                                   \
+    ASSERT_EQ(lines_.size(), 1u) << "stderr:\n" << p_.err;                                     \
+    EXPECT_NE(lines_[0].find(needle), std::string::npos)                                       \
+        << "error line does not name '" << (needle) << "': " << lines_[0];                     \
+  } while (0)

@@ -1,0 +1,221 @@
+// `evorec-scene` and `evorec detect` end to end: missing inputs, bad options, outputs that
+// cannot or must not be written (old files untouched, nothing partial), odd paths, repeatability,
+// and for detect the time budget and SIGINT.
+#include <signal.h>
+
+#include <filesystem>
+
+#include "bad_files.h"
+#include "cli_fixture.h"
+#include "core/cloud.h"
+#include "io/cloud_io.h"
+
+namespace evorec::clitest {
+namespace {
+namespace fs = std::filesystem;
+
+class Scene : public CliTest {
+ protected:
+  Proc Target(const std::string& out, const std::string& truth, const std::vector<std::string>& extra = {},
+              const RunOptions& o = {}, const std::string& db = "") {
+    return Exec(WithOptions({SceneBin(), "target", "--models", db.empty() ? in_->db : db, "--model", "mug",
+                            "--out", out, "--truth", truth, "--points", "800", "--seed", "2"},
+                           extra),
+               o);
+  }
+};
+
+TEST_F(Scene, MissingModelFolderIs66) {
+  EXPECT_ONE_ERROR(Target(tmp_ + "/t.pcd", tmp_ + "/t.json", {}, {}, tmp_ + "/nodb"), 66, "nodb");
+  EXPECT_FALSE(Exists(tmp_ + "/t.pcd"));
+}
+TEST_F(Scene, EmptyModelFileIs65) {
+  fs::create_directories(tmp_ + "/db");
+  WriteAll(tmp_ + "/db/mug.ply", "");
+  EXPECT_ONE_ERROR(Target(tmp_ + "/t.pcd", tmp_ + "/t.json", {}, {}, tmp_ + "/db"), 65, "mug.ply");
+}
+TEST_F(Scene, BrokenModelsJsonIs65) {
+  fs::create_directories(tmp_ + "/db");
+  fs::copy_file(in_->db + "/mug.ply", tmp_ + "/db/mug.ply");
+  WriteAll(tmp_ + "/db/models.json", "{\"models\": [ {\"name\": \"mug\", ");
+  EXPECT_ONE_ERROR(Target(tmp_ + "/t.pcd", tmp_ + "/t.json", {}, {}, tmp_ + "/db"), 65, "models.json");
+}
+TEST_F(Scene, BadOptionsAre64) {
+  const std::vector<std::pair<std::vector<std::string>, const char*>> cases = {
+      {{"--noise", "nan"}, "--noise"},         {{"--noise", "-1"}, "--noise"},
+      {{"--voxel", "-0.01"}, "--voxel"},       {{"--voxel", "nan"}, "--voxel"},
+      {{"--occlusion", "2"}, "--occlusion"},   {{"--points", "0"}, "--points"},
+      {{"--dropout", "1.5"}, "--dropout"},     {{"--model", "teapot"}, "teapot"},
+      {{"--fov", "60 abc"}, "--fov"},          {{"--noise-kind", "pink"}, "--noise-kind"}};
+  for (const auto& [args, option] : cases) {
+    SCOPED_TRACE(args[0] + " " + args[1]);
+    EXPECT_ONE_ERROR(Target(tmp_ + "/t.pcd", tmp_ + "/t.json", args), 64, option);
+    EXPECT_FALSE(Exists(tmp_ + "/t.pcd"));
+  }
+}
+TEST_F(Scene, OutUnderARegularFileIs73) {
+  WriteAll(tmp_ + "/plain", "x");
+  EXPECT_ONE_ERROR(Target(tmp_ + "/plain/t.pcd", tmp_ + "/t.json"), 73, "t.pcd");
+  EXPECT_FALSE(Exists(tmp_ + "/t.json"));
+}
+TEST_F(Scene, OutEqualToTruthIs73) {
+  EXPECT_ONE_ERROR(Target(tmp_ + "/same", tmp_ + "/same"), 73, "same");
+  EXPECT_FALSE(Exists(tmp_ + "/same"));
+}
+TEST_F(Scene, OutEqualToAModelIs73AndModelUntouched) {
+  fs::create_directories(tmp_ + "/db");
+  for (const auto& e : fs::directory_iterator(in_->db)) fs::copy_file(e.path(), tmp_ + "/db/" + e.path().filename().string());
+  const std::string before = ReadAll(tmp_ + "/db/mug.ply");
+  const Proc p = Target(tmp_ + "/db/mug.ply", tmp_ + "/t.json", {"--force"}, {}, tmp_ + "/db");
+  EXPECT_ONE_ERROR(p, 73, "mug.ply");
+  EXPECT_EQ(ReadAll(tmp_ + "/db/mug.ply"), before);
+}
+TEST_F(Scene, ExistingOutputWithoutForceIs73AndUntouched) {
+  WriteAll(tmp_ + "/t.pcd", "OLD");
+  EXPECT_ONE_ERROR(Target(tmp_ + "/t.pcd", tmp_ + "/t.json"), 73, "t.pcd");
+  EXPECT_EQ(ReadAll(tmp_ + "/t.pcd"), "OLD");
+}
+TEST_F(Scene, WriteFaultLeavesOldFilesAndNothingPartial) {
+  WriteAll(tmp_ + "/t.pcd", "OLD");
+  RunOptions o;
+  o.env = {{"EVOREC_FAULT", "file_write:1"}};
+  const Proc p = Target(tmp_ + "/t.pcd", tmp_ + "/t.json", {"--force"}, o);
+  EXPECT_TRUE(p.code == 74 || p.code == 73) << p.code << " " << p.err;
+  EXPECT_ONE_ERROR(p, p.code, "t.pcd");
+  EXPECT_EQ(ReadAll(tmp_ + "/t.pcd"), "OLD");
+  EXPECT_FALSE(Exists(tmp_ + "/t.json"));
+  EXPECT_EQ(FilesContaining(tmp_, "t.").size(), 1u) << "a temporary file was left behind";
+}
+TEST_F(Scene, OddPathsWorkAndTheSameSeedIsByteIdentical) {
+  fs::create_directories(tmp_ + "/a b/ç");
+  const std::string a = tmp_ + "/a b/ç/scan 1.pcd", b = tmp_ + "/a b/ç/scan 2.pcd";
+  ASSERT_EQ(Target(a, tmp_ + "/a b/ç/gt 1.json").code, 0);
+  ASSERT_EQ(Target(b, tmp_ + "/a b/ç/gt 2.json").code, 0);
+  EXPECT_EQ(ReadAll(a), ReadAll(b));
+  const Proc info = Exec({EvorecBin(), "info", a});
+  EXPECT_EQ(info.code, 0) << info.err;
+}
+
+// detect: runs once the detect command is in the binary.
+class Detect : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    // `evorec detect --help` exits 0 even without detect (the root's help): look for --scene.
+    if (Exec({EvorecBin(), "detect", "--help"}).out.find("--scene") == std::string::npos)
+      GTEST_SKIP() << "this evorec binary has no detect command (layer not built yet)";
+  }
+  Proc Det(const std::string& scene, const std::vector<std::string>& extra = {}, const RunOptions& o = {}) {
+    return Exec(WithOptions({EvorecBin(), "detect", "--models", in_->db, "--scene", scene, "--backend", "cpu",
+                            "--seed", "1"},
+                           extra),
+               o);
+  }
+  std::string Write(const std::string& name, const std::string& bytes) {
+    WriteAll(tmp_ + "/" + name, bytes);
+    return tmp_ + "/" + name;
+  }
+};
+
+TEST_F(Detect, MissingSceneIs66) { EXPECT_ONE_ERROR(Det(tmp_ + "/none.pcd"), 66, "none.pcd"); }
+TEST_F(Detect, EmptySceneIs65) { EXPECT_ONE_ERROR(Det(Write("e.pcd", "")), 65, "e.pcd"); }
+TEST_F(Detect, WrongMagicIs65) { EXPECT_ONE_ERROR(Det(Write("p.ply", PngBytes())), 65, "p.ply"); }
+TEST_F(Detect, HugeClaimIs65) { EXPECT_ONE_ERROR(Det(Write("h.pcd", HugeClaimPcd())), 65, "h.pcd"); }
+TEST_F(Detect, TruncatedIs65) { EXPECT_ONE_ERROR(Det(Write("t.pcd", TruncatedPcd())), 65, "t.pcd"); }
+TEST_F(Detect, BadOptionsAre64) {
+  const std::vector<std::pair<std::vector<std::string>, const char*>> cases = {
+      {{"--min-score", "2"}, "--min-score"}, {{"--min-score", "nan"}, "--min-score"},
+      {{"--max-instances", "-1"}, "--max-instances"}, {{"--backend", "gpu"}, "--backend"},
+      {{"--method", "annealing"}, "annealing"}, {{"--voxel", "0"}, "--voxel"},
+      {{"--voxel", "-0.01"}, "--voxel"},        {{"--voxel", "nan"}, "--voxel"},
+      {{"--max-range", "-1"}, "--max-range"},   {{"--particles", "0"}, "--particles"}};
+  for (const auto& [args, option] : cases) {
+    SCOPED_TRACE(args[0] + " " + args[1]);
+    EXPECT_ONE_ERROR(Det(in_->target, args), 64, option);
+  }
+}
+TEST_F(Detect, JsonEqualToSceneIs73AndSceneUntouched) {
+  const std::string s = tmp_ + "/s.pcd";
+  fs::copy_file(in_->target, s);
+  const std::string before = ReadAll(s);
+  EXPECT_ONE_ERROR(Det(s, {"--json", s}), 73, "s.pcd");
+  EXPECT_EQ(ReadAll(s), before);
+}
+TEST_F(Detect, SaveLabelsEqualToSceneIs73AndSceneUntouched) {
+  const std::string s = tmp_ + "/s.pcd";
+  fs::copy_file(in_->target, s);
+  const std::string before = ReadAll(s);
+  EXPECT_ONE_ERROR(Det(s, {"--save-labels", s}), 73, "s.pcd");
+  EXPECT_EQ(ReadAll(s), before);
+}
+TEST_F(Detect, WriteFaultKeepsOldOutputAndLeavesNothingPartial) {
+  const std::string out = Write("d.json", "OLD");
+  RunOptions o;
+  o.env = {{"EVOREC_FAULT", "file_write:1"}};
+  const Proc p = Det(in_->target, {"--json", out}, o);
+  EXPECT_TRUE(p.code == 74 || p.code == 73) << p.code << " " << p.err;
+  EXPECT_ONE_ERROR(p, p.code, "d.json");
+  EXPECT_EQ(ReadAll(out), "OLD");
+  EXPECT_EQ(FilesContaining(tmp_, "d.json").size(), 1u);
+}
+TEST_F(Detect, TimeBudgetGivesStatusTimeout) {
+  const Proc p = Det(in_->target, {"--time-budget-ms", "1", "--generations", "100000"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(nlohmann::json::parse(p.out)["status"], "timeout");
+  EXPECT_LT(p.seconds, 20.0);
+}
+// Cases 16 and 17 for detect: NaN points and one point at 1e30 leave the detections as they were.
+TEST_F(Detect, NanPointsAndA1e30OutlierDoNotChangeTheDetections) {
+  const Proc base = Det(in_->target);
+  ASSERT_EQ(base.code, 0) << base.err;
+  Cloud c = io::ReadCloud(in_->target);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < c.size(); i += 9) c.points[i] = Point(nan, nan, nan);
+  const Cloud clean = [&] {
+    Cloud k = c;
+    DropNonFinite(k);
+    return k;
+  }();
+  io::WriteCloud(tmp_ + "/clean.pcd", clean, io::Format::kPcdBinary);
+  io::WriteCloud(tmp_ + "/nan.pcd", c, io::Format::kPcdBinary);
+  Cloud far = clean;
+  far.points.push_back(Point(1e30f, -1e30f, 1e30f));
+  io::WriteCloud(tmp_ + "/far.pcd", far, io::Format::kPcdBinary);
+  const Proc a = Det(tmp_ + "/clean.pcd"), b = Det(tmp_ + "/nan.pcd"), f = Det(tmp_ + "/far.pcd");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  ASSERT_EQ(f.code, 0) << f.err;
+  const nlohmann::json ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out),
+                       jf = nlohmann::json::parse(f.out);
+  EXPECT_EQ(ja["detections"], jb["detections"]) << "NaN points changed the detections";
+  ASSERT_EQ(jf["detections"].size(), ja["detections"].size()) << f.out;
+  for (size_t i = 0; i < ja["detections"].size(); ++i) {
+    const Pose12 x = FirstDetection(nlohmann::json{{"detections", {ja["detections"][i]}}}.dump());
+    const Pose12 y = FirstDetection(nlohmann::json{{"detections", {jf["detections"][i]}}}.dump());
+    EXPECT_EQ(x.model, y.model);
+    EXPECT_LT(RotationDeg(x.R, y.R), 1.0);
+    EXPECT_LT(Distance(x.t, y.t), 0.002);
+  }
+  EXPECT_FALSE(jf["warnings"].empty()) << "the far point should be warned about";
+}
+TEST_F(Detect, StdinSceneWorks) {
+  RunOptions o;
+  o.stdin_file = in_->target;
+  const Proc p = Det("-", {"--time-budget-ms", "3000"}, o);
+  EXPECT_EQ(p.code, 0) << p.err;
+}
+TEST_F(Detect, SigintStopsWithin1sExit130NoPartialFiles) {
+  RunOptions o;
+  o.signal = SIGINT;
+  o.signal_after_s = 1.0;
+  const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply";
+  const Proc p = Det(in_->target, {"--generations", "1000000", "--json", out, "--save-labels", labels}, o);
+  if (p.code == 0) GTEST_SKIP() << "detect finished within 1 s; nothing to interrupt";
+  EXPECT_EQ(p.code, 130) << p.err;
+  EXPECT_LT(p.after_signal, 1.0);
+  EXPECT_FALSE(Exists(out));
+  EXPECT_FALSE(Exists(labels));
+}
+
+}  // namespace
+}  // namespace evorec::clitest

@@ -1,0 +1,30 @@
+# libFuzzer targets for the readers (clang only; configured with EVOREC_FUZZ=ON, see
+# tools/ci_fuzz.sh, which also instruments the libraries with -fsanitize=fuzzer-no-link).
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "EVOREC_FUZZ=ON needs clang (found ${CMAKE_CXX_COMPILER_ID}); fuzz targets skipped")
+  return()
+endif()
+
+function(evorec_fuzz name source)
+  cmake_parse_arguments(F "" "" "LIBS;DEFS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${F_LIBS})
+  target_compile_definitions(${name} PRIVATE ${F_DEFS})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  evorec_target(${name})
+  list(APPEND EVOREC_FUZZ_TARGETS ${name})
+  set(EVOREC_FUZZ_TARGETS ${EVOREC_FUZZ_TARGETS} PARENT_SCOPE)
+endfunction()
+
+set(EVOREC_FUZZ_TARGETS)
+foreach(fmt pcd ply xyz obj stl)
+  evorec_fuzz(fuzz_${fmt} fuzz_cloud.cpp LIBS evorec_io DEFS EVOREC_FUZZ_EXT="${fmt}")
+endforeach()
+if(TARGET evorec_eval)
+  foreach(kind truth result models)
+    evorec_fuzz(fuzz_${kind}_json fuzz_json.cpp LIBS evorec_eval evorec_io nlohmann_json::nlohmann_json
+                DEFS EVOREC_FUZZ_JSON="${kind}")
+  endforeach()
+endif()
+add_custom_target(evorec_fuzz_all DEPENDS ${EVOREC_FUZZ_TARGETS})
