@@ -156,8 +156,11 @@ class CudaEngine final : public EngineBase {
     std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
     std::memcpy(h + o.tmpl, r.tmpl.data(), r.tmpl.size() * sizeof(evorec_job));
     if (options_.texture && Textures(r)) moved = true;
+    // auto, as measured on an H100 (tools/bench/NOTES-resident.md): texture lookups are fastest
+    // split; the portable lookups fused while a generation fits two waves of blocks.
     const bool fused = options_.launch == EngineOptions::Launch::kFused ||
-                       (options_.launch == EngineOptions::Launch::kAuto && r.blocks() <= 2 * size_t(wave_blocks_));
+                       (options_.launch == EngineOptions::Launch::kAuto && !options_.texture &&
+                        r.blocks() <= 2 * size_t(wave_blocks_));
     const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()), fused};
     if (moved || !(key == key_)) DropGraph();
     if (options_.graph) {

@@ -21,7 +21,8 @@ struct EngineOptions {
   float field_voxel = 0.0f;             ///< reference field resolution (m); 0: fitness' default
   int threads = 0;                      ///< CPU threads for building fields; 0 = all
   /// fused: one launch per generation (the last block of a swarm steps it); split: eval and step
-  /// launches; auto: fused while a generation fits about two waves of blocks, else split.
+  /// launches; auto: CUDA textures split, otherwise fused while a generation fits about two
+  /// waves of blocks, else split (OpenCL on a CPU: per-particle eval, split).
   enum class Launch { kAuto, kFused, kSplit } launch = Launch::kAuto;
   bool graph = true;                    ///< CUDA: capture the run once and replay it as a graph
   /// CUDA: lookups through 3-D textures (hardware trilinear: 8-bit weights, so fitness values
