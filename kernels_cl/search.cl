@@ -8,7 +8,8 @@
    writes partial sums; evorec_search_step (one block per swarm) absorbs them exactly as the host
    loop (src/optim/optimizer.cpp) does and moves the swarm to the next generation.
    evorec_search_fused does both in one launch: the last block of a swarm to finish its chunks
-   (an atomic counter per swarm) runs the step.
+   (an atomic counter per swarm) runs the step. evorec_search_eval_rows (one work-item per
+   particle over all target points) replaces evorec_search_eval on CPU devices.
    cfg (ints): see EVOREC_CFG_*; coef (evorec_real): see EVOREC_COEF_*. */
 
 #if defined(__OPENCL_VERSION__)
