@@ -398,6 +398,13 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     std::vector<Hypothesis> round_h;
     std::vector<std::pair<int, Pose>> seen;
     for (size_t s_i : order) {
+      // Best swarms first, so a budget cut still refines the most promising (about one per
+      // cluster) hypotheses.
+      if (o.time_budget_ms > 0 && MsSince(t0) > o.time_budget_ms && seen.size() >= clusters.size()) {
+        res.status = optim::Status::kTimeout;
+        break;
+      }
+      if (Interrupted()) break;
       const int k = box_slot[s_i];
       const Slot& slot = slots[size_t(k)];
       Pose pose = optim::DecodeRigid(run.swarms[s_i].best_x);
