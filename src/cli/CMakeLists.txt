@@ -3,17 +3,9 @@ target_link_libraries(evorec_cli_common PUBLIC evorec_core evorec_io evorec_fitn
                       nlohmann_json::nlohmann_json CLI11::CLI11)
 evorec_target(evorec_cli_common)
 
-add_executable(evorec main.cpp cmd_devices.cpp cmd_recognize.cpp cmd_info.cpp)
-target_link_libraries(evorec PRIVATE evorec_cli_common evorec_recognize)
-# TEMPORARY while the layers land: a command whose layer is not built yet is left out.
-foreach(cmd eval detect)
-  if(TARGET evorec_${cmd} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.cpp)
-    target_sources(evorec PRIVATE cmd_${cmd}.cpp)
-    target_link_libraries(evorec PRIVATE evorec_${cmd})
-    string(TOUPPER ${cmd} _up)
-    target_compile_definitions(evorec PRIVATE EVOREC_CMD_${_up})
-  endif()
-endforeach()
+add_executable(evorec main.cpp cmd_devices.cpp cmd_recognize.cpp cmd_info.cpp cmd_eval.cpp
+                      cmd_detect.cpp)
+target_link_libraries(evorec PRIVATE evorec_cli_common evorec_recognize evorec_eval evorec_detect)
 if(TARGET evorec_baseline)
   target_link_libraries(evorec PRIVATE evorec_baseline)
   target_compile_definitions(evorec PRIVATE EVOREC_HAVE_BASELINE)

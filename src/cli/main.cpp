@@ -43,15 +43,10 @@ int main(int argc, char** argv) {
       "  evorec detect --models scenes/models --scene scan.pcd --save-labels labels.ply\n"
       "  evorec info scan.pcd\n  evorec devices");
 
-  std::vector<evorec::cli::Command> commands = {evorec::cli::AddRecognizeCommand(app)};
-#ifdef EVOREC_CMD_DETECT
-  commands.push_back(evorec::cli::AddDetectCommand(app));
-#endif
-#ifdef EVOREC_CMD_EVAL
-  commands.push_back(evorec::cli::AddEvalCommand(app));
-#endif
-  commands.push_back(evorec::cli::AddInfoCommand(app));
-  commands.push_back(evorec::cli::AddDevicesCommand(app));
+  std::vector<evorec::cli::Command> commands = {
+      evorec::cli::AddRecognizeCommand(app), evorec::cli::AddDetectCommand(app),
+      evorec::cli::AddEvalCommand(app),      evorec::cli::AddInfoCommand(app),
+      evorec::cli::AddDevicesCommand(app)};
   CLI::App* version = app.add_subcommand("version", "Print the version");
 
   try {
