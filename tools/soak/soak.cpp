@@ -51,6 +51,10 @@ size_t OpenFds() {
   return n;
 }
 
+// fitness::Layout appends each new target and compacts once the garbage exceeds half the
+// buffer, so the device buffer may legitimately reach 2x its live size: the bound judged here.
+size_t DeviceLimit(size_t after_rebuild) { return 2 * after_rebuild + (1u << 20); }
+
 Sample Measure(size_t i) { return {i, StatusKb("VmRSS"), StatusKb("VmHWM"), OpenFds()}; }
 
 // Inputs: three built-in models at 300 points and eight small targets (400 samples each).
@@ -192,9 +196,9 @@ int main(int argc, char** argv) {
       const Sample& b = o.samples.back();
       const double drss = (b.rss_kb - a.rss_kb) / 1024.0, dhwm = (b.hwm_kb - a.hwm_kb) / 1024.0;
       const bool ok = drss <= rss_tolerance_mb && dhwm <= hwm_tolerance_mb && b.fds <= a.fds &&
-                      o.device_bytes.back() <= o.device_bytes[a_index] + (1u << 20);
+                      o.device_bytes.back() <= DeviceLimit(o.device_bytes[a_index]);
       std::printf("  growth %zu -> %zu: VmRSS %+.1f MB (tolerance %.0f), VmHWM %+.1f MB (tolerance %.0f), "
-                  "fds %+ld, device %+.2f MB (tolerance 1: targets differ in size): %s\n", a.iteration,
+                  "fds %+ld, device %+.2f MB (limit 2x + 1 MB: compaction at half garbage): %s\n", a.iteration,
                   b.iteration, drss, rss_tolerance_mb, dhwm, hwm_tolerance_mb, long(b.fds) - long(a.fds),
                   (double(o.device_bytes.back()) - double(o.device_bytes[a_index])) / 1048576.0,
                   ok ? "ok" : "GROWTH");
