@@ -13,22 +13,6 @@
 
 using evorec::ExitCode;
 
-namespace {
-
-// One "error:" line, as scripts expect: further lines of a message (an OpenCL build log whose
-// own lines start with "error:") are indented beneath it.
-void PrintError(const std::string& message) {
-  std::string text = "error: ";
-  for (char c : message) {
-    text += c;
-    if (c == '\n') text += "  ";
-  }
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\n')) text.pop_back();
-  std::fprintf(stderr, "%s\n", text.c_str());
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"evorec: recognize known objects in 3D scans and tell their 6-DoF pose.", "evorec"};
   app.require_subcommand(1);
@@ -58,7 +42,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "error: %s (see evorec --help)\n", e.what());
+    evorec::log::Error(std::string(e.what()) + " (see evorec --help)");
     return int(ExitCode::kUsage);
   }
   evorec::log::SetLevel(quiet ? evorec::log::Level::kQuiet
@@ -74,13 +58,13 @@ int main(int argc, char** argv) {
     for (auto& c : commands)
       if (c.app->parsed()) return c.run();
   } catch (const evorec::Error& e) {
-    PrintError(e.what());
+    evorec::log::Error(e.what());
     return int(e.code());
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "error: out of host memory; try --voxel or fewer points\n");
+    evorec::log::Error("out of host memory; try --voxel or fewer points");
     return int(ExitCode::kTempFail);
   } catch (const std::exception& e) {
-    PrintError(std::string("internal: ") + e.what());
+    evorec::log::Error(std::string("internal: ") + e.what());
     return int(ExitCode::kSoftware);
   }
   return int(ExitCode::kUsage);

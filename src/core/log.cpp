@@ -24,6 +24,7 @@ void Emit(const char* prefix, const std::string& message) {
 
 void SetLevel(Level level) { g_level = level; }
 Level GetLevel() { return g_level; }
+void Error(const std::string& m) { Emit("error: ", m); }
 void Warn(const std::string& m) {
   if (g_level >= Level::kWarn) Emit("warning: ", m);
 }

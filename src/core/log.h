@@ -8,6 +8,8 @@ enum class Level { kQuiet = 0, kWarn = 1, kInfo = 2, kDebug = 3 };
 
 void SetLevel(Level level);
 Level GetLevel();
+/// "error: ..." whatever the level; continuation lines are indented so there is one error line.
+void Error(const std::string& message);
 void Warn(const std::string& message);   ///< "warning: ..." unless quiet
 void Info(const std::string& message);   ///< plain line at normal verbosity
 void Debug(const std::string& message);  ///< only with -v

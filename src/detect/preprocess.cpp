@@ -10,7 +10,7 @@
 #include <unordered_map>
 
 #include "detect/grid_index.h"
-#include "detect/random.h"
+#include "core/random.h"
 
 namespace evorec::detect {
 

@@ -14,7 +14,7 @@
 #include "io/cloud_io.h"
 #include "io/io_util.h"
 #include "io/normals.h"
-#include "io/random.h"
+#include "core/random.h"
 
 namespace evorec::io {
 namespace {

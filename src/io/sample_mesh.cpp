@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "io/cloud_io.h"
-#include "io/random.h"
+#include "core/random.h"
 
 namespace evorec::io {
 

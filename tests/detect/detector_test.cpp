@@ -4,7 +4,7 @@
 
 #include "clutter_fixture.h"
 #include "core/error.h"
-#include "detect/random.h"
+#include "core/random.h"
 #include "fitness/backend.h"
 
 namespace evorec::detect {

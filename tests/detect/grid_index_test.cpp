@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "detect/grid_index.h"
-#include "detect/random.h"
+#include "core/random.h"
 
 namespace evorec::detect {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "detect/preprocess.h"
-#include "detect/random.h"
+#include "core/random.h"
 
 namespace evorec::detect {
 namespace {

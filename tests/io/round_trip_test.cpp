@@ -6,7 +6,7 @@
 
 #include "io/cloud_io.h"
 #include "io/lzf.h"
-#include "io/random.h"
+#include "core/random.h"
 #include "io_test_util.h"
 
 namespace evorec::io {

@@ -1,9 +1,9 @@
-// SplitMix64: a tiny, portable generator whose doubles are derived by hand, so sampling gives
+// SplitMix64: a tiny, portable generator whose doubles are derived by hand, so seeded choices give
 // identical results with every compiler and standard library.
 #pragma once
 #include <cstdint>
 
-namespace evorec::io {
+namespace evorec {
 
 /// Deterministic 64-bit generator (Steele, Lea, Flood 2014).
 class SplitMix64 {
@@ -24,4 +24,4 @@ class SplitMix64 {
   uint64_t state_;
 };
 
-}  // namespace evorec::io
+}  // namespace evorec
