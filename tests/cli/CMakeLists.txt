@@ -7,8 +7,10 @@ target_compile_definitions(cli_end_to_end_test PRIVATE
   EVOREC_BIN="$<TARGET_FILE:evorec>" EVOREC_SCENE_BIN="$<TARGET_FILE:evorec-scene>")
 add_dependencies(cli_end_to_end_test evorec evorec-scene)
 
-# The quick soak (tools/soak): 100 recognitions per backend, no memory or fd growth.
-if(TARGET evorec-soak)
+# The quick soak (tools/soak): 80 recognitions per backend, no memory or fd growth. Not under
+# the sanitizers: ASan's quarantine keeps freed blocks resident (+78 MB RSS in 50 recognitions),
+# so RSS says nothing there; LeakSanitizer covers leaks in that build.
+if(TARGET evorec-soak AND NOT EVOREC_SANITIZE)
   add_test(NAME soak_quick COMMAND evorec-soak --quick)
   set_tests_properties(soak_quick PROPERTIES TIMEOUT 300 LABELS "soak")
 endif()

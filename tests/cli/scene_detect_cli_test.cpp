@@ -207,9 +207,9 @@ TEST_F(Detect, StdinSceneWorks) {
 TEST_F(Detect, SigintStopsWithin1sExit130NoPartialFiles) {
   RunOptions o;
   o.signal = SIGINT;
-  o.signal_after_s = 1.0;
+  o.signal_after_s = 1.5;
   const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply";
-  const Proc p = Det(in_->target, {"--generations", "1000000", "--json", out, "--save-labels", labels}, o);
+  const Proc p = Det(in_->target, {"--generations", "1000000", "--particles", "200", "--swarms", "8", "--json", out, "--save-labels", labels}, o);
   if (p.code == 0) GTEST_SKIP() << "detect finished within 1 s; nothing to interrupt";
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_LT(p.after_signal, 1.0);
