@@ -37,6 +37,7 @@ struct Plan {
   int fpfh_reps = 0;        ///< recognition repetitions for FPFH (0 = reps); it costs ~10x more
   size_t recognition_points = 1000;  ///< recognition: target subsampled to this for the search
   double field_voxel = 0;   ///< 0 = default; quick: coarse fields build in a fraction of the time
+  int first_rep = 0;        ///< recognition: first repetition (to extend an earlier run's seeds)
   double minutes = 0;       ///< time box of the whole run (0 = none), shared by the experiments
 };
 
@@ -167,7 +168,7 @@ std::vector<Job> Recognition(const Plan& p, int n_models) {
   };
   // Per repetition: the evolutionary runs of every object first, then the (10x dearer) FPFH
   // runs, so a time box cuts FPFH repetitions before it cuts objects.
-  for (int r = 0; r < p.sizes.reps; ++r) {
+  for (int r = p.first_rep; r < p.sizes.reps; ++r) {
     for (int model = 0; model < n; ++model) {
       for (const auto& m : p.methods) {
         if (IsFpfh(m)) continue;
@@ -213,6 +214,9 @@ int Main(int argc, char** argv) {
                  "time box (0 = none): each experiment stops starting runs once the run passes its cumulative "
                  "share (fig3 8 %, fig4 8 %, fig5 16 %, recognition 64 %, timing 4 %; timing itself is not boxed); runs not started are "
                  "left out")
+      ->capture_default_str();
+  app.add_option("--first-rep", plan.first_rep,
+                 "recognition: first repetition index (extends an earlier run with new seeds)")
       ->capture_default_str();
   app.add_option("--only", only, "comma-separated experiments to run")->capture_default_str();
   app.add_option("--methods", methods, "comma-separated methods (fpfh-prerejective is extra)")
@@ -277,6 +281,7 @@ int Main(int argc, char** argv) {
   meta["counts"] = nlohmann::ordered_json::object();
   meta["planned"] = nlohmann::ordered_json::object();
   meta["minutes"] = plan.minutes;
+  meta["first_rep"] = plan.first_rep;
   meta["recognition_points"] = plan.recognition_points;
   const auto run_start = std::chrono::steady_clock::now();
   double total_share = 0, cumulative_share = 0;

@@ -168,6 +168,8 @@ def fig3(rows, out):
         sc = ax.scatter(te, re, c=np.log10(np.maximum(fit, 1e-12)), cmap="viridis", s=10)
         ax.set_xscale("symlog", linthresh=1)
         ax.set_yscale("symlog", linthresh=1)
+        ax.set_xlim(left=0)
+        ax.set_ylim(bottom=0)
         ax.set_title(m, fontsize=9)
         ax.set_xlabel("TE (mm)", fontsize=8)
         ax.set_ylabel("RE (deg)", fontsize=8)
@@ -215,6 +217,7 @@ def fig4(rows, out):
     for ax, name in ((axes[0], "TE (mm)"), (axes[1], "RE (deg)")):
         ax.set_xscale("log")
         ax.set_yscale("symlog", linthresh=1)
+        ax.set_ylim(bottom=0)
         ax.set_xlabel("time per run, median (ms, one CPU thread)", fontsize=8)
         ax.set_ylabel(name, fontsize=8)
         ax.tick_params(labelsize=7)
@@ -266,6 +269,7 @@ def fig5(rows, clean_rows, out):
         for col_i, name in enumerate(("TE (mm)", "RE (deg)")):
             ax = axes[row_i][col_i]
             ax.set_yscale("symlog", linthresh=1)
+            ax.set_ylim(bottom=0)
             ax.set_xlabel(label, fontsize=8)
             ax.set_ylabel(name, fontsize=8)
             ax.tick_params(labelsize=7)
@@ -285,7 +289,7 @@ def fig5(rows, clean_rows, out):
                      "RE median (°)", "pose success"], lines) + "\n" + tests)
 
 
-def recognition(rows, out):
+def recognition(rows, out, points):
     trio = ["clean", "noise0.005", "occlusion0.4"]
     series = [(m, "paper") for m in present(rows) if pick(rows, method=m, config="paper")]
     series += [(m, "evorec") for m in present(rows) if pick(rows, method=m, config="evorec")]
@@ -308,7 +312,6 @@ def recognition(rows, out):
     fig.savefig(os.path.join(out, "fig7.png"), dpi=80)
     plt.close(fig)
     n_models = len({r["model"] for r in rows})
-    reps = len({r["target_seed"] for r in rows}) // max(1, n_models)
     lines = []
     for m, cfg in series:
         for cond in trio:
@@ -317,7 +320,9 @@ def recognition(rows, out):
                 lines.append([m, cfg, cond, pct(sum(r["correct"] for r in rs), len(rs)),
                               pct(sum(r["pose_ok"] for r in rs), len(rs)), fmt(np.median([r["time_ms"] for r in rs]))])
     text = (f"## Fig. 7 — correct recognition among the ten built-in objects\n\n"
-            f"{reps} repetitions × {n_models} objects per bar; every reference is searched for each target. "
+            f"Targets from {n_models} objects (the table gives the count per bar); every reference is searched "
+            "for each target, the search on a target subsample of "
+            f"{points} points (`--recognition-points`). "
             "\"paper\" = 24 particles × 90 generations, one swarm, no refinement; \"evorec\" = 4 swarms per "
             "reference and ICP on the 3 best references.\n\n![fig7](fig7.png)\n\n"
             + table(["method", "config", "condition", "correct object", "pose success", "time median (ms)"], lines))
@@ -328,21 +333,26 @@ def recognition(rows, out):
         cells = [cond]
         for m, cfg in [("pso-global", "paper"), ("pso-global", "evorec"), ("fpfh", "paper")]:
             rs = pick(rows, method=m, config=cfg, condition=cond)
+            strict = sum(1 for r in rs if r["correct"] and r["re_deg"] < 5 and r["te_m"] < 0.005)
             cells += [pct(sum(r["correct"] for r in rs), len(rs)) if rs else "–",
-                      pct(sum(r["pose_ok"] for r in rs), len(rs)) if rs else "–"]
+                      pct(sum(r["pose_ok"] for r in rs), len(rs)) if rs else "–",
+                      pct(strict, len(rs)) if rs else "–"]
         lines.append(cells)
     text += ("\n## Accuracy at each degradation: the paper's budget against evorec's restarts + ICP\n\n"
-             "Pose success: correct object and RE < 5° and TE < 5 mm, or ADD-S < 0.1·d for symmetric "
-             "models. Both pso-global configurations see the same targets.\n\n"
-             + table(["condition", "paper: correct", "paper: pose", "evorec: correct", "evorec: pose",
-                      "fpfh: correct", "fpfh: pose"], lines))
+             "Pose success (\"pose\"): correct object and RE < 5° and TE < 5 mm, or ADD-S < 0.1·d for "
+             "symmetric models (mallet, boxes). \"strict\": correct object and RE < 5° and TE < 5 mm for every "
+             "model, RE taken up to the model's symmetries. Both pso-global configurations see the same targets.\n\n"
+             + table(["condition", "paper: correct", "paper: pose", "paper: strict", "evorec: correct",
+                      "evorec: pose", "evorec: strict", "fpfh: correct", "fpfh: pose", "fpfh: strict"], lines))
     # Where the paper's configuration fails: local minima (wrong object or pose, small margin).
-    fails = [(r, e) for r, e in zip(pick(rows, method="pso-global", config="paper"),
-                                    pick(rows, method="pso-global", config="evorec")) if not r["pose_ok"]]
+    evo = {(r["target_seed"], r["condition"]): r for r in pick(rows, method="pso-global", config="evorec")}
+    fails = [(r, evo[(r["target_seed"], r["condition"])]) for r in pick(rows, method="pso-global", config="paper")
+             if not r["pose_ok"] and (r["target_seed"], r["condition"]) in evo]
     if fails:
         fixed = sum(1 for _, e in fails if e["pose_ok"])
-        text += (f"\nOf the {len(fails)} paper-configuration runs without pose success, evorec's "
-                 f"configuration succeeds on {fixed} of the same targets.\n")
+        wrong = sum(1 for r, _ in fails if not r["correct"])
+        text += (f"\nOf the {len(fails)} paper-configuration runs without pose success ({wrong} with the wrong "
+                 f"object), evorec's configuration succeeds on {fixed} of the same targets.\n")
     per_obj = []
     for model in sorted({r["model"] for r in rows}):
         cells = [model]
@@ -420,6 +430,8 @@ def main():
     ap.add_argument("--gpu-note", default="not measured on this machine (no GPU here)",
                     help="line for the CUDA timing row")
     ap.add_argument("--commit", default=None, help="commit the CSVs were made at (default: HEAD)")
+    ap.add_argument("--note", action="append", default=[], help="extra line for the header (repeatable)")
+    ap.add_argument("--findings", default=None, help="Markdown file inserted after the header (a summary)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     meta_path = os.path.join(a.csv, "meta.json")
@@ -440,14 +452,23 @@ def main():
              f"- Commit: {a.commit or commit()}; run started {when}.\n",
              f"- Command: `{meta.get('command', '?')}`, then "
              f"`/usr/bin/python3 tools/experiments/report.py --csv {a.csv} --out {a.out}`.\n",
-             f"- Sizes: {meta.get('runs', '?')} runs per cell (Figs. 3–5), {meta.get('reps', '?')} repetitions "
+             f"- Planned sizes (before the time box): {meta.get('runs', '?')} runs per cell (Figs. 3–5), {meta.get('reps', '?')} repetitions "
              f"per object (recognition); rows: {meta.get('counts', {})}; wall time (s): "
              + ", ".join(f"{k} {v:.0f}" for k, v in meta.get("wall_s", {}).items()) + ".\n",
              "- Errors: RE in degrees, TE in mm at the model centroid (interface.md). Targets: 4000 surface "
              "samples of the model under a uniform random rotation and a shift up to ±0.1 m, then occlusion "
              "(points above a z percentile removed) or uniform noise per coordinate.\n",
+             "- RE is taken up to each model's proper symmetries (mallet: 180° about its handle axis; boxes: "
+             "180° about each axis; cube: all 24) so that an exact symmetric flip counts as 0°; the CSVs also "
+             "hold the raw RE (re_raw_deg).\n",
+             f"- Time box: {meta.get('minutes', 0)} min shared by the experiments (0 = none); each stops starting "
+             f"runs at its share, so cells hold the first runs of the plan. Planned runs: {meta.get('planned', {})}.\n",
+             *[f"- {n}\n" for n in a.note],
              "- Statistical tests at p < 0.01 on paired runs (same targets): Friedman with Dunn–Šidák "
              "post-hoc, and Wilcoxon signed-rank with Holm. `a < b` means a has the lower (better) errors.\n\n"]
+    if a.findings:
+        with open(a.findings) as f:
+            parts.append(f.read().rstrip() + "\n\n")
     if f3:
         parts.append(fig3(f3, a.out))
     if f4:
@@ -455,7 +476,7 @@ def main():
     if f5:
         parts.append(fig5(f5, f3, a.out))
     if rec:
-        parts.append(recognition(rec, a.out))
+        parts.append(recognition(rec, a.out, meta.get("recognition_points", "?")))
     if tim:
         parts.append(timing(tim, a.out, a.gpu_note))
     with open(os.path.join(a.out, "README.md"), "w") as f:
