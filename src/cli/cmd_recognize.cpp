@@ -26,7 +26,7 @@ namespace {
 struct RecognizeArgs {
   std::string models, target, method = "pso", backend = "auto", strategy = "field";
   std::string refine = "icp", json, save_aligned;
-  int particles = 24, generations = 90, swarms = 1;
+  int particles = 24, generations = 90, swarms = 4;
   double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0;
   uint64_t seed = 1;
   bool device_loop = false;
@@ -222,7 +222,7 @@ Command AddRecognizeCommand(CLI::App& root) {
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
   app->add_option("--particles", args->particles, "Population size")->capture_default_str();
   app->add_option("--generations", args->generations, "Generations")->capture_default_str();
-  app->add_option("--swarms", args->swarms, "Independent swarms per reference (restarts)")
+  app->add_option("--swarms", args->swarms, "Independent swarms per reference (restarts; 1 = the paper)")
       ->capture_default_str();
   app->add_option("--time-budget-ms", args->time_budget_ms, "Wall-clock budget (0 = none)");
   app->add_option("--translation-range", args->translation_range,
