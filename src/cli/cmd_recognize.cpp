@@ -27,7 +27,7 @@ struct RecognizeArgs {
   std::string models, target, method = "pso", backend = "auto", strategy = "field";
   std::string refine = "icp", json, save_aligned;
   int particles = 24, generations = 90, swarms = 4;
-  double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0;
+  double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0, max_range = 0;
   uint64_t seed = 1;
   bool device_loop = false;
   size_t max_points = 4000, search_points = 1000;
@@ -64,6 +64,7 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   opt.search_target_points = std::min(a.search_points, a.max_points);
   opt.refine = a.refine == "icp";
   opt.device_loop = a.device_loop;
+  opt.max_range = a.max_range;
   fitness::BackendOptions bopt;
   bopt.kind = ParseBackend(a.backend);
   bopt.strategy = ParseStrategy(a.strategy);
@@ -123,6 +124,7 @@ int Run(const RecognizeArgs& a) {
   RequireRange("--time-budget-ms", a.time_budget_ms, 0.0, 1e10);
   RequireRange("--translation-range", a.translation_range, 1e-6, 1e3);
   RequireRange("--field-voxel", a.field_voxel, 0.0, 1.0);
+  RequireRange("--max-range", a.max_range, 0.0, 1e12);
   RequireRange("--max-points", a.max_points, size_t(3), size_t(100000000));
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
   if (a.refine != "icp" && a.refine != "none")
@@ -234,6 +236,8 @@ Command AddRecognizeCommand(CLI::App& root) {
   app->add_option("--search-points", args->search_points,
                   "Target points the search evaluates (ranking and ICP use --max-points)")
       ->capture_default_str();
+  app->add_option("--max-range", args->max_range,
+                  "Drop target points this far (m) from its median (0 = 10 model diameters)");
   app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   app->add_option("--refine", args->refine, "icp | none")->capture_default_str();
   app->add_flag("--device-loop", args->device_loop,

@@ -33,6 +33,31 @@ fitness::PoseQuery ToQuery(int reference, const Pose& pose) {
   return q;
 }
 
+// Drops points farther than `range` from the per-axis median, which one wild point cannot move
+// (the mean, used for centring, can: a point at 1e30 would drag it there).
+size_t DropFarPoints(Cloud& cloud, double range) {
+  if (cloud.empty()) return 0;
+  Eigen::Vector3d median;
+  std::vector<float> axis(cloud.size());
+  for (int a = 0; a < 3; ++a) {
+    for (size_t i = 0; i < cloud.size(); ++i) axis[i] = cloud.points[i][a];
+    std::nth_element(axis.begin(), axis.begin() + long(axis.size() / 2), axis.end());
+    median[a] = axis[axis.size() / 2];
+  }
+  const bool normals = cloud.has_normals();
+  size_t w = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if ((cloud.points[i].cast<double>() - median).norm() > range) continue;
+    cloud.points[w] = cloud.points[i];
+    if (normals) cloud.normals[w] = cloud.normals[i];
+    ++w;
+  }
+  const size_t dropped = cloud.size() - w;
+  cloud.points.resize(w);
+  if (normals) cloud.normals.resize(w);
+  return dropped;
+}
+
 }  // namespace
 
 std::vector<Point> Subsample(const std::vector<Point>& points, size_t max_points) {
@@ -49,6 +74,9 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
                        RecognizerOptions options)
     : db_(db), backend_(backend), options_(std::move(options)) {
   if (db.models.empty()) Fail(ExitCode::kDataErr, "model database '" + db.folder + "' is empty");
+  double largest = 0.0;
+  for (const io::Model& m : db.models) largest = std::max(largest, m.diameter);
+  max_range_ = options_.max_range > 0 ? options_.max_range : std::max(1.0, 10.0 * largest);
   for (const io::Model& m : db.models) {
     Reference ref;
     ref.centroid = m.centroid;
@@ -93,6 +121,10 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   auto t0 = std::chrono::steady_clock::now();
   Cloud target = input;
   result.dropped = DropNonFinite(target);
+  const size_t far = DropFarPoints(target, max_range_);
+  if (far > 0)
+    result.warnings.push_back("dropped " + std::to_string(far) + " target points farther than " +
+                              std::to_string(max_range_) + " m from the target's median (--max-range)");
   if (target.size() < 3)
     Fail(ExitCode::kDataErr, "target has " + std::to_string(target.size()) +
                                  " finite points; at least 3 are needed");

@@ -29,6 +29,9 @@ struct RecognizerOptions {
   /// use max_target_points.
   size_t search_target_points = 1000;
   size_t max_reference_points = 4000;
+  /// Target points farther than this (m) from the target's per-axis median are dropped as
+  /// outliers with a warning; 0 = 10 x the largest model diameter, at least 1 m.
+  double max_range = 0.0;
   bool refine = true;               ///< ICP on the exact fitness after the search
   int refine_candidates = 3;        ///< top references (by exact fitness) refined before ranking
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
@@ -83,6 +86,7 @@ class Recognizer {
   const io::ModelDatabase& db_;
   fitness::Backend& backend_;
   RecognizerOptions options_;
+  double max_range_ = 0.0;  ///< options_.max_range, or its default from the models
   std::vector<Reference> references_;
   std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
 };

@@ -183,10 +183,7 @@ TEST_F(Recognize, NanPointsInADensePcdGiveThePrefilteredResult) {
   const nlohmann::json j = nlohmann::json::parse(p.out);
   EXPECT_EQ(j["input"]["dropped_nan"].get<size_t>(), dirty.size() - c.size());
 }
-// DISABLED: known bug, see the reliability report. Recognizer::Recognize centres the target on
-// the mean of every finite point, so one point at 1e30 moves the centre to ~1e27 (TE 4e27 m);
-// detect drops it (--max-range), recognize has no such guard. Re-enable once it does.
-TEST_F(Recognize, DISABLED_OneOutlierAt1e30DoesNotChangeTheResult) {
+TEST_F(Recognize, OneOutlierAt1e30DoesNotChangeTheResult) {
   Cloud c = io::ReadCloud(in_->target);
   c.points.insert(c.points.begin() + long(c.size() / 2), Point(1e30f, 1e30f, -1e30f));
   const std::string path = tmp_ + "/outlier.pcd";
