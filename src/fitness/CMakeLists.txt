@@ -10,8 +10,8 @@ if(EVOREC_HAVE_OPENCL)
   set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated/opencl_source.h)
   string(REPLACE ";" "|" _cl_list "${_cl_sources}")
   add_custom_command(OUTPUT ${_gen}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${_gen} "-DSOURCES=${_cl_list}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake
-    DEPENDS ${_cl_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake
+    COMMAND ${CMAKE_COMMAND} -DOUT=${_gen} "-DSOURCES=${_cl_list}" -DNAME=evorec::fitness::kOpenClSource -P ${PROJECT_SOURCE_DIR}/cmake/EmbedSources.cmake
+    DEPENDS ${_cl_sources} ${PROJECT_SOURCE_DIR}/cmake/EmbedSources.cmake
     COMMENT "Embedding the OpenCL kernel sources" VERBATIM)
   target_sources(evorec_fitness PRIVATE opencl_backend.cpp ${_gen})
   target_include_directories(evorec_fitness PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

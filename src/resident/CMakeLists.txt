@@ -9,8 +9,8 @@ if(EVOREC_HAVE_OPENCL)
   set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated/search_source.h)
   string(REPLACE ";" "|" _cl_list "${_cl_sources}")
   add_custom_command(OUTPUT ${_gen}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${_gen} "-DSOURCES=${_cl_list}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_search.cmake
-    DEPENDS ${_cl_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed_search.cmake
+    COMMAND ${CMAKE_COMMAND} -DOUT=${_gen} "-DSOURCES=${_cl_list}" -DNAME=evorec::resident::kSearchSource -P ${PROJECT_SOURCE_DIR}/cmake/EmbedSources.cmake
+    DEPENDS ${_cl_sources} ${PROJECT_SOURCE_DIR}/cmake/EmbedSources.cmake
     COMMENT "Embedding the device-loop OpenCL sources" VERBATIM)
   target_sources(evorec_resident PRIVATE opencl_engine.cpp ${_gen})
   target_include_directories(evorec_resident PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
