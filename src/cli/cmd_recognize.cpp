@@ -196,6 +196,10 @@ int Run(const RecognizeArgs& a) {
   summary << "recognized " << best.model << " (fitness " << best.fitness << " m^2, rmse "
           << best.rmse * 1000 << " mm, margin " << r.margin() << ") in " << MsSince(t_start)
           << " ms on " << o.backend << (r.status == optim::Status::kTimeout ? " (timeout)" : "");
+  const Eigen::AngleAxisd aa(best.pose.R);
+  summary << "\npose: t = (" << best.pose.t.x() << ", " << best.pose.t.y() << ", "
+          << best.pose.t.z() << ") m, R = " << aa.angle() * 180.0 / M_PI << " deg about ("
+          << aa.axis().x() << ", " << aa.axis().y() << ", " << aa.axis().z() << ")";
   log::Info(summary.str());
   const std::vector<std::string> inputs = {a.target, a.models};
   if (!a.save_aligned.empty()) {
