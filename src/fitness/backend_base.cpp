@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/log.h"
 
 namespace evorec::fitness {
 
@@ -51,6 +52,17 @@ void BackendBase::EvaluateReferenceCentric(const std::vector<PoseQuery>& queries
   p.visibility = options.visibility ? 1 : 0;
   for (int i = 0; i < 3; ++i) p.viewpoint[i] = options.viewpoint[i];
   Evaluate(queries, true, p, fitness, inliers);
+}
+
+void ShrinkBatchAfterOom(const std::string& api, const std::string& device, size_t n,
+                         size_t bytes_per_pose, size_t& batch) {
+  if (n == 1)
+    Fail(ExitCode::kTempFail, api + ": cannot allocate the scratch buffers of even one pose (" +
+                                  std::to_string(bytes_per_pose) + " bytes) on " + device +
+                                  " (stage: evaluate)");
+  batch = std::max<size_t>(1, n / 2);
+  log::Warn(api + ": out of device memory for " + std::to_string(n) +
+            " poses; retrying in batches of " + std::to_string(batch));
 }
 
 }  // namespace evorec::fitness

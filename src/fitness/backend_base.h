@@ -55,4 +55,9 @@ class BackendBase : public Backend {
   std::vector<evorec_job> jobs_;
 };
 
+/// After the scratch buffers for `n` poses could not be allocated: halves `batch` with a warning,
+/// or, when even one pose does not fit, fails with 75 naming the API, the bytes and the device.
+void ShrinkBatchAfterOom(const std::string& api, const std::string& device, size_t n,
+                         size_t bytes_per_pose, size_t& batch);
+
 }  // namespace evorec::fitness

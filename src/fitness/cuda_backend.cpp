@@ -112,16 +112,8 @@ class CudaBackend final : public BackendBase {
     while (done < jobs.size()) {
       size_t n = std::min(jobs.size() - done, batch_);
       if (!Scratch(n, chunks)) {
-        if (n == 1) {
-          std::ostringstream m;
-          m << "CUDA: cannot allocate the scratch buffers of even one pose ("
-            << sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float) << " bytes) on " << name_
-            << " (stage: evaluate)";
-          Fail(ExitCode::kTempFail, m.str());
-        }
-        batch_ = std::max<size_t>(1, n / 2);
-        log::Warn("CUDA: out of device memory for " + std::to_string(n) + " poses; retrying in batches of " +
-                  std::to_string(batch_));
+        ShrinkBatchAfterOom("CUDA", name_, n, sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float),
+                            batch_);
         continue;
       }
       auto* host_jobs = static_cast<evorec_job*>(pinned_jobs_.Reserve(n * sizeof(evorec_job)));

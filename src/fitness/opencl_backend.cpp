@@ -174,16 +174,8 @@ class OpenClBackend final : public BackendBase {
     while (done < jobs.size()) {
       size_t n = std::min(jobs.size() - done, batch_);
       if (!Scratch(n, chunks)) {
-        if (n == 1) {
-          std::ostringstream m;
-          m << "OpenCL: cannot allocate the scratch buffers of even one pose ("
-            << sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float) << " bytes) on " << name_
-            << " (stage: evaluate)";
-          Fail(ExitCode::kTempFail, m.str());
-        }
-        batch_ = std::max<size_t>(1, n / 2);
-        log::Warn("OpenCL: out of device memory for " + std::to_string(n) + " poses; retrying in batches of " +
-                  std::to_string(batch_));
+        ShrinkBatchAfterOom("OpenCL", name_, n, sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float),
+                            batch_);
         continue;
       }
       Check(clEnqueueWriteBuffer(queue_, jobs_buf_.get(), CL_FALSE, 0, n * sizeof(evorec_job), jobs.data() + done,
