@@ -12,4 +12,7 @@
 #define EVOREC_GROUP_X() ((int)get_group_id(0))
 #define EVOREC_GROUP_Y() ((int)get_group_id(1))
 #define EVOREC_GLOBAL_ID() ((int)get_global_id(0))
+#define EVOREC_LOCAL_PTR __local
+#define EVOREC_DEVICE_FENCE() mem_fence(CLK_GLOBAL_MEM_FENCE)
+#define EVOREC_ATOMIC_INC(p) atomic_inc((volatile __global int*)(p))
 #endif

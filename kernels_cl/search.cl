@@ -12,16 +12,6 @@
    particle over all target points) replaces evorec_search_eval on CPU devices.
    cfg (ints): see EVOREC_CFG_*; coef (evorec_real): see EVOREC_COEF_*. */
 
-#if defined(__OPENCL_VERSION__)
-#define EVOREC_DEVICE_FENCE() mem_fence(CLK_GLOBAL_MEM_FENCE)
-#define EVOREC_ATOMIC_INC(p) atomic_inc((volatile __global int*)(p))
-#define EVOREC_LOCAL_PTR __local
-#else
-#define EVOREC_LOCAL_PTR /* CUDA pointers into shared memory are generic */
-#define EVOREC_DEVICE_FENCE() __threadfence()
-#define EVOREC_ATOMIC_INC(p) atomicAdd((p), 1)
-#endif
-
 #define EVOREC_CFG_SWARMS 0
 #define EVOREC_CFG_POP 1
 #define EVOREC_CFG_METHOD 2 /* 0 PSO global, 1 PSO ring, 2 DE */

@@ -12,4 +12,7 @@
 #define EVOREC_GROUP_X() ((int)blockIdx.x)
 #define EVOREC_GROUP_Y() ((int)blockIdx.y)
 #define EVOREC_GLOBAL_ID() ((int)(blockIdx.x * blockDim.x + threadIdx.x))
+#define EVOREC_LOCAL_PTR /* pointers into shared memory are generic */
+#define EVOREC_DEVICE_FENCE() __threadfence()
+#define EVOREC_ATOMIC_INC(p) atomicAdd((p), 1)
 #endif

@@ -40,23 +40,25 @@ cudaError_t EvorecSearchFused(int g, const float* buf, const evorec_job* tmpl, f
   return cudaGetLastError();
 }
 
-// Texture variant (CUDA only): the same fused launch, but each lookup is one tex3D with hardware
+// Texture variant (CUDA only): the same launches, but each lookup is one tex3D with hardware
 // trilinear filtering (8-bit fractional weights, so values differ slightly from
 // evorec_field_sample); outside the grid it clamps to the box and adds the squared distance.
-static __device__ __forceinline__ float EvorecTexSample(cudaTextureObject_t tex, const evorec_job* job, float x,
-                                                        float y, float z) {
+// half_fields: the texels are 16-bit floats holding d^2 / voxel^2 (kept out of half's subnormals).
+static __device__ __forceinline__ float EvorecTexSample(cudaTextureObject_t tex, const evorec_job* job, int half_fields,
+                                                        float x, float y, float z) {
   const float ih = job->inv_voxel, h = job->voxel;
   const float ux = (x - job->origin[0]) * ih, uy = (y - job->origin[1]) * ih, uz = (z - job->origin[2]) * ih;
   const float cx = evorec_clampf(ux, 0.0f, (float)(job->dims[0] - 1));
   const float cy = evorec_clampf(uy, 0.0f, (float)(job->dims[1] - 1));
   const float cz = evorec_clampf(uz, 0.0f, (float)(job->dims[2] - 1));
   const float ex = (ux - cx) * h, ey = (uy - cy) * h, ez = (uz - cz) * h;
-  return tex3D<float>(tex, cx + 0.5f, cy + 0.5f, cz + 0.5f) + (ex * ex + ey * ey + ez * ez);
+  const float v = tex3D<float>(tex, cx + 0.5f, cy + 0.5f, cz + 0.5f);
+  return (half_fields ? v * (h * h) : v) + (ex * ex + ey * ey + ez * ez);
 }
 
 // Sum of texture lookups over chunk `chunk` of the target under particle p's pose.
 static __device__ __forceinline__ float EvorecTexChunk(const float* buf, const evorec_job* job, cudaTextureObject_t tex,
-                                                       const float* mp, int chunk, int lid) {
+                                                       int half_fields, const float* mp, int chunk, int lid) {
   float m[12], sum = 0.0f;
   for (int k = 0; k < 12; ++k) m[k] = mp[k];
 #pragma unroll
@@ -66,28 +68,28 @@ static __device__ __forceinline__ float EvorecTexChunk(const float* buf, const e
       const int b = 4 * (job->query_offset + i);
       float qx, qy, qz;
       evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx, &qy, &qz);
-      sum += EvorecTexSample(tex, job, qx, qy, qz);
+      sum += EvorecTexSample(tex, job, half_fields, qx, qy, qz);
     }
   }
   return sum;
 }
 
 extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
-    evorec_search_eval_tex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs, const int* cfg,
-                           const int* ref, const int* running, const float* pose, float* partial) {
+    evorec_search_eval_tex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs, int half_fields,
+                           const int* cfg, const int* ref, const int* running, const float* pose, float* partial) {
   __shared__ float lsum[EVOREC_BLOCK];
   const int blk = blockIdx.x, lid = threadIdx.x;
   const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
   const int p = blk / chunks, s = p / P;
   if (!running[s]) return;
-  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], pose + 12 * p, blk - p * chunks, lid);
+  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], half_fields, pose + 12 * p, blk - p * chunks, lid);
   sum = evorec_search_block_sum(lsum, lid, sum);
   if (lid == 0) partial[blk] = sum;
 }
 
 extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
     evorec_search_fused_tex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                            float* partial, int* counter, EVOREC_STATE_PARAMS) {
+                            int half_fields, float* partial, int* counter, EVOREC_STATE_PARAMS) {
   __shared__ float lsum[EVOREC_BLOCK];
   __shared__ double lv[EVOREC_BLOCK];
   __shared__ int li[EVOREC_BLOCK];
@@ -96,7 +98,7 @@ extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
   const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
   const int p = blk / chunks, s = p / P;
   if (!running[s]) return;
-  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], pose + 12 * p, blk - p * chunks, lid);
+  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], half_fields, pose + 12 * p, blk - p * chunks, lid);
   sum = evorec_search_block_sum(lsum, lid, sum);
   if (lid == 0) {
     partial[blk] = sum;
@@ -113,16 +115,18 @@ extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
 }
 
 cudaError_t EvorecSearchEvalTex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                                const EvorecSearchState& st, float* partial, int blocks, cudaStream_t stream) {
-  evorec_search_eval_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, tmpl, texs, st.cfg, st.ref, st.running, st.pose,
-                                                              partial);
+                                int half_fields, const EvorecSearchState& st, float* partial, int blocks,
+                                cudaStream_t stream) {
+  evorec_search_eval_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, tmpl, texs, half_fields, st.cfg, st.ref,
+                                                              st.running, st.pose, partial);
   return cudaGetLastError();
 }
 
 cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                                 float* partial, int* counter, const EvorecSearchState& st, int blocks,
-                                 cudaStream_t stream) {
-  evorec_search_fused_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(g, buf, tmpl, texs, partial, counter, EVOREC_ST(st));
+                                 int half_fields, float* partial, int* counter, const EvorecSearchState& st,
+                                 int blocks, cudaStream_t stream) {
+  evorec_search_fused_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(g, buf, tmpl, texs, half_fields, partial, counter,
+                                                               EVOREC_ST(st));
   return cudaGetLastError();
 }
 

@@ -31,14 +31,16 @@ cudaError_t EvorecSearchStep(int g, const evorec_job* tmpl, const float* partial
 cudaError_t EvorecSearchFused(int g, const float* buf, const evorec_job* tmpl, float* partial, int* counter,
                               const EvorecSearchState& st, int blocks, cudaStream_t stream);
 
-/// The fused launch with field lookups through 3-D textures, texs[r] for reference r.
+/// The fused launch with field lookups through 3-D textures, texs[r] for reference r; half_fields:
+/// 16-bit texels in units of voxel^2.
 cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                                 float* partial, int* counter, const EvorecSearchState& st, int blocks,
-                                 cudaStream_t stream);
+                                 int half_fields, float* partial, int* counter, const EvorecSearchState& st,
+                                 int blocks, cudaStream_t stream);
 
 /// Field partials with lookups through 3-D textures (the split form of EvorecSearchFusedTex).
 cudaError_t EvorecSearchEvalTex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                                const EvorecSearchState& st, float* partial, int blocks, cudaStream_t stream);
+                                int half_fields, const EvorecSearchState& st, float* partial, int blocks,
+                                cudaStream_t stream);
 
 /// Ceiling: threads x per_thread trilinear samples (evorec_field_sample, 8 loads each) at hashed
 /// positions in a field of nx x ny x nz floats: random (coherent 0) or with each warp's lanes on

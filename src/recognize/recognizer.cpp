@@ -84,6 +84,7 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     Cloud centred = Translated(m.cloud, m.centroid);
     ref.points = Subsample(centred.points, options_.max_reference_points);
     ref.index = std::make_shared<const NearestIndex>(ref.points);
+    ref.axes = PrincipalAxes(ref.points);
     Cloud upload;
     upload.points = ref.points;
     backend_.AddReference(upload);
@@ -99,6 +100,7 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
       resident::EngineOptions eo;
       eo.kind = kind == "cuda" ? resident::DeviceKind::kCuda : resident::DeviceKind::kOpenCL;
       eo.texture = eo.kind == resident::DeviceKind::kCuda;  // measured faster; ranking is exact anyway
+      eo.texture_half = eo.texture;
       std::shared_ptr<resident::Engine> engine = resident::CreateEngine(eo);
       for (const Reference& ref : references_) {
         Cloud upload;
@@ -128,7 +130,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   if (target.size() < 3)
     Fail(ExitCode::kDataErr, "target has " + std::to_string(target.size()) +
                                  " finite points; at least 3 are needed");
-  const Eigen::Vector3d target_centroid = Centroid(target.points);
+  const Eigen::Vector3d target_centroid = Centroid(target);  // caller's frame: origin folded in
   Cloud centred = Translated(target, target_centroid);
   centred.points = Subsample(centred.points, options_.max_target_points);
   centred.normals.clear();
@@ -212,8 +214,19 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
     for (int i = 0; i < k; ++i) {
       const int r = order[i];
-      const IcpResult icp = RefineIcp(*references_[r].index, references_[r].points, centred.points,
-                                      centred_pose[r]);
+      const Reference& ref = references_[r];
+      IcpResult icp = RefineIcp(*ref.index, ref.points, centred.points, centred_pose[r]);
+      if (options_.multistart_step_deg > 0) {
+        // Other basins: every swarm's best, and the refined pose turned about the principal axes.
+        std::vector<Pose> starts;
+        for (int s = 0; s < swarms; ++s)
+          starts.push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
+        const std::vector<Pose> turned =
+            RotatedStarts(icp.pose, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
+        starts.insert(starts.end(), turned.begin(), turned.end());
+        const IcpResult multi = MultiStartIcp(*ref.index, ref.points, centred.points, starts);
+        if (multi.fitness < icp.fitness) icp = multi;
+      }
       centred_pose[r] = icp.pose;
       cands[r].fitness = icp.fitness;
       cands[r].refined = true;

@@ -1,6 +1,7 @@
 // CUDA engine: clouds and fields in one device buffer, the run's inputs, swarm state and results
 // each in one allocation, and the whole run (inputs up, init, every generation, bests down)
 // captured once as a CUDA graph and replayed while the run's shape and buffers stay the same.
+#include <cuda_fp16.h>
 #include <cuda_runtime.h>
 
 #include <algorithm>
@@ -227,20 +228,34 @@ class CudaEngine final : public EngineBase {
     tex_bytes_ = 0;
   }
 
-  /// One 3-D float texture per reference field (fields never change once built); true when new.
+  /// One 3-D texture per reference field (fields never change once built), float or half
+  /// (options_.texture_half); true when new.
   bool Textures(const HostRun& r) {
     if (texs_.size() == r.tmpl.size()) return false;
     DropTextures();
     const std::vector<float>& data = layout_.data();
+    const bool half = options_.texture_half;
+    const size_t texel = half ? sizeof(__half) : sizeof(float);
+    std::vector<__half> halves;
     for (const evorec_job& job : r.tmpl) {
       const cudaExtent ext = make_cudaExtent(job.dims[0], job.dims[1], job.dims[2]);
-      cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
+      const size_t n = size_t(job.dims[0]) * job.dims[1] * job.dims[2];
+      cudaChannelFormatDesc fmt = half ? cudaCreateChannelDescHalf() : cudaCreateChannelDesc<float>();
       cudaArray_t array = nullptr;
       Check(cudaMalloc3DArray(&array, &fmt, ext), "cudaMalloc3DArray (field texture)");
       arrays_.push_back(array);
+      const float* field = data.data() + job.field_offset;
+      void* src = const_cast<float*>(field);
+      if (half) {
+        // d^2 / voxel^2 keeps the values near the surface (where the fitness lives) well above
+        // half's subnormals; the far corners are capped below half's largest value.
+        const float scale = job.inv_voxel * job.inv_voxel;
+        halves.resize(n);
+        for (size_t i = 0; i < n; ++i) halves[i] = __float2half_rn(std::min(field[i] * scale, 65000.0f));
+        src = halves.data();
+      }
       cudaMemcpy3DParms copy{};
-      copy.srcPtr = make_cudaPitchedPtr(const_cast<float*>(data.data() + job.field_offset), job.dims[0] * sizeof(float),
-                                        job.dims[0], job.dims[1]);
+      copy.srcPtr = make_cudaPitchedPtr(src, job.dims[0] * texel, job.dims[0], job.dims[1]);
       copy.dstArray = array;
       copy.extent = ext;
       copy.kind = cudaMemcpyHostToDevice;
@@ -255,7 +270,7 @@ class CudaEngine final : public EngineBase {
       cudaTextureObject_t tex = 0;
       Check(cudaCreateTextureObject(&tex, &res, &td, nullptr), "cudaCreateTextureObject");
       texs_.push_back(tex);
-      tex_bytes_ += size_t(job.dims[0]) * job.dims[1] * job.dims[2] * sizeof(float);
+      tex_bytes_ += n * texel;
     }
     tex_handles_.Grow(texs_.size() * sizeof(cudaTextureObject_t), "texture handles");
     Check(cudaMemcpy(tex_handles_.get(), texs_.data(), texs_.size() * sizeof(cudaTextureObject_t),
@@ -325,13 +340,14 @@ class CudaEngine final : public EngineBase {
     for (int g = 0; g <= r.generations; ++g) {
       const auto* texs = reinterpret_cast<const unsigned long long*>(tex_handles_.get());
       if (fused && options_.texture) {
-        Check(EvorecSearchFusedTex(g, buf, tmpl, texs, partial, counter, st, blocks, stream_),
+        Check(EvorecSearchFusedTex(g, buf, tmpl, texs, options_.texture_half, partial, counter, st, blocks, stream_),
               "kernel evorec_search_fused_tex");
       } else if (fused) {
         Check(EvorecSearchFused(g, buf, tmpl, partial, counter, st, blocks, stream_), "kernel evorec_search_fused");
       } else {
         if (options_.texture) {
-          Check(EvorecSearchEvalTex(buf, tmpl, texs, st, partial, blocks, stream_), "kernel evorec_search_eval_tex");
+          Check(EvorecSearchEvalTex(buf, tmpl, texs, options_.texture_half, st, partial, blocks, stream_),
+                "kernel evorec_search_eval_tex");
         } else {
           Check(EvorecSearchEval(buf, tmpl, st, partial, blocks, stream_), "kernel evorec_search_eval");
         }

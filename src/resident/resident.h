@@ -28,6 +28,9 @@ struct EngineOptions {
   /// CUDA: lookups through 3-D textures (hardware trilinear: 8-bit weights, so fitness values
   /// differ from the portable sample by up to ~1/256 of a voxel's value spread).
   bool texture = false;
+  /// CUDA textures: fields stored as 16-bit floats in units of the voxel's square (half the
+  /// bytes, so ten references' 128^3 fields fit an H100's L2; ~5e-4 relative rounding).
+  bool texture_half = false;
   /// OpenCL: one work-item per particle over all target points (no fused launch); auto = on
   /// for CPU devices, where it vectorizes across particles instead of synchronizing blocks.
   enum class Rows { kAuto, kOn, kOff } rows = Rows::kAuto;

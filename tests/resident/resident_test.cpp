@@ -284,12 +284,14 @@ TEST_P(ResidentTest, RecognizesTheTransformedCopy) {
 
 TEST_P(ResidentTest, TextureLookupsFindThePoseToo) {
   if (GetParam() != DeviceKind::kCuda) GTEST_SKIP() << "3-D textures are the CUDA engine's option";
-  for (EngineOptions::Launch launch : {EngineOptions::Launch::kFused, EngineOptions::Launch::kSplit}) {
+  for (int variant = 0; variant < 4; ++variant) {
+  SCOPED_TRACE(variant);
   EngineOptions o;
   o.kind = DeviceKind::kCuda;
   o.field_voxel = kVoxel;
   o.texture = true;
-  o.launch = launch;
+  o.texture_half = variant >= 2;
+  o.launch = variant % 2 ? EngineOptions::Launch::kSplit : EngineOptions::Launch::kFused;
   auto e = CreateEngine(o);
   for (const Cloud& r : scenario_.refs) e->AddReference(r);
   e->SetTarget(scenario_.target);

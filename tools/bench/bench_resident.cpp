@@ -114,14 +114,16 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       o.kind = kind;
       using L = resident::EngineOptions::Launch;
       if (kind == resident::DeviceKind::kCuda) {
-        for (bool tex : {false, true}) {
-          o.texture = tex;
+        for (int tex = 0; tex < 3; ++tex) {
+          o.texture = tex > 0;
+          o.texture_half = tex == 2;
+          const char* what = tex == 0 ? "" : tex == 1 ? " texture" : " texture half";
           o.launch = L::kFused;
-          variants.push_back({std::string("fused graph") + (tex ? " texture" : ""), o});
+          variants.push_back({std::string("fused graph") + what, o});
           o.launch = L::kSplit;
-          variants.push_back({std::string("split graph") + (tex ? " texture" : ""), o});
+          variants.push_back({std::string("split graph") + what, o});
         }
-        o.texture = false;
+        o.texture = o.texture_half = false;
         o.launch = L::kAuto;
         o.graph = false;
         variants.push_back({"auto stream (no graph)", o});
