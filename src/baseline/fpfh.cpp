@@ -19,15 +19,15 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "baseline/pcl_features.h"
 #include "core/error.h"
 
 namespace evorec::baseline {
 namespace {
 
-using PointT = pcl::PointXYZ;
-using CloudT = pcl::PointCloud<PointT>;
-using NormalsT = pcl::PointCloud<pcl::Normal>;
-using FeaturesT = pcl::PointCloud<pcl::FPFHSignature33>;
+using internal::CloudT;
+using internal::FeaturesT;
+using internal::PointT;
 using Clock = std::chrono::steady_clock;
 
 double MsSince(Clock::time_point start) {
@@ -101,56 +101,12 @@ Eigen::Vector3d FiniteCentroid(const Cloud& cloud, size_t* count) {
   return n ? Eigen::Vector3d(sum / double(n)) : sum;
 }
 
-// Keypoints (voxel centroids) with finite normals and finite FPFH descriptors.
-struct Described {
-  CloudT::Ptr points{new CloudT};
-  FeaturesT::Ptr features{new FeaturesT};
-};
+using internal::Described;
 
+// Normals face the cloud's centroid (the origin here): model and target agree on the sign
+// whenever the target shows most of the object, and FPFH depends on that sign.
 Described Describe(const CloudT::ConstPtr& cloud, const Scales& s, int threads) {
-  CloudT::Ptr down(new CloudT);
-  pcl::VoxelGrid<PointT> grid;
-  grid.setInputCloud(cloud);
-  const float leaf = static_cast<float>(s.voxel);
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.filter(*down);
-
-  // Normals face the cloud's centroid (the origin here): model and target agree on the sign
-  // whenever the target shows most of the object, and FPFH depends on that sign.
-  NormalsT::Ptr normals(new NormalsT);
-  pcl::NormalEstimationOMP<PointT, pcl::Normal> ne(static_cast<unsigned>(threads));
-  ne.setInputCloud(down);
-  ne.setRadiusSearch(s.normal_radius);
-  ne.setViewPoint(0.f, 0.f, 0.f);
-  ne.compute(*normals);
-
-  CloudT::Ptr kept(new CloudT);
-  NormalsT::Ptr kept_normals(new NormalsT);
-  for (size_t i = 0; i < down->size(); ++i) {
-    const pcl::Normal& n = (*normals)[i];
-    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z))
-      continue;
-    kept->push_back((*down)[i]);
-    kept_normals->push_back(n);
-  }
-
-  FeaturesT::Ptr features(new FeaturesT);
-  pcl::FPFHEstimationOMP<PointT, pcl::Normal, pcl::FPFHSignature33> fe(
-      static_cast<unsigned>(threads));
-  fe.setInputCloud(kept);
-  fe.setInputNormals(kept_normals);
-  fe.setRadiusSearch(s.feature_radius);
-  fe.compute(*features);
-
-  Described d;
-  for (size_t i = 0; i < kept->size() && i < features->size(); ++i) {
-    const auto& h = (*features)[i].histogram;
-    if (!std::all_of(std::begin(h), std::end(h), [](float v) { return std::isfinite(v); }))
-      continue;
-    d.points->push_back((*kept)[i]);
-    d.features->push_back((*features)[i]);
-  }
-  return d;
+  return internal::Describe(cloud, s.voxel, s.normal_radius, s.feature_radius, threads);
 }
 
 // Scores a hypothesis the way the consensus does, so chunks of a time-budgeted run compare:

@@ -31,7 +31,7 @@ double MsSince(Clock::time_point t0) {
 struct Slot {
   int model = 0;
   int reference = 0;
-  Cloud search, verify;
+  Cloud search, verify, full;
   Eigen::Vector3d centroid;
   double radius = 0, diameter = 0;
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes (columns), model frame
@@ -44,6 +44,7 @@ struct Hypothesis {
   Pose pose;
   Evidence evidence;
   bool passes = false;
+  std::string why;  ///< rejection reason (Detection::rejected)
 };
 
 void Require(bool ok, const std::string& option, double value, const std::string& expected) {
@@ -279,6 +280,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     const Cloud centred = Translated(mc, slot.centroid);
     slot.search = DownsampleTo(centred, o.search_points);
     slot.verify = DownsampleTo(centred, o.verify_points);
+    if (o.generator) slot.full = centred;
     for (const Point& p : centred.points) slot.radius = std::max(slot.radius, double(p.norm()));
     slot.diameter = diameters[m];
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
@@ -319,6 +321,9 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
   rco.visibility = true;
   for (int a = 0; a < 3; ++a) rco.viewpoint[a] = float(vp_local[a]);
 
+  std::vector<fitness::PoseQuery> queries;
+  std::vector<float> fit;
+  std::vector<uint32_t> inl;
   std::vector<bool> taken(objects.size(), false);
   std::vector<Hypothesis> accepted, rejected, pool;
   const size_t max_instances = o.max_instances > 0 ? size_t(o.max_instances) : SIZE_MAX;
@@ -341,6 +346,30 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
 
     // Seeds: per model, the clusters of what is left.
     const auto clusters = EuclideanClusters(rest.points, cluster_tolerance, o.min_inliers);
+    // Proposals (slot, pose), best first: the swarms' best poses, or the external generator's.
+    std::vector<std::pair<int, Pose>> proposals;
+    if (o.generator) {
+      GeneratorInput gi;
+      gi.rest = &rest.points;
+      gi.viewpoint = vp_local;
+      for (const Slot& slot : slots) {
+        gi.models.push_back(&slot.verify);
+        gi.full.push_back(&slot.full);
+        gi.diameters.push_back(slot.diameter);
+      }
+      gi.tau = tau;
+      gi.spacing = spacing;
+      gi.round = round;
+      for (const PoseHypothesis& h : o.generator(gi))
+        if (h.model >= 0 && h.model < int(slots.size())) proposals.emplace_back(h.model, h.pose);
+      res.rounds = round + 1;
+      res.timing.search += MsSince(t_search);
+      if (Interrupted()) {
+        res.status = optim::Status::kInterrupted;
+        break;
+      }
+      if (proposals.empty()) break;
+    } else {
     std::vector<optim::Box> boxes;
     std::vector<int> box_slot;
     for (size_t k = 0; k < slots.size(); ++k)
@@ -354,9 +383,6 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     optim::Params params = o.search;
     params.seed = o.seed + 0x9E3779B97F4A7C15ULL * uint64_t(round);
     params.time_budget_ms = o.time_budget_ms > 0 ? left_ms : 0.0;
-    std::vector<fitness::PoseQuery> queries;
-    std::vector<float> fit;
-    std::vector<uint32_t> inl;
     const optim::SwarmBatchFitness batch = [&](const std::vector<optim::Vec>& x,
                                                const std::vector<int>& swarm, std::vector<double>& f) {
       queries.resize(x.size());
@@ -382,8 +408,18 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       break;
     }
     if (run.status == optim::Status::kTimeout) res.status = optim::Status::kTimeout;
+    std::vector<size_t> order(boxes.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return run.swarms[a].best_f < run.swarms[b].best_f; });
+    for (size_t s_i : order) {
+      Pose pose = optim::DecodeRigid(run.swarms[s_i].best_x);
+      pose.t = Eigen::Vector3d(run.swarms[s_i].best_x[3], run.swarms[s_i].best_x[4], run.swarms[s_i].best_x[5]);
+      proposals.emplace_back(box_slot[s_i], pose);
+    }
+    }
 
-    // Refine and verify each swarm's best, skipping repeats of a pose already refined.
+    // Refine and verify each proposal, skipping repeats of a pose already refined.
     const auto t_refine = Clock::now();
     const GridIndex rest_grid(rest.points, std::max(2.0 * tau, search_tau));
     IcpOptions icp;
@@ -391,13 +427,9 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     icp.max_dist_end = 0.7 * tau;
     icp.viewpoint = vp_local;
     icp.iterations = 12;  // a coarse pull-in for screening; accepted poses get a fine ICP later
-    std::vector<size_t> order(boxes.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return run.swarms[a].best_f < run.swarms[b].best_f; });
     std::vector<Hypothesis> round_h;
     std::vector<std::pair<int, Pose>> seen;
-    for (size_t s_i : order) {
+    for (const auto& [k, proposed] : proposals) {
       // Best swarms first, so a budget cut still refines the most promising (about one per
       // cluster) hypotheses.
       if (o.time_budget_ms > 0 && MsSince(t0) > o.time_budget_ms && seen.size() >= clusters.size()) {
@@ -405,10 +437,8 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
         break;
       }
       if (Interrupted()) break;
-      const int k = box_slot[s_i];
       const Slot& slot = slots[size_t(k)];
-      Pose pose = optim::DecodeRigid(run.swarms[s_i].best_x);
-      pose.t = Eigen::Vector3d(run.swarms[s_i].best_x[3], run.swarms[s_i].best_x[4], run.swarms[s_i].best_x[5]);
+      Pose pose = proposed;
       bool repeat = false;
       for (const auto& [sk, sp] : seen) repeat = repeat || (sk == k && SamePose(sp, pose, slot.radius));
       if (repeat) continue;
@@ -421,6 +451,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       // Most swarms end on clutter: a cheap check with the sparse model screens them out.
       h.evidence = Verify(slot.search, pose, quick_ctx);
       if (h.evidence.inlier_fraction < 0.4) {
+        h.why = "screen";
         rejected.push_back(std::move(h));
         continue;
       }
@@ -463,6 +494,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       h.passes = e.score >= o.min_score && e.inlier_fraction >= o.min_inlier_fraction &&
                  e.inliers >= o.min_inliers &&
                  double(expected) >= o.min_expected_fraction * double(e.visible);
+      if (!h.passes) h.why = "thresholds";
       round_h.push_back(std::move(h));
     }
     // Cross-model selection: the hypothesis explaining the most scene points well goes first;
@@ -471,6 +503,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     size_t fresh = 0;
     for (Hypothesis& h : round_h) {
       if (!h.passes || accepted.size() >= max_instances || Conflicts(h, accepted, o.max_overlap)) {
+        if (h.why.empty()) h.why = accepted.size() >= max_instances ? "limit" : "conflict";
         rejected.push_back(std::move(h));
         continue;
       }
@@ -506,8 +539,12 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
   // The final selection over every round's passing hypotheses.
   std::stable_sort(pool.begin(), pool.end(), BetterExplains);
   accepted.clear();
-  for (const Hypothesis& h : pool)
+  std::vector<Hypothesis> lost;  // passed a round but lost the final selection
+  for (const Hypothesis& h : pool) {
     if (accepted.size() < max_instances && !Conflicts(h, accepted, o.max_overlap)) accepted.push_back(h);
+    else if (h.why.empty())  // accepted in its round (the others are in `rejected` already)
+      lost.push_back(h), lost.back().why = accepted.size() >= max_instances ? "limit" : "final-conflict";
+  }
   auto to_detection = [&](const Hypothesis& h) {
     const Slot& slot = slots[size_t(h.slot)];
     Detection d;
@@ -524,6 +561,8 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     d.free_space = h.evidence.free_space;
     d.clutter_fraction = h.evidence.clutter_fraction;
     for (int j : h.evidence.explained) d.scene_points.push_back(full_index[size_t(j)]);
+    d.round = h.round;
+    d.rejected = h.why;
     return d;
   };
   if (res.status != optim::Status::kInterrupted) {
@@ -532,6 +571,10 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       return a.evidence.score > b.evidence.score;
     });
     for (size_t i = 0; i < rejected.size() && i < 10; ++i) res.candidates.push_back(to_detection(rejected[i]));
+    if (o.keep_rejected) {
+      for (const Hypothesis& h : rejected) res.rejected.push_back(to_detection(h));
+      for (const Hypothesis& h : lost) res.rejected.push_back(to_detection(h));
+    }
     std::stable_sort(res.detections.begin(), res.detections.end(),
                      [](const Detection& a, const Detection& b) { return a.score > b.score; });
   }

@@ -16,6 +16,28 @@
 
 namespace evorec::detect {
 
+/// What an external hypothesis generator sees each round, in the detector's working frame (the
+/// scene centred on its centroid): the scene points no accepted detection explains yet, the
+/// sensor position, and every model centred on its centroid (verification sample, with normals).
+struct GeneratorInput {
+  const std::vector<Point>* rest = nullptr;
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  std::vector<const Cloud*> models;  ///< index = model index in the database: verification sample
+  std::vector<const Cloud*> full;    ///< the same models, every point, centred (with normals)
+  std::vector<double> diameters;
+  double tau = 0.0;       ///< verification truncation (m)
+  double spacing = 0.0;   ///< median scene point spacing (m)
+  int round = 0;
+};
+/// One pose hypothesis: centred model `model` -> working-frame scene.
+struct PoseHypothesis {
+  int model = 0;
+  Pose pose;
+};
+/// Replaces the swarms (the FPFH baseline): hypotheses best first; the detector refines,
+/// verifies and selects them exactly as it does the swarms' best poses.
+using HypothesisGenerator = std::function<std::vector<PoseHypothesis>(const GeneratorInput&)>;
+
 struct DetectOptions {
   // Preprocessing.
   double max_range = 0.0;       ///< drop points farther than this from the viewpoint (m); 0 = 1 km from the scene's median point
@@ -49,6 +71,9 @@ struct DetectOptions {
   bool free_space = true;       ///< use occlusion and free-space reasoning when the sensor is known
   double time_budget_ms = 0.0;  ///< 0 = none
   uint64_t seed = 1;
+  HypothesisGenerator generator;  ///< when set, replaces the swarm search (see HypothesisGenerator)
+  std::string generator_name;     ///< reported as the method, e.g. "fpfh-gc"
+  bool keep_rejected = false;     ///< fill DetectResult::rejected with every refined hypothesis (diagnostics)
 
   static optim::Params DefaultSearch();
 };
@@ -66,6 +91,12 @@ struct Detection {
   size_t free_space = 0;         ///< model points seen through (free-space violations)
   double clutter_fraction = 0.0; ///< unexplained nearby scene points / explained ones
   std::vector<int> scene_points; ///< indices into DetectResult::scene it explains
+  int round = 0;                 ///< explain-away round that produced it
+  /// Why it is not a detection: "" (accepted), "screen" (under 40 % inliers with the sparse
+  /// model), "thresholds" (score, inlier fraction, evidence or expected fraction too low),
+  /// "conflict" (shares too many points with a better hypothesis in its round), "final-conflict"
+  /// (the same in the final selection over all rounds), "limit" (--max-instances).
+  std::string rejected;
 };
 
 struct DetectTiming {
@@ -75,6 +106,7 @@ struct DetectTiming {
 struct DetectResult {
   std::vector<Detection> detections;  ///< accepted, best first
   std::vector<Detection> candidates;  ///< the best rejected hypotheses, best first (at most 10)
+  std::vector<Detection> rejected;    ///< with DetectOptions::keep_rejected: every rejected hypothesis
   optim::Status status = optim::Status::kOk;
   Cloud scene;                        ///< the preprocessed scene the detections index
   DropCounts dropped;                 ///< non-finite input points

@@ -6,5 +6,8 @@ if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET
   add_executable(detect_experiment EXCLUDE_FROM_ALL detect_experiment.cpp)
   target_link_libraries(detect_experiment PRIVATE evorec_detect evorec_scene)
   evorec_target(detect_experiment)
+  if(TARGET evorec_baseline)
+    target_link_libraries(detect_experiment PRIVATE evorec_baseline)  # METHODS=fpfh
+  endif()
 endif()
 evorec_test(test_detect SOURCES ${_detect_tests} LIBS evorec_detect $<TARGET_NAME_IF_EXISTS:evorec_scene>)

@@ -1,13 +1,82 @@
 // Experiment (not a test): recall and precision of the detector on seeded clutter scenes of
-// 3-8 built-in objects, and its time. Usage: detect_experiment [scenes] [backend] [points]
+// 3-8 built-in objects, and its time; the swarms and the FPFH baseline on the same scenes.
+// Usage: detect_experiment [scenes] [backend] [points] [min objects] [max objects]
+// Environment: METHODS=pso,fpfh (default pso), FIRST=scene index to start at, DIAG=1 (why each
+// miss and false positive happened), SPLIT=odd|even (only odd / even scene indices: held-out
+// halves for calibration), and the option overrides read below.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 #include "clutter_fixture.h"
 #include "fitness/backend.h"
+#ifdef EVOREC_HAVE_FPFH_DETECT
+#include "baseline/fpfh_detect.h"
+#endif
 
 using namespace evorec;
+
+namespace {
+
+struct Totals {
+  int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0, scenes = 0;
+  double total_ms = 0, max_ms = 0;
+};
+
+double Env(const char* name, double fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::atof(v) : fallback;
+}
+
+// The hypothesis of the truth's model closest to the truth pose (ADD(-S) / d), among the
+// detections and every rejected hypothesis.
+void DiagnoseMiss(const io::ModelDatabase& db, const detect::testing::TruthObject& o,
+                  const detect::DetectResult& r) {
+  const io::Model& m = *db.Find(o.model);
+  const detect::Detection* best = nullptr;
+  double best_e = 1e9;
+  for (const auto* list : {&r.detections, &r.rejected})
+    for (const auto& d : *list) {
+      if (d.model != o.model) continue;
+      const double e = detect::testing::PoseError(m, d.pose, o.pose) / m.diameter;
+      if (e < best_e) best_e = e, best = &d;
+    }
+  if (!best) {
+    std::printf("     diag miss %s vis %.2f: no hypothesis of this model at all\n", o.model.c_str(), o.visible_fraction);
+    return;
+  }
+  std::printf("     diag miss %s vis %.2f: closest hypothesis err/d %.3f (%s) score %.3f inl %.3f clutter %.3f "
+              "inliers %zu free %zu explained %zu round %d\n",
+              o.model.c_str(), o.visible_fraction, best_e, best->rejected.empty() ? "accepted" : best->rejected.c_str(),
+              best->score, best->inlier_fraction, best->clutter_fraction, best->inliers, best->free_space,
+              best->scene_points.size(), best->round);
+}
+
+void DiagnoseFalse(const io::ModelDatabase& db, const std::vector<detect::testing::TruthObject>& truth,
+                   const detect::Detection& d) {
+  const io::Model& m = *db.Find(d.model);
+  const Eigen::Vector3d c = d.pose * m.centroid;
+  std::string near = "nothing";
+  double nd = 1e9;
+  for (const auto& o : truth) {
+    const io::Model& om = *db.Find(o.model);
+    const double dist = (o.pose * om.centroid - c).norm();
+    if (dist < nd) {
+      nd = dist;
+      std::ostringstream s;
+      s << o.model << " (vis " << o.visible_fraction << ", centroid " << dist << " m away";
+      if (o.model == d.model) s << ", err/d " << detect::testing::PoseError(m, d.pose, o.pose) / m.diameter;
+      s << ")";
+      near = s.str();
+    }
+  }
+  std::printf("     diag false %s score %.3f inl %.3f clutter %.3f inliers %zu free %zu explained %zu round %d, nearest truth %s\n",
+              d.model.c_str(), d.score, d.inlier_fraction, d.clutter_fraction, d.inliers, d.free_space,
+              d.scene_points.size(), d.round, near.c_str());
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const int scenes = argc > 1 ? std::atoi(argv[1]) : 10;
@@ -15,16 +84,23 @@ int main(int argc, char** argv) {
   const size_t points = argc > 3 ? size_t(std::atol(argv[3])) : 4000;
   const int min_objects = argc > 4 ? std::atoi(argv[4]) : 3;
   const int max_objects = argc > 5 ? std::atoi(argv[5]) : 8;
+  std::vector<std::string> methods;
+  {
+    std::stringstream in(std::getenv("METHODS") ? std::getenv("METHODS") : "pso");
+    for (std::string m; std::getline(in, m, ',');) methods.push_back(m);
+  }
+  const std::string split = std::getenv("SPLIT") ? std::getenv("SPLIT") : "";
+  const bool diag = std::getenv("DIAG") != nullptr;
   fitness::BackendOptions bo;
   bo.kind = backend_name == "cuda" ? fitness::BackendKind::kCuda
             : backend_name == "opencl" ? fitness::BackendKind::kOpenCL
             : backend_name == "auto" ? fitness::BackendKind::kAuto : fitness::BackendKind::kCpu;
   const auto& db = detect::testing::BuiltinDatabase();
   const auto models = detect::testing::SceneModels();
-  int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0;
-  double total_ms = 0;
+  std::vector<Totals> totals(methods.size());
   const int first = std::getenv("FIRST") ? std::atoi(std::getenv("FIRST")) : 0;
   for (int s = first; s < first + scenes; ++s) {
+    if ((split == "odd" && s % 2 == 0) || (split == "even" && s % 2 == 1)) continue;
     scene::ClutterOptions co;
     co.seed = uint64_t(1000 + s);
     co.objects = size_t(min_objects + s % (max_objects - min_objects + 1));
@@ -32,49 +108,90 @@ int main(int argc, char** argv) {
     co.plane = true;
     co.noise = 0.001;
     const scene::Scene sc = scene::MakeClutter(models, co);
-    auto backend = fitness::CreateBackend(bo);
-    detect::DetectOptions o;
-    o.remove_plane = true;
-    o.seed = 1;
-    if (std::getenv("POP")) o.search.population = std::atoi(std::getenv("POP"));
-    if (std::getenv("GEN")) o.search.generations = std::atoi(std::getenv("GEN"));
-    if (std::getenv("SWARMS")) o.swarms_per_seed = std::atoi(std::getenv("SWARMS"));
-    if (std::getenv("SEARCHPTS")) o.search_points = size_t(std::atoi(std::getenv("SEARCHPTS")));
-    if (std::getenv("CLUTTERW")) o.clutter_weight = std::atof(std::getenv("CLUTTERW"));
-    if (std::getenv("MINSCORE")) o.min_score = std::atof(std::getenv("MINSCORE"));
-    if (std::getenv("STAU")) o.search_tau_factor = std::atof(std::getenv("STAU"));
-    if (std::getenv("STAG")) o.search.stagnation_generations = std::atoi(std::getenv("STAG"));
-    if (std::getenv("METHOD")) o.search.method = optim::ParseMethod(std::getenv("METHOD"));
-    const auto t0 = std::chrono::steady_clock::now();
-    const detect::DetectResult r = detect::Detect(db, sc.cloud, o, *backend);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    total_ms += ms;
-    const auto t = detect::testing::Evaluate(db, detect::testing::TruthObjects(sc.truth), r.detections);
-    relevant += t.relevant, found += t.found, dets += t.detections, fps += t.false_positives, ignored += t.ignored;
-    std::printf("scene %d: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms "
-                "(prepare %.0f search %.0f refine %.0f, %d swarms, %d rounds) on %s\n",
-                s, co.objects, sc.cloud.size(), t.relevant, t.found, t.detections, t.false_positives, ms,
-                r.timing.prepare, r.timing.search, r.timing.refine, r.swarms, r.rounds, backend->name().c_str());
     const auto truth = detect::testing::TruthObjects(sc.truth);
-    if (std::getenv("VERBOSE")) {
-      for (const auto& o : truth) { const Eigen::Vector3d c = o.pose * db.Find(o.model)->centroid; std::printf("   truth %s visible %.2f centroid %.3f %.3f %.3f\n", o.model.c_str(), o.visible_fraction, c.x(), c.y(), c.z()); }
-      for (const auto& d : r.detections) {
-        double best = 1e9;
-        for (const auto& o : truth)
-          if (o.model == d.model) best = std::min(best, detect::testing::PoseError(*db.Find(o.model), d.pose, o.pose) / db.Find(o.model)->diameter);
-        std::printf("   det %s score %.3f clutter %.3f inl %.3f free %.3f err/d %.3f t %.3f %.3f %.3f\n", d.model.c_str(), d.score, d.clutter_fraction, d.inlier_fraction, d.free_space * d.inlier_fraction / std::max<double>(1, d.inliers), best, d.pose.t.x(), d.pose.t.y(), d.pose.t.z());
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      const std::string& method = methods[mi];
+      auto backend = fitness::CreateBackend(bo);
+      detect::DetectOptions o;
+      o.remove_plane = true;
+      o.seed = 1;
+      o.keep_rejected = diag;
+      if (std::getenv("POP")) o.search.population = std::atoi(std::getenv("POP"));
+      if (std::getenv("GEN")) o.search.generations = std::atoi(std::getenv("GEN"));
+      if (std::getenv("SWARMS")) o.swarms_per_seed = std::atoi(std::getenv("SWARMS"));
+      if (std::getenv("SEARCHPTS")) o.search_points = size_t(std::atoi(std::getenv("SEARCHPTS")));
+      o.clutter_weight = Env("CLUTTERW", o.clutter_weight);
+      o.min_score = Env("MINSCORE", o.min_score);
+      o.min_inlier_fraction = Env("MININL", o.min_inlier_fraction);
+      o.search_tau_factor = Env("STAU", o.search_tau_factor);
+      o.max_overlap = Env("OVERLAP", o.max_overlap);
+      if (std::getenv("ROUNDS")) o.max_rounds = std::atoi(std::getenv("ROUNDS"));
+      if (std::getenv("STAG")) o.search.stagnation_generations = std::atoi(std::getenv("STAG"));
+      if (std::getenv("METHOD")) o.search.method = optim::ParseMethod(std::getenv("METHOD"));
+      if (method == "fpfh") {
+#ifdef EVOREC_HAVE_FPFH_DETECT
+        o.generator = baseline::MakeFpfhGcGenerator();
+        o.generator_name = "fpfh-gc";
+#else
+        std::fprintf(stderr, "fpfh: this build has no PCL baseline\n");
+        return 1;
+#endif
       }
-      for (const auto& d : r.candidates) std::printf("   cand %s score %.3f clutter %.3f inl %.3f free %zu n %zu t %.3f %.3f %.3f\n", d.model.c_str(), d.score, d.clutter_fraction, d.inlier_fraction, d.free_space, d.scene_points.size(), d.pose.t.x(), d.pose.t.y(), d.pose.t.z());
+      const auto t0 = std::chrono::steady_clock::now();
+      const detect::DetectResult r = detect::Detect(db, sc.cloud, o, *backend);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const auto t = detect::testing::Evaluate(db, truth, r.detections);
+      Totals& T = totals[mi];
+      ++T.scenes, T.total_ms += ms, T.max_ms = std::max(T.max_ms, ms);
+      T.relevant += t.relevant, T.found += t.found, T.dets += t.detections, T.fps += t.false_positives,
+          T.ignored += t.ignored;
+      std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms "
+                  "(prepare %.0f search %.0f refine %.0f, %d swarms, %d rounds) on %s\n",
+                  s, method.c_str(), co.objects, sc.cloud.size(), t.relevant, t.found, t.detections,
+                  t.false_positives, ms, r.timing.prepare, r.timing.search, r.timing.refine, r.swarms, r.rounds,
+                  backend->name().c_str());
+      if (std::getenv("VERBOSE")) {
+        for (const auto& to : truth) {
+          const Eigen::Vector3d c = to.pose * db.Find(to.model)->centroid;
+          std::printf("   truth %s visible %.2f centroid %.3f %.3f %.3f\n", to.model.c_str(), to.visible_fraction, c.x(), c.y(), c.z());
+        }
+        for (const auto& d : r.detections) {
+          double best = 1e9;
+          for (const auto& to : truth)
+            if (to.model == d.model)
+              best = std::min(best, detect::testing::PoseError(*db.Find(to.model), d.pose, to.pose) / db.Find(to.model)->diameter);
+          std::printf("   det %s score %.3f clutter %.3f inl %.3f err/d %.3f\n", d.model.c_str(), d.score,
+                      d.clutter_fraction, d.inlier_fraction, best);
+        }
+      }
+      for (const auto& m : t.misses) std::printf("   miss %s\n", m.c_str());
+      for (const auto& f : t.false_alarms) std::printf("   false %s\n", f.c_str());
+      if (diag) {
+        // Re-derive which truth objects were missed and which detections were false.
+        std::vector<bool> used(r.detections.size(), false);
+        for (const auto& to : truth) {
+          bool hit = false;
+          const io::Model& m = *db.Find(to.model);
+          for (size_t i = 0; i < r.detections.size(); ++i)
+            if (!used[i] && r.detections[i].model == to.model &&
+                detect::testing::PoseError(m, r.detections[i].pose, to.pose) < 0.1 * m.diameter)
+              used[i] = hit = true;
+          if (!hit && to.visible_fraction >= 0.4) DiagnoseMiss(db, to, r);
+        }
+        for (size_t i = 0; i < r.detections.size(); ++i)
+          if (!used[i]) DiagnoseFalse(db, truth, r.detections[i]);
+      }
+      std::fflush(stdout);
     }
-    for (const auto& m : t.misses) std::printf("   miss %s\n", m.c_str());
-    for (const auto& f : t.false_alarms) std::printf("   false %s\n", f.c_str());
-    std::fflush(stdout);
   }
-  const int counted = dets - ignored;
-  std::printf("TOTAL recall %.3f (%d/%d) precision %.3f (%d/%d; %d wrong-pose detections of instances "
-              "under 40%% visible not counted; strict %.3f) mean time %.0f ms\n",
-              relevant ? double(found) / relevant : 1.0, found, relevant,
-              counted ? double(counted - fps) / counted : 1.0, counted - fps, counted, ignored,
-              dets ? double(dets - fps - ignored) / dets : 1.0, total_ms / std::max(1, scenes));
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    const Totals& T = totals[mi];
+    const int counted = T.dets - T.ignored;
+    std::printf("TOTAL [%s] %d scenes: recall %.3f (%d/%d) precision %.3f (%d/%d; %d wrong-pose detections of "
+                "instances under 40%% visible not counted; strict %.3f) mean time %.0f ms, max %.0f ms\n",
+                methods[mi].c_str(), T.scenes, T.relevant ? double(T.found) / T.relevant : 1.0, T.found, T.relevant,
+                counted ? double(counted - T.fps) / counted : 1.0, counted - T.fps, counted, T.ignored,
+                T.dets ? double(T.dets - T.fps - T.ignored) / T.dets : 1.0, T.total_ms / std::max(1, T.scenes), T.max_ms);
+  }
   return 0;
 }
