@@ -1,9 +1,8 @@
 /* The fitness kernels in a portable subset of OpenCL C (compiled for OpenCL, and for CUDA via
    kernels_cuda/fitness.cu). A block handles EVOREC_CHUNK (field: EVOREC_FIELD_CHUNK) query points
    of one job: it writes
-   (sum of rho(d2), counted points, inliers) to partial[(job * chunks + chunk) * 3]; the job's
-   last block to finish sums its chunks into (fitness, inliers) at result[2 * job] (one launch per
-   batch instead of a second reduce launch).
+   (sum of rho(d2), counted points, inliers) to partial[(job * chunks + chunk) * 3], and
+   evorec_reduce turns the chunks into one fitness and inlier count per job.
    tau2: robust truncation (EVOREC_FAR: none); visibility: drop points whose posed normal
    faces away from (vx, vy, vz). Needs a compat prelude, abi.h and fitness_math.h first. */
 
@@ -64,35 +63,10 @@ EVOREC_FUNC void evorec_reduce_block(EVOREC_LOCAL float* rs, EVOREC_LOCAL float*
   }
 }
 
-/* Run by every block of job j once its partial is written (thread 0 wrote it): the block
-   that finishes the job's last chunk (counter[j] counts finished chunks, and is reset by it)
-   sums the chunks in chunk order: fitness = sum / count, or empty_value with no points. */
-EVOREC_FUNC void evorec_finish_job(int lid, int j, int chunks,
-                                   EVOREC_GLOBAL volatile const float* partial,
-                                   EVOREC_GLOBAL int* counter, float empty_value,
-                                   EVOREC_GLOBAL float* result) {
-  if (lid == 0) {
-    EVOREC_DEVICE_FENCE();
-    if (EVOREC_ATOMIC_INC(counter + j) == chunks - 1) {
-      float s = 0.0f, c = 0.0f, in = 0.0f;
-      for (int k = 0; k < chunks; ++k) {
-        EVOREC_GLOBAL volatile const float* p = partial + (j * chunks + k) * EVOREC_PARTIAL;
-        s += p[0];
-        c += p[1];
-        in += p[2];
-      }
-      result[2 * j] = c > 0.0f ? s / c : empty_value;
-      result[2 * j + 1] = in;
-      counter[j] = 0;
-    }
-  }
-}
-
 /* Exact: brute-force nearest neighbour over the data cloud, staged through local memory. */
 EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* jobs,
-                                 EVOREC_GLOBAL float* partial, EVOREC_GLOBAL int* counter,
-                                 EVOREC_GLOBAL float* result, int chunks, float tau2, int visibility,
-                                 float vx, float vy, float vz, float empty_value) {
+                                 EVOREC_GLOBAL float* partial, int chunks, float tau2, int visibility,
+                                 float vx, float vy, float vz) {
   EVOREC_LOCAL float sx[EVOREC_TILE];
   EVOREC_LOCAL float sy[EVOREC_TILE];
   EVOREC_LOCAL float sz[EVOREC_TILE];
@@ -108,7 +82,6 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
       out[1] = 0.0f;
       out[2] = 0.0f;
     }
-    evorec_finish_job(lid, j, chunks, partial, counter, empty_value, result);
     return;
   }
   float m[12];
@@ -140,15 +113,13 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
     }
   }
   evorec_reduce_block(rs, rc, ri, lid, EVOREC_QPT, best, valid, tau2, out);
-  evorec_finish_job(lid, j, chunks, partial, counter, empty_value, result);
 }
 
 /* Field: one trilinear lookup per query point in the data cloud's squared-distance grid; a block
    takes EVOREC_FIELD_CHUNK points (more per thread than exact, to amortize the block reduction). */
 EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* jobs,
-                                 EVOREC_GLOBAL float* partial, EVOREC_GLOBAL int* counter,
-                                 EVOREC_GLOBAL float* result, int chunks, float tau2, int visibility,
-                                 float vx, float vy, float vz, float empty_value) {
+                                 EVOREC_GLOBAL float* partial, int chunks, float tau2, int visibility,
+                                 float vx, float vy, float vz) {
   EVOREC_LOCAL float rs[EVOREC_BLOCK];
   EVOREC_LOCAL float rc[EVOREC_BLOCK];
   EVOREC_LOCAL float ri[EVOREC_BLOCK];
@@ -161,7 +132,6 @@ EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
       out[1] = 0.0f;
       out[2] = 0.0f;
     }
-    evorec_finish_job(lid, j, chunks, partial, counter, empty_value, result);
     return;
   }
   float m[12];
@@ -180,7 +150,22 @@ EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
                        : 0.0f;
   }
   evorec_reduce_block(rs, rc, ri, lid, EVOREC_FIELD_QPT, best, valid, tau2, out);
-  evorec_finish_job(lid, j, chunks, partial, counter, empty_value, result);
+}
+
+/* One thread per job: sums the chunks; fitness = sum / count, or empty_value with no points. */
+EVOREC_KERNEL void evorec_reduce(EVOREC_GLOBAL const float* partial, int chunks, int njobs,
+                                 float empty_value, EVOREC_GLOBAL float* result) {
+  const int j = EVOREC_GLOBAL_ID();
+  if (j >= njobs) return;
+  float s = 0.0f, c = 0.0f, in = 0.0f;
+  for (int k = 0; k < chunks; ++k) {
+    EVOREC_GLOBAL const float* p = partial + (j * chunks + k) * EVOREC_PARTIAL;
+    s += p[0];
+    c += p[1];
+    in += p[2];
+  }
+  result[2 * j] = c > 0.0f ? s / c : empty_value;
+  result[2 * j + 1] = in;
 }
 
 /* Field construction on the device: each sample's exact squared distance to the data cloud, by

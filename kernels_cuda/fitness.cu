@@ -11,17 +11,23 @@
 #include "launch.h"
 
 cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf, const evorec_job* jobs,
-                                float* partial, int* counter, float* result, float tau2, int visibility,
-                                const float* viewpoint, float empty_value, cudaStream_t stream) {
+                                float* partial, float tau2, int visibility, const float* viewpoint,
+                                cudaStream_t stream) {
   dim3 grid(static_cast<unsigned>(njobs), static_cast<unsigned>(chunks));
-  const float vx = viewpoint[0], vy = viewpoint[1], vz = viewpoint[2];
   if (field) {
-    evorec_field<<<grid, EVOREC_BLOCK, 0, stream>>>(buf, jobs, partial, counter, result, chunks, tau2, visibility, vx,
-                                                    vy, vz, empty_value);
+    evorec_field<<<grid, EVOREC_BLOCK, 0, stream>>>(buf, jobs, partial, chunks, tau2, visibility, viewpoint[0],
+                                                    viewpoint[1], viewpoint[2]);
   } else {
-    evorec_exact<<<grid, EVOREC_BLOCK, 0, stream>>>(buf, jobs, partial, counter, result, chunks, tau2, visibility, vx,
-                                                    vy, vz, empty_value);
+    evorec_exact<<<grid, EVOREC_BLOCK, 0, stream>>>(buf, jobs, partial, chunks, tau2, visibility, viewpoint[0],
+                                                    viewpoint[1], viewpoint[2]);
   }
+  return cudaGetLastError();
+}
+
+cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
+                               cudaStream_t stream) {
+  const int threads = 64;
+  evorec_reduce<<<(njobs + threads - 1) / threads, threads, 0, stream>>>(partial, chunks, njobs, empty_value, result);
   return cudaGetLastError();
 }
 

@@ -5,11 +5,13 @@
 
 #include "abi.h"
 
-/// evorec_exact (field = false) or evorec_field over a grid of njobs x chunks blocks; writes
-/// (fitness, inliers) pairs to result. counter: njobs zeros, left zero by the launch.
+/// evorec_exact (field = false) or evorec_field over a grid of njobs x chunks blocks.
 cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf, const evorec_job* jobs,
-                                float* partial, int* counter, float* result, float tau2, int visibility,
-                                const float* viewpoint, float empty_value, cudaStream_t stream);
+                                float* partial, float tau2, int visibility, const float* viewpoint,
+                                cudaStream_t stream);
+/// evorec_reduce: one thread per job, writes (fitness, inliers) pairs to result.
+cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
+                               cudaStream_t stream);
 /// evorec_field_build: fills buf[field_offset ..] with the field of the data cloud at data_offset.
 cudaError_t EvorecLaunchFieldBuild(float* buf, int data_offset, int data_count, int field_offset, const int* dims,
                                    const float* origin, float voxel, cudaStream_t stream);

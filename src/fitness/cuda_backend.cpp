@@ -112,8 +112,7 @@ class CudaBackend final : public BackendBase {
     while (done < jobs.size()) {
       size_t n = std::min(jobs.size() - done, batch_);
       if (!Scratch(n, chunks)) {
-        ShrinkBatchAfterOom("CUDA", name_, n,
-                            sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float) + sizeof(int),
+        ShrinkBatchAfterOom("CUDA", name_, n, sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float),
                             batch_);
         continue;
       }
@@ -125,10 +124,12 @@ class CudaBackend final : public BackendBase {
       cudaError_t e = FaultHit("kernel_launch")
                           ? cudaErrorLaunchFailure
                           : EvorecLaunchFitness(p.field, static_cast<int>(n), chunks, static_buf_.as<float>(),
-                                                jobs_buf_.as<evorec_job>(), partial_buf_.as<float>(),
-                                                counter_buf_.as<int>(), result_buf_.as<float>(), p.tau2,
-                                                p.visibility, p.viewpoint, p.empty_value, stream_);
+                                                jobs_buf_.as<evorec_job>(), partial_buf_.as<float>(), p.tau2,
+                                                p.visibility, p.viewpoint, stream_);
       LaunchCheck(e, kernel);
+      LaunchCheck(EvorecLaunchReduce(partial_buf_.as<float>(), chunks, static_cast<int>(n), p.empty_value,
+                                     result_buf_.as<float>(), stream_),
+                  "evorec_reduce");
       auto* out = static_cast<float*>(pinned_out_.Reserve(2 * n * sizeof(float)));
       Check(cudaMemcpyAsync(out, result_buf_.as<void>(), 2 * n * sizeof(float), cudaMemcpyDeviceToHost, stream_),
             "cudaMemcpyAsync (results)");
@@ -178,24 +179,15 @@ class CudaBackend final : public BackendBase {
   }
   bool Scratch(size_t n, int chunks) {
     size_t jb = n * sizeof(evorec_job), pb = n * chunks * EVOREC_PARTIAL * sizeof(float), rb = 2 * n * sizeof(float);
-    if (jobs_buf_.bytes() >= jb && partial_buf_.bytes() >= pb && result_buf_.bytes() >= rb &&
-        counter_buf_.bytes() >= n * sizeof(int)) {
-      return true;
-    }
-    if (!jobs_buf_.Allocate(jb) || !partial_buf_.Allocate(pb) || !result_buf_.Allocate(rb) ||
-        !counter_buf_.Allocate(n * sizeof(int))) {
-      return false;
-    }
-    // The fitness kernels leave the per-job chunk counters at zero; they start there.
-    Check(cudaMemset(counter_buf_.as<void>(), 0, n * sizeof(int)), "cudaMemset (chunk counters)");
-    return true;
+    if (jobs_buf_.bytes() >= jb && partial_buf_.bytes() >= pb && result_buf_.bytes() >= rb) return true;
+    return jobs_buf_.Allocate(jb) && partial_buf_.Allocate(pb) && result_buf_.Allocate(rb);
   }
 
   int device_;
   std::string name_;
   cudaStream_t stream_ = nullptr;
   size_t batch_ = size_t(1) << 20;
-  DeviceBuffer static_buf_, jobs_buf_, partial_buf_, result_buf_, counter_buf_;
+  DeviceBuffer static_buf_, jobs_buf_, partial_buf_, result_buf_;
   PinnedBuffer pinned_jobs_, pinned_out_;
 };
 

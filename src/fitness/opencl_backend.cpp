@@ -152,8 +152,7 @@ class OpenClBackend final : public BackendBase {
     jobs_buf_.Reset();
     partial_buf_.Reset();
     result_buf_.Reset();
-    counter_buf_.Reset();
-    for (cl_kernel k : {exact_, field_, build_}) {
+    for (cl_kernel k : {exact_, field_, reduce_, build_}) {
       if (k) clReleaseKernel(k);
     }
     if (program_) clReleaseProgram(program_);
@@ -175,8 +174,7 @@ class OpenClBackend final : public BackendBase {
     while (done < jobs.size()) {
       size_t n = std::min(jobs.size() - done, batch_);
       if (!Scratch(n, chunks)) {
-        ShrinkBatchAfterOom("OpenCL", name_, n,
-                            sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float) + sizeof(int),
+        ShrinkBatchAfterOom("OpenCL", name_, n, sizeof(evorec_job) + (chunks * EVOREC_PARTIAL + 2) * sizeof(float),
                             batch_);
         continue;
       }
@@ -184,21 +182,26 @@ class OpenClBackend final : public BackendBase {
                                  0, nullptr, nullptr),
             "clEnqueueWriteBuffer");
       cl_kernel k = p.field ? field_ : exact_;
-      cl_mem sb = static_buf_.get(), jb = jobs_buf_.get(), pb = partial_buf_.get(), rb = result_buf_.get(),
-             cb = counter_buf_.get();
+      cl_mem sb = static_buf_.get(), jb = jobs_buf_.get(), pb = partial_buf_.get(), rb = result_buf_.get();
       int a = 0;
       Arg(k, a++, sb);
       Arg(k, a++, jb);
       Arg(k, a++, pb);
-      Arg(k, a++, cb);
-      Arg(k, a++, rb);
       Arg(k, a++, chunks);
       Arg(k, a++, p.tau2);
       Arg(k, a++, p.visibility);
       for (int i = 0; i < 3; ++i) Arg(k, a++, p.viewpoint[i]);
-      Arg(k, a++, p.empty_value);
       size_t global[2] = {n * EVOREC_BLOCK, static_cast<size_t>(chunks)}, local[2] = {EVOREC_BLOCK, 1};
       Launch(k, p.field ? "evorec_field" : "evorec_exact", 2, global, local);
+      int njobs = static_cast<int>(n);
+      a = 0;
+      Arg(reduce_, a++, pb);
+      Arg(reduce_, a++, chunks);
+      Arg(reduce_, a++, njobs);
+      Arg(reduce_, a++, p.empty_value);
+      Arg(reduce_, a++, rb);
+      size_t rg[1] = {(n + 63) / 64 * 64}, rl[1] = {64};
+      Launch(reduce_, "evorec_reduce", 1, rg, rl);
       std::vector<float> out(2 * n);
       Check(clEnqueueReadBuffer(queue_, rb, CL_TRUE, 0, out.size() * sizeof(float), out.data(), 0, nullptr, nullptr),
             "clEnqueueReadBuffer");
@@ -259,6 +262,7 @@ class OpenClBackend final : public BackendBase {
     }
     exact_ = MakeKernel("evorec_exact");
     field_ = MakeKernel("evorec_field");
+    reduce_ = MakeKernel("evorec_reduce");
     build_ = MakeKernel("evorec_field_build");
     for (cl_kernel k : {exact_, field_, build_}) {
       size_t wg = 0;
@@ -312,21 +316,12 @@ class OpenClBackend final : public BackendBase {
   }
   bool Scratch(size_t n, int chunks) {
     size_t jb = n * sizeof(evorec_job), pb = n * chunks * EVOREC_PARTIAL * sizeof(float), rb = 2 * n * sizeof(float);
-    const size_t cb = n * sizeof(cl_int);
-    if (jobs_buf_.bytes() >= jb && partial_buf_.bytes() >= pb && result_buf_.bytes() >= rb &&
-        counter_buf_.bytes() >= cb && jobs_buf_.get() && partial_buf_.get() && result_buf_.get() &&
-        counter_buf_.get()) {
+    if (jobs_buf_.bytes() >= jb && partial_buf_.bytes() >= pb && result_buf_.bytes() >= rb && jobs_buf_.get() &&
+        partial_buf_.get() && result_buf_.get()) {
       return true;
     }
-    if (!jobs_buf_.Allocate(ctx_, jb, max_alloc_) || !partial_buf_.Allocate(ctx_, pb, max_alloc_) ||
-        !result_buf_.Allocate(ctx_, rb, max_alloc_) || !counter_buf_.Allocate(ctx_, cb, max_alloc_)) {
-      return false;
-    }
-    // The fitness kernels leave the per-job chunk counters at zero; they start there.
-    const cl_int zero = 0;
-    Check(clEnqueueFillBuffer(queue_, counter_buf_.get(), &zero, sizeof(zero), 0, cb, 0, nullptr, nullptr),
-          "clEnqueueFillBuffer (chunk counters)");
-    return true;
+    return jobs_buf_.Allocate(ctx_, jb, max_alloc_) && partial_buf_.Allocate(ctx_, pb, max_alloc_) &&
+           result_buf_.Allocate(ctx_, rb, max_alloc_);
   }
 
   ClDevice dev_;
@@ -336,9 +331,9 @@ class OpenClBackend final : public BackendBase {
   cl_context ctx_ = nullptr;
   cl_command_queue queue_ = nullptr;
   cl_program program_ = nullptr;
-  cl_kernel exact_ = nullptr, field_ = nullptr, build_ = nullptr;
+  cl_kernel exact_ = nullptr, field_ = nullptr, reduce_ = nullptr, build_ = nullptr;
   bool gpu_ = false;
-  Buffer static_buf_, jobs_buf_, partial_buf_, result_buf_, counter_buf_;
+  Buffer static_buf_, jobs_buf_, partial_buf_, result_buf_;
 };
 
 }  // namespace
