@@ -9,6 +9,10 @@
 cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf, const evorec_job* jobs,
                                 float* partial, float tau2, int visibility, const float* viewpoint,
                                 cudaStream_t stream);
+/// evorec_field_tex: evorec_field with lookups through texs[job.pad[0]] (3-D float textures).
+cudaError_t EvorecLaunchFieldTex(int njobs, int chunks, const float* buf, const evorec_job* jobs,
+                                 const unsigned long long* texs, float* partial, float tau2, int visibility,
+                                 const float* viewpoint, cudaStream_t stream);
 /// evorec_reduce: one thread per job, writes (fitness, inliers) pairs to result.
 cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
                                cudaStream_t stream);

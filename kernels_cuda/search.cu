@@ -11,6 +11,7 @@
 #include "search.cl"
 // clang-format on
 #include "search_launch.h"
+#include "tex_sample.cuh"
 
 #define EVOREC_ST(st)                                                                                       \
   st.cfg, st.coef, st.ref, st.lo, st.hi, st.per, st.x, st.v, st.pb, st.tr, st.pf, st.fi, st.cri, st.tfp,  \
@@ -40,21 +41,8 @@ cudaError_t EvorecSearchFused(int g, const float* buf, const evorec_job* tmpl, f
   return cudaGetLastError();
 }
 
-// Texture variant (CUDA only): the same launches, but each lookup is one tex3D with hardware
-// trilinear filtering (8-bit fractional weights, so values differ slightly from
-// evorec_field_sample); outside the grid it clamps to the box and adds the squared distance.
+// Texture variants (CUDA only): the same launches, each lookup one tex3D (tex_sample.cuh).
 // half_fields: the texels are 16-bit floats holding d^2 / voxel^2 (kept out of half's subnormals).
-static __device__ __forceinline__ float EvorecTexSample(cudaTextureObject_t tex, const evorec_job* job, int half_fields,
-                                                        float x, float y, float z) {
-  const float ih = job->inv_voxel, h = job->voxel;
-  const float ux = (x - job->origin[0]) * ih, uy = (y - job->origin[1]) * ih, uz = (z - job->origin[2]) * ih;
-  const float cx = evorec_clampf(ux, 0.0f, (float)(job->dims[0] - 1));
-  const float cy = evorec_clampf(uy, 0.0f, (float)(job->dims[1] - 1));
-  const float cz = evorec_clampf(uz, 0.0f, (float)(job->dims[2] - 1));
-  const float ex = (ux - cx) * h, ey = (uy - cy) * h, ez = (uz - cz) * h;
-  const float v = tex3D<float>(tex, cx + 0.5f, cy + 0.5f, cz + 0.5f);
-  return (half_fields ? v * (h * h) : v) + (ex * ex + ey * ey + ez * ez);
-}
 
 // Sum of texture lookups over chunk `chunk` of the target under particle p's pose.
 static __device__ __forceinline__ float EvorecTexChunk(const float* buf, const evorec_job* job, cudaTextureObject_t tex,
@@ -68,7 +56,7 @@ static __device__ __forceinline__ float EvorecTexChunk(const float* buf, const e
       const int b = 4 * (job->query_offset + i);
       float qx, qy, qz;
       evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx, &qy, &qz);
-      sum += EvorecTexSample(tex, job, half_fields, qx, qy, qz);
+      sum += EvorecTexSample(tex, job, half_fields ? job->voxel * job->voxel : 1.0f, qx, qy, qz);
     }
   }
   return sum;

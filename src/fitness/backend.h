@@ -39,6 +39,9 @@ struct BackendOptions {
   int threads = 0;           ///< CPU threads; 0 = all cores
   int device_index = 0;      ///< GPU / OpenCL device ordinal
   FieldBuild field_build = FieldBuild::kAuto;  ///< where fields are built
+  /// CUDA, field strategy: lookups through 3-D textures (hardware trilinear filtering with
+  /// 8-bit weights: the bound in tests/fitness/oracle.h widens by the voxel/512 it moves a point).
+  bool texture = false;
 };
 
 /// Geometry and size of a squared-distance field (all zero when the strategy builds none).

@@ -1,8 +1,9 @@
 // CUDA backend: the packed clouds and fields in one device buffer, jobs and results through
 // pinned host memory on one stream; every runtime call is checked and named in the error.
-#include <cuda_runtime_api.h>
+#include <cuda_runtime.h>
 
 #include <algorithm>
+#include <map>
 #include <sstream>
 
 #include "core/error.h"
@@ -80,7 +81,8 @@ class PinnedBuffer {
 
 class CudaBackend final : public BackendBase {
  public:
-  explicit CudaBackend(const BackendOptions& options) : BackendBase(options), device_(options.device_index) {
+  explicit CudaBackend(const BackendOptions& options)
+      : BackendBase(options), device_(options.device_index), texture_(options.texture) {
     Check(cudaSetDevice(device_), "cudaSetDevice");
     cudaDeviceProp prop{};
     Check(cudaGetDeviceProperties(&prop, device_), "cudaGetDeviceProperties");
@@ -88,18 +90,21 @@ class CudaBackend final : public BackendBase {
     Check(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking), "cudaStreamCreateWithFlags");
   }
   ~CudaBackend() override {
+    DropTextures();
     if (stream_) cudaStreamDestroy(stream_);
   }
   std::string name() const override { return "cuda"; }
   std::string device() const override { return name_; }
-  size_t DeviceBytes() const override { return static_buf_.bytes(); }
+  size_t DeviceBytes() const override { return static_buf_.bytes() + tex_bytes_; }
 
  protected:
   void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,
            std::vector<uint32_t>& inliers) override {
     Check(cudaSetDevice(device_), "cudaSetDevice");
-    Upload();
-    for (const Layout::PendingField& f : layout_.TakePendingFields()) {
+    if (Upload()) DropTextures();
+    const std::vector<Layout::PendingField> pending = layout_.TakePendingFields();
+    if (!pending.empty()) DropTextures();
+    for (const Layout::PendingField& f : pending) {
       LaunchCheck(FaultHit("kernel_launch") ? cudaErrorLaunchFailure
                                             : EvorecLaunchFieldBuild(static_buf_.as<float>(), static_cast<int>(f.points / 4),
                                                                      f.count, static_cast<int>(f.field), f.info.dims,
@@ -118,14 +123,21 @@ class CudaBackend final : public BackendBase {
       }
       auto* host_jobs = static_cast<evorec_job*>(pinned_jobs_.Reserve(n * sizeof(evorec_job)));
       std::copy(jobs.begin() + done, jobs.begin() + done + n, host_jobs);
+      const bool tex = texture_ && p.field;
+      if (tex) {
+        for (size_t i = 0; i < n; ++i) host_jobs[i].pad[0] = TextureFor(host_jobs[i]);
+      }
       Check(cudaMemcpyAsync(jobs_buf_.as<void>(), host_jobs, n * sizeof(evorec_job), cudaMemcpyHostToDevice, stream_),
             "cudaMemcpyAsync (jobs)");
-      const char* kernel = p.field ? "evorec_field" : "evorec_exact";
-      cudaError_t e = FaultHit("kernel_launch")
-                          ? cudaErrorLaunchFailure
-                          : EvorecLaunchFitness(p.field, static_cast<int>(n), chunks, static_buf_.as<float>(),
-                                                jobs_buf_.as<evorec_job>(), partial_buf_.as<float>(), p.tau2,
-                                                p.visibility, p.viewpoint, stream_);
+      const char* kernel = tex ? "evorec_field_tex" : p.field ? "evorec_field" : "evorec_exact";
+      cudaError_t e = FaultHit("kernel_launch") ? cudaErrorLaunchFailure
+                      : tex ? EvorecLaunchFieldTex(static_cast<int>(n), chunks, static_buf_.as<float>(),
+                                                   jobs_buf_.as<evorec_job>(), tex_handles_.as<unsigned long long>(),
+                                                   partial_buf_.as<float>(), p.tau2, p.visibility, p.viewpoint,
+                                                   stream_)
+                            : EvorecLaunchFitness(p.field, static_cast<int>(n), chunks, static_buf_.as<float>(),
+                                                  jobs_buf_.as<evorec_job>(), partial_buf_.as<float>(), p.tau2,
+                                                  p.visibility, p.viewpoint, stream_);
       LaunchCheck(e, kernel);
       LaunchCheck(EvorecLaunchReduce(partial_buf_.as<float>(), chunks, static_cast<int>(n), p.empty_value,
                                      result_buf_.as<float>(), stream_),
@@ -155,10 +167,11 @@ class CudaBackend final : public BackendBase {
                                     cudaGetErrorName(e) + " (" + cudaGetErrorString(e) + ")");
     }
   }
-  void Upload() {
+  /// True when anything was copied (textures made from the buffer are then stale).
+  bool Upload() {
     const std::vector<float>& data = layout_.data();
     size_t from = layout_.dirty_from();
-    if (from >= data.size() && static_buf_.bytes() > 0) return;
+    if (from >= data.size() && static_buf_.bytes() > 0) return false;
     size_t bytes = data.size() * sizeof(float);
     if (bytes > static_buf_.bytes()) {
       if (!static_buf_.Allocate(bytes + bytes / 2) && !static_buf_.Allocate(bytes)) {
@@ -176,6 +189,63 @@ class CudaBackend final : public BackendBase {
                      cudaMemcpyHostToDevice),
           "cudaMemcpy (clouds and fields)");
     layout_.MarkUploaded();
+    return true;
+  }
+
+  // Fields larger than this keep the buffer lookups (a texture would double their memory).
+  static constexpr size_t kMaxTextureBytes = size_t(256) << 20;
+
+  /// The texture index of a job's field (made from the device buffer on first use), or -1.
+  int TextureFor(const evorec_job& job) {
+    if (job.field_offset < 0) return -1;
+    auto it = tex_index_.find(job.field_offset);
+    if (it != tex_index_.end()) return it->second;
+    const size_t n = size_t(job.dims[0]) * job.dims[1] * job.dims[2];
+    int index = -1;
+    if (n * sizeof(float) <= kMaxTextureBytes) {
+      const cudaExtent ext = make_cudaExtent(job.dims[0], job.dims[1], job.dims[2]);
+      const cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
+      cudaArray_t array = nullptr;
+      Check(cudaMalloc3DArray(&array, &fmt, ext), "cudaMalloc3DArray (field texture)");
+      arrays_.push_back(array);
+      cudaMemcpy3DParms copy{};
+      copy.srcPtr = make_cudaPitchedPtr(static_buf_.as<float>() + job.field_offset, job.dims[0] * sizeof(float),
+                                        job.dims[0], job.dims[1]);
+      copy.dstArray = array;
+      copy.extent = ext;
+      copy.kind = cudaMemcpyDeviceToDevice;
+      Check(cudaMemcpy3DAsync(&copy, stream_), "cudaMemcpy3DAsync (field texture)");
+      cudaResourceDesc res{};
+      res.resType = cudaResourceTypeArray;
+      res.res.array.array = array;
+      cudaTextureDesc td{};
+      td.addressMode[0] = td.addressMode[1] = td.addressMode[2] = cudaAddressModeClamp;
+      td.filterMode = cudaFilterModeLinear;
+      td.readMode = cudaReadModeElementType;
+      cudaTextureObject_t t = 0;
+      Check(cudaCreateTextureObject(&t, &res, &td, nullptr), "cudaCreateTextureObject");
+      index = static_cast<int>(texs_.size());
+      texs_.push_back(t);
+      tex_bytes_ += n * sizeof(float);
+      if (!tex_handles_.Allocate(texs_.size() * sizeof(cudaTextureObject_t))) {
+        Fail(ExitCode::kTempFail, "CUDA: out of device memory for the field texture handles on " + name_);
+      }
+      Check(cudaMemcpyAsync(tex_handles_.as<void>(), texs_.data(), texs_.size() * sizeof(cudaTextureObject_t),
+                            cudaMemcpyHostToDevice, stream_),
+            "cudaMemcpyAsync (texture handles)");
+      Check(cudaStreamSynchronize(stream_), "cudaStreamSynchronize (field texture)");
+    }
+    tex_index_[job.field_offset] = index;
+    return index;
+  }
+  void DropTextures() {
+    if (!tex_index_.empty()) cudaStreamSynchronize(stream_);
+    for (cudaTextureObject_t t : texs_) cudaDestroyTextureObject(t);
+    for (cudaArray_t a : arrays_) cudaFreeArray(a);
+    texs_.clear();
+    arrays_.clear();
+    tex_index_.clear();
+    tex_bytes_ = 0;
   }
   bool Scratch(size_t n, int chunks) {
     size_t jb = n * sizeof(evorec_job), pb = n * chunks * EVOREC_PARTIAL * sizeof(float), rb = 2 * n * sizeof(float);
@@ -187,7 +257,12 @@ class CudaBackend final : public BackendBase {
   std::string name_;
   cudaStream_t stream_ = nullptr;
   size_t batch_ = size_t(1) << 20;
-  DeviceBuffer static_buf_, jobs_buf_, partial_buf_, result_buf_;
+  DeviceBuffer static_buf_, jobs_buf_, partial_buf_, result_buf_, tex_handles_;
+  bool texture_ = false;
+  std::map<int, int> tex_index_;  ///< field offset -> index into texs_ (-1: too large)
+  std::vector<cudaTextureObject_t> texs_;
+  std::vector<cudaArray_t> arrays_;
+  size_t tex_bytes_ = 0;
   PinnedBuffer pinned_jobs_, pinned_out_;
 };
 

@@ -18,12 +18,13 @@ struct Param {
   BackendKind kind;
   Strategy strategy;
   FieldBuild build = FieldBuild::kAuto;
+  bool texture = false;  // CUDA field lookups through 3-D textures
 };
 
 std::string ParamName(const ::testing::TestParamInfo<Param>& info) {
   const char* k = info.param.kind == BackendKind::kCpu ? "cpu" : info.param.kind == BackendKind::kOpenCL ? "opencl" : "cuda";
   return std::string(k) + (info.param.strategy == Strategy::kExact ? "_exact" : "_field") +
-         (info.param.build == FieldBuild::kDevice ? "_devicebuilt" : "");
+         (info.param.build == FieldBuild::kDevice ? "_devicebuilt" : "") + (info.param.texture ? "_texture" : "");
 }
 
 class FitnessTest : public ::testing::TestWithParam<Param> {
@@ -32,6 +33,7 @@ class FitnessTest : public ::testing::TestWithParam<Param> {
     options_.kind = GetParam().kind;
     options_.strategy = GetParam().strategy;
     options_.field_build = GetParam().build;
+    options_.texture = GetParam().texture;
     try {
       backend_ = CreateBackend(options_);
     } catch (const Error& e) {
@@ -109,7 +111,7 @@ TEST_P(FitnessTest, TargetCentricMatchesOracle) {
     double lo = 0, hi = 0, exact = 0;
     for (const auto& p : target_.points) {
       Eigen::Vector3d x = m.R.transpose() * (p.cast<double>() - m.t);
-      Slack s = FieldSlack(x, cloud, info);
+      Slack s = FieldSlack(x, cloud, info, GetParam().texture);
       lo += s.lower;
       hi += s.upper;
       exact += s.exact;
@@ -162,7 +164,7 @@ TEST_P(FitnessTest, ReferenceCentricMatchesOracleWithInliersAndVisibility) {
           if (std::abs(dot) < 1e-4 * (v - x).norm()) edge = true;
           if (dot <= 0) continue;
         }
-        Slack s = FieldSlack(x, scene, info);
+        Slack s = FieldSlack(x, scene, info, GetParam().texture);
         ++visible;
         sum += std::min(s.exact, tau2);
         lo += s.lower;
@@ -268,7 +270,7 @@ TEST_P(FitnessTest, EdgeCases) {
       EXPECT_NEAR(fitness[0], want, 1e-5 * want + 1e-12);
       return;
     }
-    Slack s = FieldSlack(t.points[0].cast<double>(), Widen(one), backend_->ReferenceField(0));
+    Slack s = FieldSlack(t.points[0].cast<double>(), Widen(one), backend_->ReferenceField(0), GetParam().texture);
     EXPECT_GE(fitness[0], s.exact + s.lower);
     EXPECT_LE(fitness[0], s.exact + s.upper);
   };
@@ -300,6 +302,7 @@ std::vector<Param> AllParams() {
   }
   // Fields computed by the kernel instead of the host's kd-tree (a GPU's default; forced on PoCL).
   p.push_back({BackendKind::kOpenCL, Strategy::kField, FieldBuild::kDevice});
+  p.push_back({BackendKind::kCuda, Strategy::kField, FieldBuild::kAuto, true});
   return p;
 }
 

@@ -148,11 +148,15 @@ inline RefResult ReferenceCentric(const Cloud& reference, const Cloud& scene, co
 ///  lower: d is 1-Lipschitz, |c_i - c| <= sqrt(3) h, so g(c_i) >= g(c) - 2 sqrt(3) h d(c);
 ///         g(x) <= (e + d(c))^2. Hence f - g >= -2 d(c) (sqrt(3) h + e).
 /// Both sides get a float-rounding allowance of 1e-5 (g + h^2).
+/// texture (CUDA's hardware trilinear filtering, 8 fractional bits per weight): the value is I at
+///  a point c' within dl = sqrt(3) h / 512 of c, so with d(c') <= d(c) + dl and
+///  g(c') in [g(c) - 2 d(c) dl, (d(c) + dl)^2] the upper side grows by 2 d(c) dl + dl^2 and the
+///  lower side by -(2 d(c) dl + 2 sqrt(3) h dl).
 struct Slack {
   double lower = 0, upper = 0, exact = 0;
 };
 inline Slack FieldSlack(const Eigen::Vector3d& x, const std::vector<Eigen::Vector3d>& cloud,
-                        const FieldInfo& f) {
+                        const FieldInfo& f, bool texture = false) {
   Eigen::Vector3d c;
   for (int i = 0; i < 3; ++i) {
     double lo = f.origin[i], hi = f.origin[i] + (f.dims[i] - 1) * static_cast<double>(f.voxel);
@@ -164,6 +168,11 @@ inline Slack FieldSlack(const Eigen::Vector3d& x, const std::vector<Eigen::Vecto
   double eps = 1e-5 * (s.exact + h * h);
   s.upper = 0.75 * h * h + eps;
   s.lower = -2 * dc * (std::sqrt(3.0) * h + e) - eps;
+  if (texture) {
+    const double dl = std::sqrt(3.0) * h / 512;
+    s.upper += 2 * dc * dl + dl * dl;
+    s.lower -= 2 * dc * dl + 2 * std::sqrt(3.0) * h * dl;
+  }
   return s;
 }
 

@@ -24,6 +24,9 @@ Table MakeFitnessTable();
 #ifdef EVOREC_BENCH_RESIDENT
 Table MakeResidentTable();  ///< bench_resident.cpp: host loop vs device loop (src/resident)
 #endif
+#ifdef EVOREC_BENCH_RECOGNIZE
+Table MakeRecognizeTable();  ///< bench_recognize.cpp: recognition latency and success
+#endif
 
 inline double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();

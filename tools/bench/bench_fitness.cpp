@@ -23,7 +23,7 @@ using fitness::Strategy;
 
 struct Options {
   std::vector<std::string> backends = {"cpu", "opencl", "cuda"};
-  std::vector<std::string> strategies = {"exact", "field"};
+  std::vector<std::string> strategies = {"exact", "field", "field-tex"};
   std::vector<int> sizes = {1000, 4000, 16000};
   std::vector<int> batches = {24, 240, 4096};
   double budget = 1.0;  // seconds per measured case before extrapolating from a subset
@@ -46,8 +46,9 @@ BackendKind Kind(const std::string& s) {
   Fail(ExitCode::kUsage, "evorec-bench: --backends expects cpu, opencl or cuda, got '" + s + "'");
 }
 
-std::unique_ptr<Backend> Make(const std::string& kind, Strategy s, int threads, float voxel) {
+std::unique_ptr<Backend> Make(const std::string& kind, Strategy s, int threads, float voxel, bool texture = false) {
   BackendOptions o;
+  o.texture = texture;
   o.kind = Kind(kind);
   o.strategy = s;
   o.threads = threads;
@@ -175,11 +176,13 @@ void ThroughputTables(const Options& o, const std::vector<std::string>& backends
   }
   for (const std::string& bk : backends) {
     for (const std::string& st : o.strategies) {
-      Strategy s = st == "field" ? Strategy::kField : Strategy::kExact;
+      const bool tex = st == "field-tex";
+      if (tex && bk != "cuda") continue;
+      Strategy s = st == "exact" ? Strategy::kExact : Strategy::kField;
       std::string device;
       std::ostringstream rows;
       for (int n : o.sizes) {
-        auto b = Make(bk, s, o.threads, o.voxel);
+        auto b = Make(bk, s, o.threads, o.voxel, tex);
         device = b->device();
         b->AddReference(clouds[n].first);
         b->SetTarget(clouds[n].second);
@@ -230,10 +233,10 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
     double one_call = 0, cpu = 0;
     bool one_call_est = false;
   };
-  auto run = [&](const std::string& bk, Strategy s, int threads) {
+  auto run = [&](const std::string& bk, Strategy s, int threads, bool tex = false) {
     Row r;
-    auto b = Make(bk, s, threads, o.voxel);
-    r.name = bk + " / " + (s == Strategy::kField ? "field" : "exact") + " on " + b->device();
+    auto b = Make(bk, s, threads, o.voxel, tex);
+    r.name = bk + " / " + (tex ? "field-tex" : s == Strategy::kField ? "field" : "exact") + " on " + b->device();
     double t0 = Now();
     for (const Cloud& c : refs) b->AddReference(c);
     b->SetTarget(target);
@@ -269,7 +272,10 @@ void PaperWorkload(const Options& o, const std::vector<std::string>& backends) {
     rows.push_back(base);
   }
   for (const std::string& bk : backends) {
-    for (const std::string& st : o.strategies) rows.push_back(run(bk, st == "field" ? Strategy::kField : Strategy::kExact, o.threads));
+    for (const std::string& st : o.strategies) {
+      if (st == "field-tex" && bk != "cuda") continue;
+      rows.push_back(run(bk, st == "exact" ? Strategy::kExact : Strategy::kField, o.threads, st == "field-tex"));
+    }
   }
   std::printf("\n### Paper workload: %d references x %d particles x %d generations (~4k points each, %d poses per call)\n"
               "(process CPU s: CPU time of all threads during the 90 calls; on a shared machine wall time / CPU time\n"
@@ -336,7 +342,7 @@ Table MakeFitnessTable() {
   return {"fitness", [options](CLI::App& sub, bool& quick) -> TableRunner {
             Options& o = *options;
             sub.add_option("--backends", o.backends, "backends to time (cpu, opencl, cuda)")->delimiter(',');
-            sub.add_option("--strategies", o.strategies, "exact, field")->delimiter(',');
+            sub.add_option("--strategies", o.strategies, "exact, field, field-tex (CUDA: field through 3-D textures)")->delimiter(',');
             sub.add_option("--sizes", o.sizes, "points per cloud (N_T = N_R)")->delimiter(',');
             sub.add_option("--batches", o.batches, "poses per call")->delimiter(',');
             sub.add_option("--budget", o.budget, "seconds per case before extrapolating from a subset");

@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
 #ifdef EVOREC_BENCH_RESIDENT
   tables.push_back(MakeResidentTable());
 #endif
+#ifdef EVOREC_BENCH_RECOGNIZE
+  tables.push_back(MakeRecognizeTable());
+#endif
   std::vector<std::pair<CLI::App*, TableRunner>> runners;
   for (Table& t : tables) {
     CLI::App* sub = app.add_subcommand(t.name, "the " + t.name + " table");
