@@ -1,4 +1,4 @@
-add_library(evorec_recognize recognizer.cpp icp.cpp)
+add_library(evorec_recognize recognizer.cpp icp.cpp closest_grid.cpp)
 target_link_libraries(evorec_recognize PUBLIC evorec_core evorec_io evorec_fitness evorec_optim)
 evorec_target(evorec_recognize)
 # The device loop (RecognizerOptions::device_loop), when the resident layer is built.

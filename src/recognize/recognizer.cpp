@@ -85,6 +85,8 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     ref.points = Subsample(centred.points, options_.max_reference_points);
     ref.index = std::make_shared<const NearestIndex>(ref.points);
     ref.axes = PrincipalAxes(ref.points);
+    if (options_.refine && options_.multistart_step_deg > 0)
+      ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, m.diameter / 50.0, 0.15 * m.diameter);
     Cloud upload;
     upload.points = ref.points;
     backend_.AddReference(upload);
@@ -200,13 +202,34 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     centred_pose[r] = optim::DecodeRigid(best->best_x);
   }
 
+  // Multi-start refinement of every reference on grid pairs (cheap): the search's restarts and
+  // its best pose turned about the principal axes, so a reference whose body fits with a handle
+  // or spout turned away (a basin ICP cannot leave) still gets its true pose.
+  t0 = std::chrono::steady_clock::now();
+  const bool usable = result.status != optim::Status::kInterrupted;
+  if (options_.refine && options_.multistart_step_deg > 0 && usable) {
+    MultiStartOptions mo;
+    mo.exact = false;
+    for (int r = 0; r < n_refs; ++r) {
+      const Reference& ref = references_[r];
+      if (!ref.grid) continue;
+      const Pose base = GridIcp(*ref.grid, ref.points, centred.points, centred_pose[r]).pose;
+      std::vector<Pose> starts = {base};
+      for (int s = 0; s < swarms; ++s)
+        starts.push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
+      const std::vector<Pose> turned =
+          RotatedStarts(base, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
+      starts.insert(starts.end(), turned.begin(), turned.end());
+      centred_pose[r] = MultiStartIcp(*ref.index, *ref.grid, ref.points, centred.points, starts, mo).pose;
+    }
+  }
+
   // Rank on the exact fitness (the search may have used the field's approximation), then ICP
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
   // reference that merely converged better.
-  t0 = std::chrono::steady_clock::now();
   for (int r = 0; r < n_refs; ++r)
     cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
-  if (options_.refine && result.status != optim::Status::kInterrupted) {
+  if (options_.refine && usable) {
     std::vector<int> order(n_refs);
     for (int i = 0; i < n_refs; ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
@@ -214,19 +237,8 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
     for (int i = 0; i < k; ++i) {
       const int r = order[i];
-      const Reference& ref = references_[r];
-      IcpResult icp = RefineIcp(*ref.index, ref.points, centred.points, centred_pose[r]);
-      if (options_.multistart_step_deg > 0) {
-        // Other basins: every swarm's best, and the refined pose turned about the principal axes.
-        std::vector<Pose> starts;
-        for (int s = 0; s < swarms; ++s)
-          starts.push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
-        const std::vector<Pose> turned =
-            RotatedStarts(icp.pose, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
-        starts.insert(starts.end(), turned.begin(), turned.end());
-        const IcpResult multi = MultiStartIcp(*ref.index, ref.points, centred.points, starts);
-        if (multi.fitness < icp.fitness) icp = multi;
-      }
+      const IcpResult icp = RefineIcp(*references_[r].index, references_[r].points, centred.points,
+                                      centred_pose[r]);
       centred_pose[r] = icp.pose;
       cands[r].fitness = icp.fitness;
       cands[r].refined = true;

@@ -12,6 +12,7 @@
 #include "fitness/backend.h"
 #include "io/model_db.h"
 #include "optim/optimizer.h"
+#include "recognize/closest_grid.h"
 
 namespace evorec::resident {
 class Engine;
@@ -34,6 +35,12 @@ struct RecognizerOptions {
   double max_range = 0.0;
   bool refine = true;               ///< ICP on the exact fitness after the search
   int refine_candidates = 3;        ///< top references (by exact fitness) refined before ranking
+  /// Multi-start refinement (with `refine`) before the ICP: for every reference, ICP from each
+  /// swarm's best pose and from the best one turned about the reference's principal axes by
+  /// every multiple of this angle (degrees; 0 = off), short runs on grid pairs over a target
+  /// subsample, then grid ICP on the whole target from the best three; the references are then
+  /// ranked by exact fitness and the `refine_candidates` best get the exact ICP.
+  double multistart_step_deg = 30.0;
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
   /// the field strategy and the search has no polish or time budget; else the host loop.
   bool device_loop = false;
@@ -81,7 +88,9 @@ class Recognizer {
     std::vector<Point> points;  ///< centred at the model centroid
     Eigen::Vector3d centroid;
     double diameter = 0;
+    Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes of `points`
     std::shared_ptr<const NearestIndex> index;  ///< over `points`, for exact fitness and ICP
+    std::shared_ptr<const ClosestPointGrid> grid;  ///< approximate pairs for the multi-start ICP
   };
   const io::ModelDatabase& db_;
   fitness::Backend& backend_;

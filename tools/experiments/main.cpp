@@ -39,6 +39,8 @@ struct Plan {
   double field_voxel = 0;   ///< 0 = default; quick: coarse fields build in a fraction of the time
   int first_rep = 0;        ///< recognition: first repetition (to extend an earlier run's seeds)
   double minutes = 0;       ///< time box of the whole run (0 = none), shared by the experiments
+  std::set<std::string> configs = {"paper", "evorec"};  ///< recognition: configurations to run
+  std::set<std::string> conditions;  ///< recognition: condition labels to run (empty = all)
 };
 
 /// Share of the time box per experiment: recognition among ten references costs the most.
@@ -160,10 +162,14 @@ std::vector<Job> Recognition(const Plan& p, int n_models) {
     j.max_target_points = p.recognition_points;
     j.target_seed = 100000 + uint64_t(r) * 100 + uint64_t(model);
     if (config == "evorec") {
+      // evorec recognize's defaults: the search sees the subsample, ranking and ICP 4000 points.
       j.swarms = p.swarms;
       j.refine = true;
+      j.max_target_points = 4000;
+      j.search_target_points = p.recognition_points;
     }
     Degrade(j, noise, occlusion);
+    if (!p.configs.count(config) || (!p.conditions.empty() && !p.conditions.count(j.condition))) return;
     jobs.push_back(j);
   };
   // Per repetition: the evolutionary runs of every object first, then the (10x dearer) FPFH
@@ -218,6 +224,11 @@ int Main(int argc, char** argv) {
   app.add_option("--first-rep", plan.first_rep,
                  "recognition: first repetition index (extends an earlier run with new seeds)")
       ->capture_default_str();
+  std::string configs = "paper,evorec", conditions;
+  app.add_option("--configs", configs, "recognition: configurations to run (paper = 1 swarm, no ICP; evorec = the "
+                 "recognize defaults)")->capture_default_str();
+  app.add_option("--conditions", conditions,
+                 "recognition: comma-separated condition labels to run, e.g. clean,noise0.01,occlusion0.6 (empty = all)");
   app.add_option("--only", only, "comma-separated experiments to run")->capture_default_str();
   app.add_option("--methods", methods, "comma-separated methods (fpfh-prerejective is extra)")
       ->capture_default_str();
@@ -251,6 +262,17 @@ int Main(int argc, char** argv) {
 #endif
     plan.methods.push_back(m);
   }
+  auto split = [](const std::string& text) {
+    std::set<std::string> out;
+    std::stringstream ss(text);
+    for (std::string e; std::getline(ss, e, ',');)
+      if (!e.empty()) out.insert(e);
+    return out;
+  };
+  plan.configs = split(configs);
+  for (const auto& c : plan.configs)
+    if (c != "paper" && c != "evorec") Fail(ExitCode::kUsage, "--configs: '" + c + "' is unknown; expected paper or evorec");
+  plan.conditions = split(conditions);
   std::set<std::string> selected;
   std::stringstream os(only);
   for (std::string e; std::getline(os, e, ',');) {
@@ -283,6 +305,8 @@ int Main(int argc, char** argv) {
   meta["minutes"] = plan.minutes;
   meta["first_rep"] = plan.first_rep;
   meta["recognition_points"] = plan.recognition_points;
+  meta["configs"] = plan.configs;
+  meta["conditions"] = plan.conditions;
   const auto run_start = std::chrono::steady_clock::now();
   double total_share = 0, cumulative_share = 0;
   for (const auto& e : selected) total_share += Share(e);

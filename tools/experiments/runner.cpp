@@ -16,6 +16,7 @@
 #include "core/metrics.h"
 #include "fitness/backend.h"
 #include "io/cloud_io.h"
+#include "recognize/icp.h"
 #include "recognize/recognizer.h"
 #include "scene/models.h"
 #ifdef EVOREC_HAVE_PCL
@@ -99,7 +100,7 @@ namespace {
 
 std::string EngineKey(const Job& j) {
   return (j.all_references ? std::string("all") : std::to_string(j.model)) + "|" + j.method + "|" +
-         std::to_string(j.max_target_points) + "|" + std::to_string(j.field_voxel) + "|" +
+         std::to_string(j.max_target_points) + "|" + std::to_string(j.search_target_points) + "|" + std::to_string(j.field_voxel) + "|" +
          std::to_string(j.generations) + "|" + std::to_string(j.particles) + "|" +
          std::to_string(j.swarms) + "|" + (j.refine ? "icp" : "none");
 }
@@ -146,6 +147,10 @@ class Worker {
     const bool pose_ok = (row.re_deg < kSuccessReDeg && row.te_m < kSuccessTeM) ||
                          (m.symmetric && row.adds_m < kSuccessAddsFraction * m.diameter);
     row.pose_ok = row.correct && pose_ok;
+    // The objective at the truth, over the recognizer's subsample of the target.
+    const NearestIndex index(m.cloud.points);
+    row.truth_fitness = recognize::TargetCentricFitness(
+        index, recognize::Subsample(target.cloud.points, job.max_target_points), truth);
     return row;
   }
 
@@ -189,6 +194,7 @@ class Worker {
     ro.swarms = job.swarms;
     ro.refine = job.refine;
     ro.max_target_points = job.max_target_points;
+    ro.search_target_points = job.search_target_points > 0 ? job.search_target_points : job.max_target_points;
     e->recognizer = std::make_unique<recognize::Recognizer>(e->db, *e->backend, ro);
     WarmUp(*e->backend, int(e->db.models.size()));
     return *engines_.emplace(key, std::move(e)).first->second;
@@ -311,7 +317,7 @@ std::vector<Row> RunJobs(const ModelSet& models, const std::vector<Job>& jobs, i
 std::string CsvHeader() {
   return "experiment,method,config,condition,noise_m,occlusion,budget,target_seed,search_seed,model,"
          "recognized,correct,re_deg,re_raw_deg,te_m,add_m,adds_m,diameter_m,symmetric,pose_ok,fitness,time_ms,"
-         "generations,status";
+         "generations,status,truth_fitness";
 }
 
 std::string CsvLine(const Row& r) {
@@ -322,7 +328,7 @@ std::string CsvLine(const Row& r) {
          (r.correct ? "1" : "0") + "," + Num(r.re_deg) + "," + Num(r.re_raw_deg) + "," + Num(r.te_m) + "," + Num(r.add_m) + "," +
          Num(r.adds_m) + "," + Num(r.diameter_m) + "," + (r.symmetric ? "1" : "0") + "," +
          (r.pose_ok ? "1" : "0") + "," + Num(r.fitness) + "," + Num(r.time_ms) + "," +
-         std::to_string(r.generations) + "," + r.status;
+         std::to_string(r.generations) + "," + r.status + "," + Num(r.truth_fitness);
 }
 
 }  // namespace evorec::experiments

@@ -35,6 +35,7 @@ struct Job {
   double budget = 0;        ///< the x value of fig4 (generations or hypotheses)
   size_t target_points = 4000;  ///< surface samples of the target before degradation
   size_t max_target_points = 4000;  ///< the recognizer subsamples the target to this
+  size_t search_target_points = 0;  ///< target points the search uses (0 = max_target_points)
   double field_voxel = 0;   ///< distance-field voxel (m); 0 = the backend's default
 };
 
@@ -50,6 +51,9 @@ struct Row {
   bool symmetric = false;
   bool pose_ok = false;  ///< RE < 5 deg and TE < 5 mm, or ADD-S < 0.1 d for symmetric models
   double fitness = 0;    ///< exact target-centric fitness of the winner (m^2)
+  /// Exact target-centric fitness of the true model at the true pose (m^2), over the same
+  /// subsample: above `fitness` with the wrong pose, the objective (not the search) failed.
+  double truth_fitness = 0;
   double time_ms = 0;    ///< the recognition call alone (target generation excluded)
   int generations = 0;
   std::string status = "ok";
