@@ -62,17 +62,52 @@ static __device__ __forceinline__ float EvorecTexChunk(const float* buf, const e
   return sum;
 }
 
+// Block sum by warp shuffles (one barrier) instead of the portable tree in shared memory.
+static __device__ __forceinline__ float EvorecWarpBlockSum(float* lsum, int lid, float v) {
+  for (int o = 16; o > 0; o >>= 1) v += __shfl_down_sync(0xffffffffu, v, o);
+  if ((lid & 31) == 0) lsum[lid >> 5] = v;
+  __syncthreads();
+  v = 0.0f;
+  if (lid == 0)
+    for (int w = 0; w < EVOREC_BLOCK / 32; ++w) v += lsum[w];
+  return v;
+}
+
+// Split evaluation through textures; a block covers `merge` consecutive chunks of one particle
+// (so large grids spend fewer block reductions per lookup), writing their sum into the first
+// chunk's partial and zeros into the others (the step sums them all).
 extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
     evorec_search_eval_tex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs, int half_fields,
-                           const int* cfg, const int* ref, const int* running, const float* pose, float* partial) {
-  __shared__ float lsum[EVOREC_BLOCK];
-  const int blk = blockIdx.x, lid = threadIdx.x;
+                           int merge, const int* cfg, const int* ref, const int* running, const float* pose,
+                           float* partial) {
+  __shared__ float lsum[EVOREC_BLOCK / 32];
+  const int lid = threadIdx.x;
   const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
-  const int p = blk / chunks, s = p / P;
+  const int groups = (chunks + merge - 1) / merge;
+  const int p = blockIdx.x / groups, c0 = (blockIdx.x - p * groups) * merge, s = p / P;
   if (!running[s]) return;
-  float sum = EvorecTexChunk(buf, tmpl + ref[s], texs[ref[s]], half_fields, pose + 12 * p, blk - p * chunks, lid);
-  sum = evorec_search_block_sum(lsum, lid, sum);
-  if (lid == 0) partial[blk] = sum;
+  const evorec_job* job = tmpl + ref[s];
+  const cudaTextureObject_t tex = texs[ref[s]];
+  const float scale = half_fields ? job->voxel * job->voxel : 1.0f;
+  const float4* pts = reinterpret_cast<const float4*>(buf) + job->query_offset;
+  float m[12];
+  for (int k = 0; k < 12; ++k) m[k] = pose[12 * p + k];
+  const int end = min((c0 + merge) * EVOREC_CHUNK, job->query_count);
+  float sum = 0.0f;
+  for (int base = c0 * EVOREC_CHUNK; base < end; base += EVOREC_CHUNK) {
+#pragma unroll
+    for (int k = 0; k < EVOREC_QPT; ++k) {
+      const int i = base + k * EVOREC_BLOCK + lid;
+      if (i < end) {
+        const float4 q = pts[i];
+        float qx, qy, qz;
+        evorec_transform(m, q.x, q.y, q.z, &qx, &qy, &qz);
+        sum += EvorecTexSample(tex, job, scale, qx, qy, qz);
+      }
+    }
+  }
+  sum = EvorecWarpBlockSum(lsum, lid, sum);
+  if (lid < merge && c0 + lid < chunks) partial[p * chunks + c0 + lid] = lid == 0 ? sum : 0.0f;
 }
 
 extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
@@ -103,9 +138,9 @@ extern "C" __global__ void __launch_bounds__(EVOREC_BLOCK)
 }
 
 cudaError_t EvorecSearchEvalTex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                                int half_fields, const EvorecSearchState& st, float* partial, int blocks,
+                                int half_fields, int merge, const EvorecSearchState& st, float* partial, int blocks,
                                 cudaStream_t stream) {
-  evorec_search_eval_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, tmpl, texs, half_fields, st.cfg, st.ref,
+  evorec_search_eval_tex<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, tmpl, texs, half_fields, merge, st.cfg, st.ref,
                                                               st.running, st.pose, partial);
   return cudaGetLastError();
 }

@@ -37,9 +37,10 @@ cudaError_t EvorecSearchFusedTex(int g, const float* buf, const evorec_job* tmpl
                                  int half_fields, float* partial, int* counter, const EvorecSearchState& st,
                                  int blocks, cudaStream_t stream);
 
-/// Field partials with lookups through 3-D textures (the split form of EvorecSearchFusedTex).
+/// Field partials with lookups through 3-D textures (the split form of EvorecSearchFusedTex); a
+/// block covers `merge` chunks of a particle, so blocks = particles x ceil(chunks / merge).
 cudaError_t EvorecSearchEvalTex(const float* buf, const evorec_job* tmpl, const unsigned long long* texs,
-                                int half_fields, const EvorecSearchState& st, float* partial, int blocks,
+                                int half_fields, int merge, const EvorecSearchState& st, float* partial, int blocks,
                                 cudaStream_t stream);
 
 /// Ceiling: threads x per_thread trilinear samples (evorec_field_sample, 8 loads each) at hashed

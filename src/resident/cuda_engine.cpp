@@ -346,7 +346,13 @@ class CudaEngine final : public EngineBase {
         Check(EvorecSearchFused(g, buf, tmpl, partial, counter, st, blocks, stream_), "kernel evorec_search_fused");
       } else {
         if (options_.texture) {
-          Check(EvorecSearchEvalTex(buf, tmpl, texs, options_.texture_half, st, partial, blocks, stream_),
+          // Merged chunks once a generation is many waves of blocks (the paper's single wave
+          // wants every thread it can get; the large workload wants fewer block reductions).
+          const int merge = options_.tex_merge > 0 ? options_.tex_merge
+                            : r.blocks() > 8 * size_t(wave_blocks_) ? 4 : 1;
+          const int groups = (r.chunks + merge - 1) / merge;
+          Check(EvorecSearchEvalTex(buf, tmpl, texs, options_.texture_half, merge, st, partial,
+                                    static_cast<int>(r.particles() * groups), stream_),
                 "kernel evorec_search_eval_tex");
         } else {
           Check(EvorecSearchEval(buf, tmpl, st, partial, blocks, stream_), "kernel evorec_search_eval");

@@ -284,14 +284,16 @@ TEST_P(ResidentTest, RecognizesTheTransformedCopy) {
 
 TEST_P(ResidentTest, TextureLookupsFindThePoseToo) {
   if (GetParam() != DeviceKind::kCuda) GTEST_SKIP() << "3-D textures are the CUDA engine's option";
-  for (int variant = 0; variant < 4; ++variant) {
+  // fused / split x float / half, then split half with 2 and 3 chunks per eval block
+  for (int variant = 0; variant < 6; ++variant) {
   SCOPED_TRACE(variant);
   EngineOptions o;
   o.kind = DeviceKind::kCuda;
   o.field_voxel = kVoxel;
   o.texture = true;
   o.texture_half = variant >= 2;
-  o.launch = variant % 2 ? EngineOptions::Launch::kSplit : EngineOptions::Launch::kFused;
+  o.launch = variant % 2 || variant >= 4 ? EngineOptions::Launch::kSplit : EngineOptions::Launch::kFused;
+  o.tex_merge = variant >= 4 ? variant - 2 : 0;
   auto e = CreateEngine(o);
   for (const Cloud& r : scenario_.refs) e->AddReference(r);
   e->SetTarget(scenario_.target);

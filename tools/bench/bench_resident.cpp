@@ -123,6 +123,13 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
           o.launch = L::kSplit;
           variants.push_back({std::string("split graph") + what, o});
         }
+        o.texture = o.texture_half = true;
+        o.launch = L::kSplit;
+        for (int merge : {1, 2, 8}) {  // auto is 1 on the paper workload, 4 on the large one
+          o.tex_merge = merge;
+          variants.push_back({"split graph texture half merge " + std::to_string(merge), o});
+        }
+        o.tex_merge = 0;
         o.texture = o.texture_half = false;
         o.launch = L::kAuto;
         o.graph = false;

@@ -3,6 +3,7 @@
 # it with `git ls-files -co --exclude-standard | tar -cT - | tar -x -C .snap`, then carry .snap and
 # .carry): a CUDA build without PCL/OpenCL, then the steps named in $STEPS:
 #   test      ctest of the whole build (CUDA tests run here, not in CI)
+#   unit      only test_fitness, test_resident and test_optim_cuda
 #   sanitize  compute-sanitizer memcheck (+leaks) and racecheck on the CUDA tests
 #   fitness   evorec-bench fitness (CUDA) and EVOREC_FIELD_QPT variants in $FIELD_QPT_VARIANTS
 #   resident  evorec-bench resident (host loop vs device loop, ceilings)
@@ -32,6 +33,12 @@ cmake --build $B -j16 > "$LOGS/build.log" 2>&1 || { grep -E "error|FAILED" -A5 "
 grep -E "warning" "$LOGS/build.log" | sort -u | head -10
 echo "== built in $(( $(date +%s) - start )) s"
 has() { [[ " $STEPS " == *" $1 "* ]]; }
+if has unit; then  # only the CUDA-carrying unit tests
+  for t in test_fitness test_resident test_optim_cuda; do
+    bin=$(find $B/tests -name $t -type f -perm -u+x | head -1)
+    [ -n "$bin" ] && timeout 120 "$bin" 2>&1 | grep -E "^\[  (PASSED|FAILED|SKIPPED) |Failure|error" | head -8
+  done
+fi
 if has test; then
   (cd $B && timeout 300 ctest -j12 --timeout 240 -E "experiments_quick|soak" > "$LOGS/ctest.log" 2>&1)
   echo "ctest rc $?"; grep -E "tests passed|tests failed|Failed|\*\*\*|Timeout" "$LOGS/ctest.log" | head -20
@@ -74,6 +81,7 @@ if has recognize; then
   timeout 300 $B/tools/bench/evorec-bench recognize $RECOGNIZE_ARGS 2>&1 | tee "$LOGS/recognize.md"
 fi
 if has detect; then
+  cmake --build $B -j16 --target detect_experiment > "$LOGS/build-detect.log" 2>&1 || tail "$LOGS/build-detect.log"
   echo "== detect: ${DETECT_SCENES:-8} scenes of 3-8 objects, 4000 samples per instance (cuda)"
   timeout 200 $B/tests/detect/detect_experiment ${DETECT_SCENES:-8} cuda 4000 3 8 2>&1 | tee "$LOGS/detect.log" | tail -n 2
   echo "== detect: 5 objects, 6000 samples per instance (~50k points, cuda)"
