@@ -1,5 +1,6 @@
 // `evorec info FILE`: what a cloud or mesh file holds (format, points, fields, faces, bounds,
 // NaN/Inf counts, dense flag, organized size), as text or, with --json, as JSON on stdout.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -13,10 +14,15 @@ namespace {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// Six significant digits, but a tenth of a millimetre for coordinates far from zero (1e6 m).
 std::string Text(const Eigen::Vector3d& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
-  return buf;
+  std::string s = "[";
+  for (int i = 0; i < 3; ++i) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, std::abs(v[i]) >= kLargeCoordinate ? "%.4f" : "%.6g", v[i]);
+    s += (i ? ", " : "") + std::string(buf);
+  }
+  return s + "]";
 }
 
 nlohmann::json InfoJson(const std::string& file, const io::FileContents& c) {

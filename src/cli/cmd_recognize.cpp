@@ -100,7 +100,9 @@ Outcome RunFpfh(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud
     recognize::Candidate k;
     k.model = c.name;
     k.model_index = int(c.index);
+    // FPFH aligned the points as stored (relative to each cloud's origin): back to file frames.
     k.pose = c.result.pose;
+    k.pose.t += target.origin - k.pose.R * db.models[c.index].cloud.origin;
     k.fitness = c.result.fitness;
     k.rmse = std::sqrt(c.result.fitness);
     k.inlier_fraction = k.score = c.result.inlier_fraction;
@@ -204,9 +206,9 @@ int Run(const RecognizeArgs& a) {
   const std::vector<std::string> inputs = {a.target, a.models};
   if (!a.save_aligned.empty()) {
     const io::Model& m = db.models[size_t(best.model_index)];
-    Cloud aligned;
-    for (const Point& p : m.cloud.points)
-      aligned.points.push_back((best.pose * p.cast<double>()).cast<float>());
+    std::vector<Eigen::Vector3d> posed(m.cloud.size());  // in double: far scenes stay exact
+    for (size_t i = 0; i < m.cloud.size(); ++i) posed[i] = best.pose * Absolute(m.cloud, i);
+    const Cloud aligned = FromAbsolute(posed);
     for (const auto& in : inputs)
       if (io::SameFile(in, a.save_aligned))
         Fail(ExitCode::kCantCreate, "--save-aligned '" + a.save_aligned + "' is an input file");

@@ -49,9 +49,103 @@ double Diameter(const std::vector<Point>& points) {
   return best;
 }
 
+Eigen::Vector3d Centroid(const Cloud& cloud) {
+  return cloud.empty() ? cloud.origin : Eigen::Vector3d(cloud.origin + Centroid(cloud.points));
+}
+
+Bounds ComputeBounds(const Cloud& cloud) {
+  Bounds b = ComputeBounds(cloud.points);
+  b.min += cloud.origin;
+  b.max += cloud.origin;
+  return b;
+}
+
+namespace {
+// Per-axis median of the finite points (zero when there are none).
+template <typename Get>
+Eigen::Vector3d FiniteMedian(size_t n, Get get) {
+  Eigen::Vector3d median = Eigen::Vector3d::Zero();
+  std::vector<double> axis;
+  axis.reserve(n);
+  for (int a = 0; a < 3; ++a) {
+    axis.clear();
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = get(i);
+      if (p.array().isFinite().all()) axis.push_back(p[a]);
+    }
+    if (axis.empty()) return Eigen::Vector3d::Zero();
+    std::nth_element(axis.begin(), axis.begin() + long(axis.size() / 2), axis.end());
+    median[a] = axis[axis.size() / 2];
+  }
+  return median;
+}
+
+Eigen::Vector3d OriginNear(const Eigen::Vector3d& median) {
+  if (!(median.cwiseAbs().maxCoeff() > kLargeCoordinate)) return Eigen::Vector3d::Zero();
+  return Eigen::Vector3d(std::round(median.x()), std::round(median.y()), std::round(median.z()));
+}
+}  // namespace
+
+Eigen::Vector3d ChooseOrigin(const std::vector<Eigen::Vector3d>& points) {
+  return OriginNear(FiniteMedian(points.size(), [&](size_t i) { return points[i]; }));
+}
+
+namespace {
+// double -> float without undefined behaviour: beyond the float range gives +-inf.
+float Narrow(double d) {
+  constexpr double kMax = 3.4028234663852886e38;
+  return d > kMax ? INFINITY : d < -kMax ? -INFINITY : float(d);
+}
+
+void Shift(std::vector<Point>& points, const Eigen::Vector3d& delta) {
+  if (delta.isZero()) return;
+  for (Point& p : points)
+    for (int a = 0; a < 3; ++a) p[a] = Narrow(double(p[a]) + delta[a]);
+}
+}  // namespace
+
+Cloud FromAbsolute(const std::vector<Eigen::Vector3d>& points) {
+  Cloud out;
+  // Coordinates beyond the float range become +-inf like any float cloud's (and so cannot
+  // choose the origin).
+  out.origin = OriginNear(FiniteMedian(points.size(), [&](size_t i) {
+    const Eigen::Vector3d& p = points[i];
+    return p.cwiseAbs().maxCoeff() > 3.4028234663852886e38 ? Eigen::Vector3d::Constant(INFINITY) : p;
+  }));
+  out.points.resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double d = points[i][a];
+      out.points[i][a] = std::abs(d) > 3.4028234663852886e38 ? Narrow(d) : Narrow(d - out.origin[a]);
+    }
+  return out;
+}
+
+Cloud Rebased(const Cloud& cloud, const Eigen::Vector3d& origin) {
+  Cloud out = cloud;
+  Shift(out.points, cloud.origin - origin);
+  out.origin = origin;
+  return out;
+}
+
+Mesh Rebased(const Mesh& mesh, const Eigen::Vector3d& origin) {
+  Mesh out = mesh;
+  Shift(out.vertices, mesh.origin - origin);
+  out.origin = origin;
+  return out;
+}
+
+Cloud WithAutoOrigin(const Cloud& cloud) {
+  const Eigen::Vector3d origin = OriginNear(
+      FiniteMedian(cloud.size(), [&](size_t i) { return Absolute(cloud, i); }));
+  if (origin == cloud.origin) return cloud;
+  return Rebased(cloud, origin);
+}
+
 Cloud Translated(const Cloud& cloud, const Eigen::Vector3d& offset) {
   Cloud out = cloud;
-  for (Point& p : out.points) p = (p.cast<double>() - offset).cast<float>();
+  Shift(out.points, cloud.origin - offset);
+  out.origin.setZero();
   if (out.sensor_origin) *out.sensor_origin -= offset;
   return out;
 }

@@ -209,7 +209,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
   if (!s.empty()) {
     const bool user = o.max_range > 0;
     const double range = user ? o.max_range : 1000.0;
-    const size_t n = DropBeyondRange(s, user ? vp : MedianPoint(s.points), range);
+    const size_t n = DropBeyondRange(s, user ? vp : Eigen::Vector3d(s.origin + MedianPoint(s.points)), range);
     res.dropped_range = n;
     if (n)
       warn("dropped " + std::to_string(n) + " points farther than " + std::to_string(range) + " m " +
@@ -230,7 +230,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
   }
 
   // Working frame: the scene centred in double precision (scenes at 1e6 m stay exact in float).
-  const Eigen::Vector3d offset = Centroid(s.points);
+  const Eigen::Vector3d offset = Centroid(s);  // caller's frame (the scene's origin folded in)
   const Cloud local = Translated(s, offset);
   const Eigen::Vector3d vp_local = vp - offset;
   const double spacing = MedianSpacing(local.points);

@@ -17,6 +17,7 @@ namespace evorec::detect {
 Cloud Select(const Cloud& cloud, const std::vector<bool>& keep) {
   Cloud out;
   out.sensor_origin = cloud.sensor_origin;
+  out.origin = cloud.origin;
   const bool normals = cloud.has_normals();
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!keep[i]) continue;
@@ -29,8 +30,9 @@ Cloud Select(const Cloud& cloud, const std::vector<bool>& keep) {
 size_t DropBeyondRange(Cloud& cloud, const Eigen::Vector3d& origin, double max_range) {
   std::vector<bool> keep(cloud.size());
   size_t dropped = 0;
+  const Eigen::Vector3d centre = origin - cloud.origin;  // into the points' frame
   for (size_t i = 0; i < cloud.size(); ++i) {
-    keep[i] = (cloud.points[i].cast<double>() - origin).norm() <= max_range;
+    keep[i] = (cloud.points[i].cast<double>() - centre).norm() <= max_range;
     dropped += !keep[i];
   }
   if (dropped) cloud = Select(cloud, keep);
@@ -41,7 +43,7 @@ size_t CropBox(Cloud& cloud, const Bounds& box) {
   std::vector<bool> keep(cloud.size());
   size_t dropped = 0;
   for (size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d p = cloud.points[i].cast<double>();
+    const Eigen::Vector3d p = Absolute(cloud, i);
     keep[i] = (p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all();
     dropped += !keep[i];
   }
@@ -52,6 +54,7 @@ size_t CropBox(Cloud& cloud, const Bounds& box) {
 Cloud VoxelDownsample(const Cloud& cloud, double voxel, std::string* warning) {
   Cloud out;
   out.sensor_origin = cloud.sensor_origin;
+  out.origin = cloud.origin;
   if (cloud.empty() || !(voxel > 0.0) || !std::isfinite(voxel)) return cloud;
   const Bounds b = ComputeBounds(cloud.points);
   const double extent = b.Extent().maxCoeff();
@@ -246,7 +249,8 @@ void EstimateNormals(Cloud& cloud, int k, const std::optional<Eigen::Vector3d>& 
         if (v.allFinite() && v.norm() > 0.5) normal = v.normalized();
       }
     }
-    const Eigen::Vector3d towards = viewpoint ? Eigen::Vector3d(*viewpoint - p) : Eigen::Vector3d(p - centroid);
+    const Eigen::Vector3d towards =
+        viewpoint ? Eigen::Vector3d(*viewpoint - cloud.origin - p) : Eigen::Vector3d(p - centroid);
     if (normal.dot(towards) < 0) normal = -normal;
     cloud.normals[i] = normal.cast<float>();
   }

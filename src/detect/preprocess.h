@@ -12,9 +12,10 @@ namespace evorec::detect {
 
 /// Keeps the points (and normals) whose flag is true.
 Cloud Select(const Cloud& cloud, const std::vector<bool>& keep);
-/// Keeps points within `max_range` of `origin`; returns how many were dropped.
+/// Keeps points within `max_range` of `origin` (caller's frame: the cloud's origin folded in);
+/// returns how many were dropped.
 size_t DropBeyondRange(Cloud& cloud, const Eigen::Vector3d& origin, double max_range);
-/// Keeps points inside the axis-aligned box [min, max].
+/// Keeps points inside the axis-aligned box [min, max] (caller's frame).
 size_t CropBox(Cloud& cloud, const Bounds& box);
 
 /// One point per occupied voxel (the centroid of its points; normals averaged and normalised).

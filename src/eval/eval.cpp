@@ -59,7 +59,7 @@ ModelMap LoadEvalModels(const std::string& folder) {
   const io::ModelDatabase db = io::LoadModelDatabase(folder);
   ModelMap out;
   for (const io::Model& m : db.models)
-    out[m.name] = EvalModel{m.name, m.cloud.points, m.centroid, m.diameter, m.symmetric};
+    out[m.name] = EvalModel{m.name, m.cloud.points, m.centroid, m.diameter, m.symmetric, m.cloud.origin};
   return out;
 }
 
@@ -71,10 +71,14 @@ ObjectEval Compare(const Detection& est, const TruthObject& truth, const EvalMod
   e.detected_model = est.model;
   e.correct_model = est.model == truth.model;
   e.score = est.score;
+  // The poses act on model file coordinates, origin + point: fold the origin into them (in
+  // double) so the float points stay small and the metrics exact for models far from zero.
+  auto from_points = [&](const Pose& p) { return Pose{p.R, p.R * model.origin + p.t}; };
+  const Pose est_pose = from_points(est.pose), truth_pose = from_points(truth.pose);
   e.re_deg = RotationErrorDeg(est.pose, truth.pose);
-  e.te_m = TranslationError(est.pose, truth.pose, model.centroid);
-  e.add = Add(est.pose, truth.pose, model.points);
-  e.adds = AddS(est.pose, truth.pose, model.points);
+  e.te_m = TranslationError(est_pose, truth_pose, model.centroid - model.origin);
+  e.add = Add(est_pose, truth_pose, model.points);
+  e.adds = AddS(est_pose, truth_pose, model.points);
   e.diameter = model.diameter;
   e.add_rel = model.diameter > 0 ? e.add / model.diameter : 0.0;
   e.adds_rel = model.diameter > 0 ? e.adds / model.diameter : 0.0;

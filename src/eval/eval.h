@@ -16,10 +16,11 @@ namespace evorec::eval {
 /// What the metrics need to know about a model.
 struct EvalModel {
   std::string name;
-  std::vector<Point> points;  ///< model-frame samples used by ADD / ADD-S
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  std::vector<Point> points;  ///< model-frame samples used by ADD / ADD-S, relative to `origin`
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< model file frame
   double diameter = 0.0;
   bool symmetric = false;     ///< ADD-S decides success instead of ADD
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< model file frame position of points' zero
 };
 using ModelMap = std::map<std::string, EvalModel>;
 

@@ -57,7 +57,7 @@ void Summarize(FileContents* c) {
       ++info.inf_points;
       continue;
     }
-    const Eigen::Vector3d q = p.cast<double>();
+    const Eigen::Vector3d q = c->cloud.origin + p.cast<double>();
     if (first) info.bounds.min = info.bounds.max = q, first = false;
     info.bounds.min = info.bounds.min.cwiseMin(q);
     info.bounds.max = info.bounds.max.cwiseMax(q);
@@ -112,6 +112,9 @@ FileContents ParseBytes(const std::string& path, const std::string& data) {
     case Kind::kObj: c = DecodeObj(name, data); break;
     default: c = DecodeStl(name, data); break;
   }
+  // Decoders that read float coordinates leave the origin at zero: pick one now (exact, since a
+  // float far from zero minus a whole-metre origin is representable).
+  if (c.cloud.origin.isZero()) c.cloud = WithAutoOrigin(c.cloud);
   Summarize(&c);
   return c;
 }
@@ -127,6 +130,7 @@ Mesh ReadMesh(const std::string& path) {
   Mesh m;
   m.vertices = std::move(c.cloud.points);
   m.faces = std::move(c.faces);
+  m.origin = c.cloud.origin;
   return m;
 }
 
@@ -139,14 +143,14 @@ std::string EncodeCloud(const Cloud& cloud, Format format) {
     case Format::kPcdAscii:
     case Format::kPcdBinary:
     case Format::kPcdBinaryCompressed:
-      if (format == Format::kPcdBinaryCompressed && cloud.size() * 24 > 0xFFFFFFFFull)
+      if (format == Format::kPcdBinaryCompressed && cloud.size() * 36 > 0xFFFFFFFFull)
         Fail(ExitCode::kUsage, "cloud too large for PCD binary_compressed (4 GB limit); use binary");
       return EncodePcd(cloud, format);
     case Format::kPlyAscii:
     case Format::kPlyBinaryLE:
-    case Format::kPlyBinaryBE: return EncodePly(cloud.points, cloud.normals, {}, format);
+    case Format::kPlyBinaryBE: return EncodePly(cloud.points, cloud.normals, {}, format, cloud.origin);
     case Format::kXyz: return EncodeXyz(cloud);
-    case Format::kObj: return EncodeObj(Mesh{cloud.points, {}});
+    case Format::kObj: return EncodeObj(Mesh{cloud.points, {}, cloud.origin});
     default:
       Fail(ExitCode::kUsage, "a cloud cannot be written as STL (it has no faces); use .ply or .pcd");
   }
@@ -173,7 +177,7 @@ void WriteMesh(const std::string& path, const Mesh& mesh, Format format, bool ov
   switch (format) {
     case Format::kPlyAscii:
     case Format::kPlyBinaryLE:
-    case Format::kPlyBinaryBE: bytes = EncodePly(mesh.vertices, {}, mesh.faces, format); break;
+    case Format::kPlyBinaryBE: bytes = EncodePly(mesh.vertices, {}, mesh.faces, format, mesh.origin); break;
     case Format::kObj: bytes = EncodeObj(mesh); break;
     case Format::kStl: bytes = EncodeStl(mesh, false); break;
     case Format::kStlAscii: bytes = EncodeStl(mesh, true); break;

@@ -19,8 +19,10 @@ Decoded DecodeObj(const std::string& file, std::string_view data);
 Decoded DecodeStl(const std::string& file, std::string_view data);
 
 std::string EncodePcd(const Cloud& cloud, Format format);
+/// Vertices are relative to `origin`; a non-zero origin writes double x y z (origin + point).
 std::string EncodePly(const std::vector<Point>& points, const std::vector<Point>& normals,
-                      const std::vector<std::array<uint32_t, 3>>& faces, Format format);
+                      const std::vector<std::array<uint32_t, 3>>& faces, Format format,
+                      const Eigen::Vector3d& origin = Eigen::Vector3d::Zero());
 std::string EncodeXyz(const Cloud& cloud);
 std::string EncodeObj(const Mesh& mesh);
 std::string EncodeStl(const Mesh& mesh, bool ascii);

@@ -16,6 +16,12 @@ void CheckInterrupt(const std::string& file) {
   if (Interrupted()) Fail(ExitCode::kInterrupted, file + ": interrupted while reading");
 }
 
+void StoreWide(const std::vector<Eigen::Vector3d>& xyz, Cloud* cloud) {
+  Cloud c = FromAbsolute(xyz);
+  cloud->origin = c.origin;
+  cloud->points = std::move(c.points);
+}
+
 std::string HumanBytes(double bytes) {
   static const char* const kUnits[] = {"B", "kB", "MB", "GB", "TB", "PB", "EB", "ZB"};
   int unit = 0;

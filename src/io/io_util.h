@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/cloud.h"
 #include "core/error.h"
 
 namespace evorec::io::detail {
@@ -101,6 +102,10 @@ class LineReader {
   size_t pos_ = 0;
   size_t line_ = 0;
 };
+
+/// Stores coordinates a reader parsed in double into cloud->points, relative to ChooseOrigin
+/// (so a scan at 1e6 m keeps its sub-millimetre detail); sets cloud->origin.
+void StoreWide(const std::vector<Eigen::Vector3d>& xyz, Cloud* cloud);
 
 /// Little/big-endian loads of plain scalar types from unaligned bytes.
 template <typename T>

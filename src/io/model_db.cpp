@@ -140,6 +140,7 @@ void Downsample(Cloud& cloud, size_t keep, uint64_t seed) {
   std::sort(idx.begin(), idx.end());
   Cloud out;
   out.sensor_origin = cloud.sensor_origin;
+  out.origin = cloud.origin;
   for (uint32_t i : idx) {
     out.points.push_back(cloud.points[i]);
     if (cloud.has_normals()) out.normals.push_back(cloud.normals[i]);
@@ -176,7 +177,7 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
   const uint64_t seed = NameSeed(options.seed, e.name);
   if (!contents.faces.empty()) {
     const size_t count = e.points ? e.points : options.mesh_points;
-    Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces)};
+    Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces), contents.cloud.origin};
     try {
       m.cloud = SampleMesh(mesh, count, seed);
     } catch (const Error& err) {
@@ -193,10 +194,13 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     if (e.points) cap = cap ? std::min(cap, e.points) : e.points;
     Downsample(m.cloud, cap, seed);
   }
-  if (e.scale != 1.0)
+  if (e.scale != 1.0) {
     for (Point& p : m.cloud.points) p = (p.cast<double>() * e.scale).cast<float>();
+    m.cloud.origin *= e.scale;
+    if (m.cloud.sensor_origin) *m.cloud.sensor_origin *= e.scale;
+  }
   CheckUsable(m.file, m.cloud);
-  m.centroid = Centroid(m.cloud.points);
+  m.centroid = Centroid(m.cloud);
   m.diameter = Diameter(m.cloud.points);
   bool normals_ok = m.cloud.has_normals();
   for (size_t i = 0; normals_ok && i < m.cloud.size(); ++i) {
@@ -205,7 +209,7 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     if (normals_ok) m.cloud.normals[i] /= len;
   }
   if (!normals_ok) {
-    const NormalStats s = EstimateNormals(m.cloud, m.centroid);
+    const NormalStats s = EstimateNormals(m.cloud, m.centroid - m.cloud.origin);
     if (s.duplicates > 0)
       warnings->push_back("model " + e.name + ": " + std::to_string(s.duplicates) + " of " +
                           std::to_string(m.cloud.size()) + " points are duplicates");

@@ -11,8 +11,9 @@ struct Model {
   std::string name;
   std::string file;        ///< path as loaded
   bool symmetric = false;
-  Cloud cloud;             ///< in the model file's frame (metres), finite points only, with normals
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< double precision
+  Cloud cloud;             ///< in the model file's frame (metres; origin + points), finite points only, with normals
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< in the model file's frame (cloud.origin folded in), double
+
   double diameter = 0.0;
 };
 

@@ -8,7 +8,7 @@ namespace evorec::io::detail {
 
 Decoded DecodeObj(const std::string& file, std::string_view data) {
   Decoded out;
-  std::vector<Point>& verts = out.cloud.points;
+  std::vector<Eigen::Vector3d> verts;  // in double: StoreWide picks an origin for far-away meshes
   LineReader lines(data);
   std::string_view line;
   std::vector<std::string_view> tok;
@@ -24,7 +24,7 @@ Decoded DecodeObj(const std::string& file, std::string_view data) {
     if (tok.empty() || tok[0].front() == '#') continue;
     const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
     if (tok[0] == "v") {
-      float x, y, z;
+      double x, y, z;
       if (tok.size() < 4 || !ParseNumber(tok[1], &x) || !ParseNumber(tok[2], &y) ||
           !ParseNumber(tok[3], &z))
         DataError(file, at + "expected 'v x y z', found " + Quote(line));
@@ -64,6 +64,7 @@ Decoded DecodeObj(const std::string& file, std::string_view data) {
                verts.size(), &out.faces);
   }
   if (verts.empty()) DataError(file, "no 'v x y z' vertex lines found; is this an OBJ file?");
+  StoreWide(verts, &out.cloud);
   out.info.format = "obj";
   out.info.points = verts.size();
   out.info.fields = {"x", "y", "z"};
@@ -77,7 +78,8 @@ std::string EncodeObj(const Mesh& mesh) {
     s += "v ";
     for (int c = 0; c < 3; ++c) {
       if (c) s += ' ';
-      AppendFloat(&s, p[c]);
+      if (mesh.origin.isZero()) AppendFloat(&s, p[c]);
+      else AppendDouble(&s, mesh.origin[c] + double(p[c]));
     }
     s += '\n';
   }

@@ -185,17 +185,31 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
 
   const std::string_view body = data.substr(header_end);
   const uint64_t file_size = data.size();
+  // Coordinates stored as float are read as float; anything wider (F8, 32-bit integers) goes
+  // through double so that a far-away scan keeps its precision (StoreWide picks the origin).
+  bool float_xyz = true;
+  for (int i : {ix, iy, iz}) float_xyz = float_xyz && fields[size_t(i)].type == 'F' && fields[size_t(i)].size == 4;
   auto read_binary = [&](const char* base, auto&& offset_of) {
-    cloud.points.resize(points);
-    if (has_normals) cloud.normals.resize(points);
-    for (size_t i = 0; i < points; ++i) {
-      auto get = [&](int fi) {
-        const PcdField& f = fields[size_t(fi)];
-        const char* p = base + offset_of(f, i);
-        return f.type == 'F' && f.size == 4 ? Load<float>(p, false) : ToFloat(LoadScalar(p, f.type, f.size));
-      };
-      cloud.points[i] = Point(get(ix), get(iy), get(iz));
-      if (has_normals) cloud.normals[i] = Point(get(in[0]), get(in[1]), get(in[2]));
+    auto wide = [&](int fi, size_t i) {
+      const PcdField& f = fields[size_t(fi)];
+      return LoadScalar(base + offset_of(f, i), f.type, f.size);
+    };
+    auto get = [&](int fi, size_t i) {
+      const PcdField& f = fields[size_t(fi)];
+      const char* p = base + offset_of(f, i);
+      return f.type == 'F' && f.size == 4 ? Load<float>(p, false) : ToFloat(LoadScalar(p, f.type, f.size));
+    };
+    if (float_xyz) {
+      cloud.points.resize(points);
+      for (size_t i = 0; i < points; ++i) cloud.points[i] = Point(get(ix, i), get(iy, i), get(iz, i));
+    } else {
+      std::vector<Eigen::Vector3d> xyz(points);
+      for (size_t i = 0; i < points; ++i) xyz[i] = Eigen::Vector3d(wide(ix, i), wide(iy, i), wide(iz, i));
+      StoreWide(xyz, &cloud);
+    }
+    if (has_normals) {
+      cloud.normals.resize(points);
+      for (size_t i = 0; i < points; ++i) cloud.normals[i] = Point(get(in[0], i), get(in[1], i), get(in[2], i));
     }
   };
 
@@ -203,7 +217,8 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
     out.info.format = "pcd ascii";
     // At least one character per value; the exact minimum is not needed to stop a lying header.
     CheckFits(file, "points", points, values_per_point, body.size(), file_size);
-    cloud.points.reserve(points);
+    std::vector<Eigen::Vector3d> xyz;
+    xyz.reserve(points);
     if (has_normals) cloud.normals.reserve(points);
     // Column of each value in a line.
     std::vector<size_t> column(nf);
@@ -231,13 +246,19 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
         ParseNumber(tok[column[size_t(fi)]], &v);
         return v;
       };
-      cloud.points.emplace_back(val(ix), val(iy), val(iz));
+      auto wide = [&](int fi) {
+        double v = 0;
+        ParseNumber(tok[column[size_t(fi)]], &v);
+        return v;
+      };
+      xyz.emplace_back(wide(ix), wide(iy), wide(iz));
       if (has_normals) cloud.normals.emplace_back(val(in[0]), val(in[1]), val(in[2]));
       ++read;
     }
     if (read != points)
       DataError(file, "expected " + std::to_string(points) + " data lines (POINTS), found " +
                           std::to_string(read) + "; hint: the file is truncated");
+    StoreWide(xyz, &cloud);
   } else if (data_kind == "binary") {
     out.info.format = "pcd binary";
     CheckFits(file, "points", points, point_bytes, body.size(), file_size,
@@ -285,11 +306,13 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
 std::string EncodePcd(const Cloud& cloud, Format format) {
   const bool normals = cloud.has_normals();
   const size_t n = cloud.size();
+  // A cloud with an origin is far from zero: its coordinates go out as doubles (origin + point).
+  const bool wide = !cloud.origin.isZero();
   const Eigen::Vector3d vp = cloud.sensor_origin.value_or(Eigen::Vector3d::Zero());
   std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n";
-  s += normals ? "FIELDS x y z normal_x normal_y normal_z\nSIZE 4 4 4 4 4 4\nTYPE F F F F F F\n"
-                 "COUNT 1 1 1 1 1 1\n"
-               : "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  s += normals ? "FIELDS x y z normal_x normal_y normal_z\n" : "FIELDS x y z\n";
+  s += wide ? "SIZE 8 8 8" : "SIZE 4 4 4";
+  s += normals ? " 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\n" : "\nTYPE F F F\nCOUNT 1 1 1\n";
   s += "WIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT ";
   for (int i = 0; i < 3; ++i) {
     AppendDouble(&s, vp[i]);
@@ -300,27 +323,35 @@ std::string EncodePcd(const Cloud& cloud, Format format) {
   auto value = [&](size_t i, size_t c) {
     return c < 3 ? cloud.points[i][int(c)] : cloud.normals[i][int(c - 3)];
   };
+  auto coordinate = [&](size_t i, size_t c) {
+    return cloud.origin[int(c)] + double(cloud.points[i][int(c)]);
+  };
+  auto store = [&](std::string* out, size_t i, size_t c) {
+    if (wide && c < 3) Store(out, coordinate(i, c), false);
+    else Store(out, value(i, c), false);
+  };
   if (format == Format::kPcdAscii) {
     s += "ascii\n";
-    s.reserve(s.size() + n * nv * 12);
+    s.reserve(s.size() + n * nv * (wide ? 20 : 12));
     for (size_t i = 0; i < n; ++i) {
       for (size_t c = 0; c < nv; ++c) {
         if (c) s += ' ';
-        AppendFloat(&s, value(i, c));
+        if (wide && c < 3) AppendDouble(&s, coordinate(i, c));
+        else AppendFloat(&s, value(i, c));
       }
       s += '\n';
     }
   } else if (format == Format::kPcdBinary) {
     s += "binary\n";
-    s.reserve(s.size() + n * nv * 4);
+    s.reserve(s.size() + n * nv * 8);
     for (size_t i = 0; i < n; ++i)
-      for (size_t c = 0; c < nv; ++c) Store(&s, value(i, c), false);
+      for (size_t c = 0; c < nv; ++c) store(&s, i, c);
   } else {
     s += "binary_compressed\n";
     std::string raw;
-    raw.reserve(n * nv * 4);
+    raw.reserve(n * nv * 8);
     for (size_t c = 0; c < nv; ++c)
-      for (size_t i = 0; i < n; ++i) Store(&raw, value(i, c), false);
+      for (size_t i = 0; i < n; ++i) store(&raw, i, c);
     const std::string packed = LzfCompress(raw);
     Store(&s, uint32_t(packed.size()), false);
     Store(&s, uint32_t(raw.size()), false);

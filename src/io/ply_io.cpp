@@ -219,6 +219,7 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
   const bool swap = format == "binary_big_endian";  // hosts here are little-endian
   std::vector<uint32_t> corners;
 
+  std::vector<Eigen::Vector3d> wide;  // vertices read in double (StoreWide picks the origin)
   if (ascii) {
     std::vector<double> row;
     for (const PlyElement& e : elements) {
@@ -229,7 +230,7 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
       const bool is_face = e.name == "face";
       const int list_idx = is_face ? FaceListIndex(e) : -1;
       if (is_vertex) {
-        cloud.points.reserve(e.count);
+        wide.reserve(e.count);
         if (layout.has_normals) cloud.normals.reserve(e.count);
       }
       if (is_face) out.faces.reserve(e.count);
@@ -283,8 +284,7 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
           DataError(file, at + "element " + e.name + " row has " + std::to_string(tok.size()) +
                               " values, expected " + std::to_string(t));
         if (is_vertex) {
-          cloud.points.emplace_back(ToFloat(row[size_t(layout.xyz[0])]), ToFloat(row[size_t(layout.xyz[1])]),
-                                    ToFloat(row[size_t(layout.xyz[2])]));
+          wide.emplace_back(row[size_t(layout.xyz[0])], row[size_t(layout.xyz[1])], row[size_t(layout.xyz[2])]);
           if (layout.has_normals)
             cloud.normals.emplace_back(ToFloat(row[size_t(layout.normal[0])]),
                                        ToFloat(row[size_t(layout.normal[1])]),
@@ -292,6 +292,7 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
         }
       }
     }
+    StoreWide(wide, &cloud);
     return out;
   }
 
@@ -314,13 +315,24 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
           return p.type == PlyType::kF32 ? Load<float>(row + offset[size_t(i)], swap)
                                          : ToFloat(LoadPly(row + offset[size_t(i)], p.type, swap));
         };
+        bool float_xyz = true;
+        for (int k : layout.xyz) float_xyz = float_xyz && e.props[size_t(k)].type == PlyType::kF32;
+        if (!float_xyz) wide.resize(e.count);
         for (size_t r = 0; r < e.count; ++r) {
           const char* row = body.data() + pos + r * row_bytes;
-          cloud.points[r] = Point(get(row, layout.xyz[0]), get(row, layout.xyz[1]), get(row, layout.xyz[2]));
+          if (float_xyz) {
+            cloud.points[r] = Point(get(row, layout.xyz[0]), get(row, layout.xyz[1]), get(row, layout.xyz[2]));
+          } else {
+            for (int k = 0; k < 3; ++k) {
+              const int i = layout.xyz[k];
+              wide[r][k] = LoadPly(row + offset[size_t(i)], e.props[size_t(i)].type, swap);
+            }
+          }
           if (layout.has_normals)
             cloud.normals[r] =
                 Point(get(row, layout.normal[0]), get(row, layout.normal[1]), get(row, layout.normal[2]));
         }
+        if (!float_xyz) StoreWide(wide, &cloud);
       }
       pos += e.count * row_bytes;
       continue;
@@ -371,14 +383,17 @@ Decoded DecodePly(const std::string& file, std::string_view data) {
 }
 
 std::string EncodePly(const std::vector<Point>& points, const std::vector<Point>& normals,
-                      const std::vector<std::array<uint32_t, 3>>& faces, Format format) {
+                      const std::vector<std::array<uint32_t, 3>>& faces, Format format,
+                      const Eigen::Vector3d& origin) {
+  const bool wide = !origin.isZero();
   const bool has_normals = !normals.empty() && normals.size() == points.size();
   const char* fmt = format == Format::kPlyAscii      ? "ascii"
                     : format == Format::kPlyBinaryBE ? "binary_big_endian"
                                                      : "binary_little_endian";
   std::string s = std::string("ply\nformat ") + fmt + " 1.0\ncomment written by evorec\n";
   s += "element vertex " + std::to_string(points.size()) +
-       "\nproperty float x\nproperty float y\nproperty float z\n";
+       (wide ? "\nproperty double x\nproperty double y\nproperty double z\n"
+             : "\nproperty float x\nproperty float y\nproperty float z\n");
   if (has_normals) s += "property float nx\nproperty float ny\nproperty float nz\n";
   if (!faces.empty())
     s += "element face " + std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\n";
@@ -388,7 +403,8 @@ std::string EncodePly(const std::vector<Point>& points, const std::vector<Point>
     for (size_t i = 0; i < points.size(); ++i) {
       for (int c = 0; c < (has_normals ? 6 : 3); ++c) {
         if (c) s += ' ';
-        AppendFloat(&s, c < 3 ? points[i][c] : normals[i][c - 3]);
+        if (wide && c < 3) AppendDouble(&s, origin[c] + double(points[i][c]));
+        else AppendFloat(&s, c < 3 ? points[i][c] : normals[i][c - 3]);
       }
       s += '\n';
     }
@@ -396,9 +412,12 @@ std::string EncodePly(const std::vector<Point>& points, const std::vector<Point>
       s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
     return s;
   }
-  s.reserve(s.size() + points.size() * (has_normals ? 24 : 12) + faces.size() * 13);
+  s.reserve(s.size() + points.size() * (has_normals ? 36 : 24) + faces.size() * 13);
   for (size_t i = 0; i < points.size(); ++i) {
-    for (int c = 0; c < 3; ++c) Store(&s, points[i][c], swap);
+    for (int c = 0; c < 3; ++c) {
+      if (wide) Store(&s, origin[c] + double(points[i][c]), swap);
+      else Store(&s, points[i][c], swap);
+    }
     if (has_normals)
       for (int c = 0; c < 3; ++c) Store(&s, normals[i][c], swap);
   }

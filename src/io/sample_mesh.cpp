@@ -35,6 +35,7 @@ Cloud SampleMesh(const Mesh& mesh, size_t count, uint64_t seed) {
                                  std::to_string(mesh.faces.size()) +
                                  " faces): nothing to sample; model unusable");
   Cloud cloud;
+  cloud.origin = mesh.origin;
   cloud.points.reserve(count);
   cloud.normals.reserve(count);
   SplitMix64 rng(seed);

@@ -12,10 +12,11 @@
 namespace evorec::io::detail {
 namespace {
 
-// Exact-bit vertex merging.
+// Exact-bit vertex merging (float corners of binary STL, double ones of ASCII STL).
+template <typename P, typename Bits>
 struct VertexMerger {
   struct Key {
-    uint32_t b[3];
+    Bits b[3];
     bool operator==(const Key& o) const { return b[0] == o.b[0] && b[1] == o.b[1] && b[2] == o.b[2]; }
   };
   struct Hash {
@@ -24,10 +25,11 @@ struct VertexMerger {
     }
   };
   std::unordered_map<Key, uint32_t, Hash> map;
-  std::vector<Point>* verts;
-  uint32_t Add(const Point& p) {
+  std::vector<P>* verts;
+  uint32_t Add(const P& p) {
+    static_assert(sizeof(Key) == sizeof(P));
     Key k;
-    std::memcpy(k.b, p.data(), 12);
+    std::memcpy(k.b, p.data(), sizeof(Key));
     auto [it, inserted] = map.emplace(k, uint32_t(verts->size()));
     if (inserted) verts->push_back(p);
     return it->second;
@@ -44,7 +46,7 @@ bool LooksBinary(std::string_view data) {
 
 Decoded DecodeStl(const std::string& file, std::string_view data) {
   Decoded out;
-  VertexMerger merge{{}, &out.cloud.points};
+  VertexMerger<Point, uint32_t> merge{{}, &out.cloud.points};
   const size_t first = data.find_first_not_of(" \t\r\n");
   // Binary headers may start with "solid" too: a NUL byte early on says binary.
   const bool ascii = !LooksBinary(data) && first != std::string_view::npos &&
@@ -68,6 +70,8 @@ Decoded DecodeStl(const std::string& file, std::string_view data) {
     }
     out.info.format = "stl binary";
   } else {
+    std::vector<Eigen::Vector3d> corners;  // in double: StoreWide picks an origin for far meshes
+    VertexMerger<Eigen::Vector3d, uint64_t> wide{{}, &corners};
     LineReader lines(data);
     std::string_view line;
     std::vector<std::string_view> tok;
@@ -82,13 +86,13 @@ Decoded DecodeStl(const std::string& file, std::string_view data) {
       if (k == "outer") {
         in_loop = 0;
       } else if (k == "vertex") {
-        float x, y, z;
+        double x, y, z;
         if (tok.size() != 4 || !ParseNumber(tok[1], &x) || !ParseNumber(tok[2], &y) ||
             !ParseNumber(tok[3], &z))
           DataError(file, at + "expected 'vertex x y z', found " + Quote(line));
         if (in_loop < 0 || in_loop >= 3)
           DataError(file, at + "vertex outside an 'outer loop' of 3 vertices");
-        loop[in_loop++] = merge.Add(Point(x, y, z));
+        loop[in_loop++] = wide.Add(Eigen::Vector3d(x, y, z));
       } else if (k == "endloop") {
         if (in_loop != 3)
           DataError(file, at + "facet loop has " + std::to_string(std::max(in_loop, 0)) +
@@ -100,6 +104,7 @@ Decoded DecodeStl(const std::string& file, std::string_view data) {
                             " (expected solid, facet, outer loop, vertex, endloop, endfacet, endsolid)");
       }
     }
+    StoreWide(corners, &out.cloud);
     out.info.format = "stl ascii";
   }
   out.info.points = out.cloud.size();
@@ -124,7 +129,11 @@ std::string EncodeStl(const Mesh& mesh, bool ascii) {
       s += "outer loop\n";
       for (uint32_t v : f) {
         s += "vertex ";
-        for (int c = 0; c < 3; ++c) AppendFloat(&s, mesh.vertices[v][c]), s += c < 2 ? " " : "\n";
+        for (int c = 0; c < 3; ++c) {
+          if (mesh.origin.isZero()) AppendFloat(&s, mesh.vertices[v][c]);
+          else AppendDouble(&s, mesh.origin[c] + double(mesh.vertices[v][c]));
+          s += c < 2 ? " " : "\n";
+        }
       }
       s += "endloop\nendfacet\n";
     }
@@ -138,7 +147,8 @@ std::string EncodeStl(const Mesh& mesh, bool ascii) {
     const Point n = normal(f);
     for (int c = 0; c < 3; ++c) Store(&s, n[c], false);
     for (uint32_t v : f)
-      for (int c = 0; c < 3; ++c) Store(&s, mesh.vertices[v][c], false);
+      for (int c = 0; c < 3; ++c)  // binary STL holds float only: far meshes lose precision here
+        Store(&s, ToFloat(mesh.origin[c] + double(mesh.vertices[v][c])), false);
     Store(&s, uint16_t(0), false);
   }
   return s;

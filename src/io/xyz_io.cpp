@@ -14,12 +14,13 @@ Decoded DecodeXyz(const std::string& file, std::string_view data) {
   std::string_view line;
   std::vector<std::string_view> tok;
   size_t columns = 0;
-  std::vector<float> v;
-  cloud.points.reserve(data.size() / 24);
+  std::vector<double> v;
+  std::vector<Eigen::Vector3d> xyz;  // in double: StoreWide picks an origin for far-away scans
+  xyz.reserve(data.size() / 24);
   while (lines.Next(&line)) {
     Split(line, &tok, true);
     if (tok.empty() || tok[0].front() == '#') continue;
-    if ((cloud.points.size() & 0xFFFF) == 0xFFFF) CheckInterrupt(file);
+    if ((xyz.size() & 0xFFFF) == 0xFFFF) CheckInterrupt(file);
     const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
     if (columns == 0) {
       columns = tok.size();
@@ -35,9 +36,10 @@ Decoded DecodeXyz(const std::string& file, std::string_view data) {
       if (!ParseNumber(tok[c], &v[c]))
         DataError(file, at + "column " + std::to_string(c + 1) + ": expected a number, found " +
                             Quote(tok[c]));
-    cloud.points.emplace_back(v[0], v[1], v[2]);
-    if (columns == 6) cloud.normals.emplace_back(v[3], v[4], v[5]);
+    xyz.emplace_back(v[0], v[1], v[2]);
+    if (columns == 6) cloud.normals.emplace_back(ToFloat(v[3]), ToFloat(v[4]), ToFloat(v[5]));
   }
+  StoreWide(xyz, &cloud);
   // Six columns are normals only when they look like unit vectors (else e.g. x y z r g b).
   bool unit = columns == 6;
   for (const Point& n : cloud.normals) unit = unit && std::abs(n.norm() - 1.f) < 1e-2f;
@@ -60,7 +62,8 @@ std::string EncodeXyz(const Cloud& cloud) {
   for (size_t i = 0; i < cloud.size(); ++i) {
     for (int c = 0; c < (normals ? 6 : 3); ++c) {
       if (c) s += ' ';
-      AppendFloat(&s, c < 3 ? cloud.points[i][c] : cloud.normals[i][c - 3]);
+      if (c < 3 && !cloud.origin.isZero()) AppendDouble(&s, cloud.origin[c] + double(cloud.points[i][c]));
+      else AppendFloat(&s, c < 3 ? cloud.points[i][c] : cloud.normals[i][c - 3]);
     }
     s += '\n';
   }

@@ -298,7 +298,8 @@ Scene MakeClutter(const std::vector<SceneModel>& models, const ClutterOptions& o
     if (i < o.objects) {
       e["model"] = p.model;
       e["instance"] = i;
-      PutPose(e, p.pose);
+      // The mesh's vertices are relative to its origin; the truth maps model file coordinates.
+      PutPose(e, Pose{p.pose.R, p.pose.t - p.pose.R * p.mesh.origin});
       e["visible_fraction"] = double(visible[i]) / double(o.points);
       e["unoccluded_fraction"] = double(unoccluded[i]) / double(o.points);
       e["visible_points"] = visible[i];

@@ -19,6 +19,7 @@ std::vector<SceneModel> LoadSceneModels(const std::string& dir) {
       s.mesh = io::ReadMesh(m.file);
     } else {
       s.mesh.vertices = m.cloud.points;
+      s.mesh.origin = m.cloud.origin;
     }
     out.push_back(std::move(s));
   }

@@ -55,10 +55,14 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   // Separate streams: changing the noise level or the sensor never changes the pose or samples.
   Rng pose_rng(StreamSeed(o.seed, 1)), sample_rng(StreamSeed(o.seed, 2)),
       drop_rng(StreamSeed(o.seed, 3)), noise_rng(StreamSeed(o.seed, 4));
+  // The work is done relative to the mesh's origin O (zero unless the model file lies far from
+  // zero): scene = O + pose(vertex). Poses and positions in the truth are in file coordinates.
+  const Eigen::Vector3d O = model.mesh.origin;
   const Eigen::Vector3d c = SurfaceCentroid(model.mesh);
   Pose pose;
   if (o.pose) {
     pose = *o.pose;
+    pose.t += pose.R * O - O;
   } else {
     // A uniform rotation about the model's centroid, then a shift of up to +-translation.
     pose.R = pose_rng.Rotation();
@@ -83,7 +87,7 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   const size_t points_sampled = points.size();
 
   RangeSensor sensor = o.sensor_params;
-  sensor.origin = o.sensor_origin ? *o.sensor_origin : c + Eigen::Vector3d(0, 0, o.sensor_distance);
+  sensor.origin = o.sensor_origin ? Eigen::Vector3d(*o.sensor_origin - O) : c + Eigen::Vector3d(0, 0, o.sensor_distance);
   sensor.look_at = c;
   sensor.up = Eigen::Vector3d::UnitY();
   if (o.sensor) {
@@ -102,7 +106,15 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   if (o.voxel > 0) points = VoxelDownsample(points, o.voxel);
 
   Scene scene;
-  for (const auto& p : points) scene.cloud.points.push_back(p.cast<float>());
+  if (O.isZero()) {
+    for (const auto& p : points) scene.cloud.points.push_back(p.cast<float>());
+  } else {
+    for (auto& p : points) p += O;
+    scene.cloud = FromAbsolute(points);
+    sensor.origin += O;
+    sensor.look_at += O;
+    pose.t += O - pose.R * O;
+  }
   if (o.sensor) scene.cloud.sensor_origin = sensor.origin;
   auto& j = scene.truth;
   j["cloud"] = o.cloud_name;

@@ -19,6 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (v >= c.cloud.points.size()) __builtin_trap();
     if (!c.cloud.normals.empty() && c.cloud.normals.size() != c.cloud.points.size()) __builtin_trap();
     if (c.info.points < c.cloud.points.size()) __builtin_trap();
+    // The double origin of far-away clouds is always a finite whole-metre position.
+    if (!c.cloud.origin.allFinite() || c.cloud.origin != c.cloud.origin.array().round().matrix()) __builtin_trap();
   } catch (const evorec::Error&) {
   }
   return 0;

@@ -380,8 +380,9 @@ TEST(BadInput, Case12BigEndianPlyWithExtraProperties) {
   const Cloud c = ReadCloud(dir / "be.ply", &info);
   ASSERT_EQ(c.size(), 2u);
   ASSERT_TRUE(c.has_normals());
-  EXPECT_EQ(c.points[0], Point(0.25f, -1.5f, 1e6f));
-  EXPECT_EQ(c.points[1], Point(1.25f, -1.5f, 1e6f + 1));
+  // z at 1e6 m: the points are stored relative to a double origin (case 18), exactly.
+  EXPECT_EQ(Absolute(c, 0), Eigen::Vector3d(0.25, -1.5, 1e6));
+  EXPECT_EQ(Absolute(c, 1), Eigen::Vector3d(1.25, -1.5, 1e6 + 1));
   EXPECT_EQ(c.normals[0], Point(0, 0, 1));
   EXPECT_EQ(c.normals[1], Point(0, 1, 0));
   EXPECT_EQ(info.format, "ply binary_big_endian");
