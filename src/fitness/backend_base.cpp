@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/log.h"
 
 namespace evorec::fitness {
@@ -15,17 +17,27 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
   fitness.assign(queries.size(), 0.0f);
   inliers.assign(queries.size(), 0);
   if (queries.empty()) return;
+  // SIGINT/SIGTERM: a huge batch takes seconds to prepare and run; the caller discards it.
+  auto interrupted = [&] {
+    if (!Interrupted()) return false;
+    fitness.assign(queries.size(), std::numeric_limits<float>::infinity());
+    return true;
+  };
+  if (interrupted()) return;
   params.field = strategy_ == Strategy::kField;
   if (params.field) layout_.EnsureFields(reference_centric, &BackendBase::Policy, this);
   // Jobs grouped by reference, so consecutive jobs (threads, blocks) share one cloud's field in
-  // the caches; results go back to the caller's order.
+  // the caches; results go back to the caller's order. Batches usually come grouped already.
   std::vector<size_t> order(queries.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return queries[a].reference < queries[b].reference; });
+  auto by_reference = [&](size_t a, size_t b) { return queries[a].reference < queries[b].reference; };
+  if (!std::is_sorted(order.begin(), order.end(), by_reference))
+    std::stable_sort(order.begin(), order.end(), by_reference);
+  if (interrupted()) return;
   std::vector<PoseQuery> sorted(queries.size());
   for (size_t i = 0; i < order.size(); ++i) sorted[i] = queries[order[i]];
   layout_.MakeJobs(sorted, reference_centric, params.visibility != 0, jobs_, params.max_query);
+  if (interrupted()) return;
   std::vector<float> f(queries.size());
   std::vector<uint32_t> in(queries.size());
   Run(jobs_, params, f, in);

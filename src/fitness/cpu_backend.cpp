@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <thread>
+
+#include "core/interrupt.h"
 
 namespace evorec::fitness {
 namespace {
@@ -46,6 +49,13 @@ class CpuBackend final : public BackendBase {
     std::atomic<size_t> next{0};
     auto work = [&]() {
       for (size_t j; (j = next.fetch_add(1)) < jobs.size();) {
+        // SIGINT/SIGTERM: a huge batch takes seconds, so stop within one pose, not one batch;
+        // the caller sees the flag and discards this generation.
+        if (Interrupted()) {
+          fitness[j] = std::numeric_limits<float>::infinity();
+          inliers[j] = 0;
+          continue;
+        }
         uint32_t in = 0;
         fitness[j] = One(jobs[j], p, in);
         inliers[j] = in;

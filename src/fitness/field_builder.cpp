@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace evorec::fitness {
 namespace {
@@ -130,7 +131,7 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
   threads = std::min(threads, nz);
   auto work = [&](int t) {
     int seed = 0;
-    for (int z = t; z < nz; z += threads) {
+    for (int z = t; z < nz && !Interrupted(); z += threads) {  // SIGINT/SIGTERM: per slice
       for (int y = 0; y < ny; ++y) {
         float* row = field.data() + (static_cast<size_t>(z) * ny + y) * nx;
         for (int x = 0; x < nx; ++x) {
@@ -144,6 +145,8 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
   for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
   work(0);
   for (auto& th : pool) th.join();
+  // A field cut short must never be used: stop the run here (exit 130, nothing written).
+  if (Interrupted()) Fail(ExitCode::kInterrupted, "interrupted while building a distance field");
   return field;
 }
 

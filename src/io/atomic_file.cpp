@@ -148,6 +148,11 @@ void WriteFileAtomic(const std::string& path, const std::string& content, bool o
     Fail(ExitCode::kCantCreate, path + ": cannot create a file in folder " + folder + ": " +
                                     ErrnoText(err) + "; hint: check that it exists and is writable");
   }
+  // Should the interrupt watchdog force an exit midway, it removes this file first.
+  struct Registered {
+    int slot;
+    ~Registered() { UnregisterTempFile(slot); }
+  } registered{RegisterTempFile(temp.c_str())};
   // mkstemp makes 0600; outputs should get the usual 0666 & ~umask.
   const mode_t mask = ::umask(0);
   ::umask(mask);
@@ -168,6 +173,10 @@ void WriteFileAtomic(const std::string& path, const std::string& content, bool o
     const int err = errno;
     ::unlink(temp.c_str());
     Fail(ExitCode::kIoErr, path + ": write failed: " + ErrnoText(err));
+  }
+  if (Interrupted()) {  // SIGINT/SIGTERM during the write: leave nothing behind
+    ::unlink(temp.c_str());
+    Fail(ExitCode::kInterrupted, path + ": interrupted while writing; nothing was written");
   }
   if (::rename(temp.c_str(), target.c_str()) != 0) {
     const int err = errno;

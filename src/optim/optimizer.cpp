@@ -225,7 +225,17 @@ RunResult Run(const Params& params, const std::vector<Box>& boxes, detail::Evalu
         }
       }
     }
+    // A huge swarm's update and batch take seconds: poll around them too (F7: stop within 1 s).
+    // The first generation is always absorbed, so every swarm has a best to report.
+    if (g > 0 && Interrupted()) {
+      run.status = Status::kInterrupted;
+      break;
+    }
     evaluate(g == 0);
+    if (g > 0 && Interrupted()) {
+      run.status = Status::kInterrupted;
+      break;
+    }
     absorb(g);
     started = true;
   }

@@ -2,6 +2,8 @@
 // NaN/outlier/offset robustness, backend faults, the time budget and SIGINT/SIGTERM.
 #include <signal.h>
 
+#include <cstdio>
+
 #include <filesystem>
 
 #include "bad_files.h"
@@ -197,24 +199,24 @@ TEST_F(Recognize, OneOutlierAt1e30DoesNotChangeTheResult) {
   EXPECT_LT(Distance(a.t, b.t), 0.002);
   EXPECT_FALSE(WarningLines(p.err).empty()) << "the outlier should be reported: " << p.err;
 }
-// DISABLED: known limitation, see the reliability report. Points are float (core/cloud.h) from
-// the reader on, so coordinates near 1e6 m are quantized to 0.0625 m before any double-precision
-// centring can help (RE 111 deg). Re-enable once readers keep a double offset.
-TEST_F(Recognize, DISABLED_SceneAndModelsAt1e6MetresGiveTheOriginPose) {
+// Case 18: the same scene and models 1e6 m from zero. Readers keep a double origin (the files
+// hold double coordinates), so the pose is the origin's pose moved by o, to the millimetre.
+TEST_F(Recognize, SceneAndModelsAt1e6MetresGiveTheOriginPose) {
   const Eigen::Vector3d o(1e6, -1e6, 1e6);
   const std::string db = tmp_ + "/db";
   fs::create_directories(db);
   for (const char* m : {"mug", "horse", "box_cube"}) {
-    const Mesh mesh = io::ReadMesh(in_->db + "/" + m + ".ply");
-    Cloud v;
-    v.points = mesh.vertices;
-    Mesh shifted = mesh;
-    shifted.vertices = Translated(v, -o).points;
+    Mesh shifted = io::ReadMesh(in_->db + "/" + m + ".ply");
+    shifted.origin += o;  // the same vertices, 1e6 m away: written as doubles
     io::WriteMesh(db + "/" + m + ".ply", shifted);
+    ASSERT_NE(ReadAll(db + "/" + m + ".ply").find("property double x"), std::string::npos);
   }
   fs::copy_file(in_->db + "/models.json", db + "/models.json");
   const std::string target = tmp_ + "/far.pcd";
-  io::WriteCloud(target, Translated(io::ReadCloud(in_->target), -o), io::Format::kPcdBinary);
+  Cloud far = io::ReadCloud(in_->target);
+  far.origin += o;
+  io::WriteCloud(target, far, io::Format::kPcdBinary);
+  ASSERT_NE(ReadAll(target).find("SIZE 8 8 8"), std::string::npos);
   const Proc p = Exec(RecognizeArgs(target, {}, db));
   ASSERT_EQ(p.code, 0) << p.err;
   const Pose12 a = FirstDetection(p.out), b = Baseline();
@@ -225,6 +227,25 @@ TEST_F(Recognize, DISABLED_SceneAndModelsAt1e6MetresGiveTheOriginPose) {
   for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = b.R[size_t(i)];
   const Eigen::Vector3d t_expected = Eigen::Vector3d(b.t[0], b.t[1], b.t[2]) + o - R * o;
   EXPECT_LT(Distance(a.t, {t_expected.x(), t_expected.y(), t_expected.z()}), 0.002);
+  // --save-aligned lands on the far target, in double precision.
+  const std::string aligned = tmp_ + "/aligned.pcd";
+  ASSERT_EQ(Exec(RecognizeArgs(target, {"--save-aligned", aligned}, db)).code, 0);
+  const Cloud al = io::ReadCloud(aligned);
+  EXPECT_LT((Centroid(al) - Centroid(io::ReadCloud(target))).norm(), 0.05);
+}
+// Only the target far away (models at zero): the pose carries the whole offset.
+TEST_F(Recognize, TargetAt1e6MetresWithModelsAtZeroGivesTheShiftedPose) {
+  const Eigen::Vector3d o(-3e6, 2e6, 5e5);
+  Cloud far = io::ReadCloud(in_->target);
+  far.origin += o;
+  const std::string target = tmp_ + "/far.xyz";
+  io::WriteCloud(target, far);
+  const Proc p = Rec(target);
+  ASSERT_EQ(p.code, 0) << p.err;
+  const Pose12 a = FirstDetection(p.out), b = Baseline();
+  EXPECT_EQ(a.model, b.model);
+  EXPECT_LT(RotationDeg(a.R, b.R), 1.0);
+  EXPECT_LT(Distance(a.t, {b.t[0] + o.x(), b.t[1] + o.y(), b.t[2] + o.z()}), 0.002);
 }
 
 // --- backends and faults (F1, F2, F5, F9) ---
@@ -297,6 +318,35 @@ void ExpectStopsOn(int sig, const std::string& tmp) {
 }
 TEST_F(Recognize, SigintDuringSearchStopsWithin1sExit130NoOutput) { ExpectStopsOn(SIGINT, tmp_); }
 TEST_F(Recognize, SigtermDuringSearchStopsWithin1sExit130NoOutput) { ExpectStopsOn(SIGTERM, tmp_); }
+
+// A huge swarm: one generation's fitness batch takes seconds, so a per-generation poll is not
+// enough (it took ~1.6 s). `grace` "0" turns the watchdog off, proving the cooperative path
+// (the CPU fitness polls per pose); the default keeps it as the backstop.
+void ExpectHugeSwarmStops(const std::string& tmp, const std::string& grace) {
+  RunOptions o;
+  o.signal = SIGTERM;
+  o.signal_after_s = 1.0;
+  if (!grace.empty()) o.env = {{"EVOREC_INTERRUPT_GRACE_S", grace}};
+  const std::string out = tmp + "/r.json", aligned = tmp + "/aligned.pcd";
+  const Proc p = Exec(RecognizeArgs(SharedInputs().target,
+                                    {"--particles", "100000", "--swarms", "4", "--generations", "1000",
+                                     "--search-points", "1000", "--max-points", "1000", "--json", out,
+                                     "--save-aligned", aligned}),
+                      o);
+  EXPECT_EQ(p.code, 130) << p.err;
+  EXPECT_GE(p.after_signal, 0.0);
+  EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
+  std::fprintf(stderr, "huge swarm, grace '%s': stopped %.3f s after SIGTERM\n", grace.c_str(), p.after_signal);
+  if (grace == "0") {
+    EXPECT_EQ(p.err.find("without waiting"), std::string::npos) << p.err;
+  }
+  EXPECT_FALSE(Exists(out));
+  EXPECT_FALSE(Exists(aligned));
+  EXPECT_TRUE(FilesContaining(tmp, "r.json").empty());
+  EXPECT_TRUE(FilesContaining(tmp, "aligned").empty());
+}
+TEST_F(Recognize, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) { ExpectHugeSwarmStops(tmp_, "0"); }
+TEST_F(Recognize, SigtermDuringAHugeSwarmStopsWithin1sWithTheWatchdog) { ExpectHugeSwarmStops(tmp_, ""); }
 
 }  // namespace
 }  // namespace evorec::clitest

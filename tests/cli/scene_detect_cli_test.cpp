@@ -3,6 +3,8 @@
 // and for detect the time budget and SIGINT.
 #include <signal.h>
 
+#include <cstdio>
+
 #include <filesystem>
 
 #include "bad_files.h"
@@ -197,6 +199,71 @@ TEST_F(Detect, NanPointsAndA1e30OutlierDoNotChangeTheDetections) {
     EXPECT_LT(Distance(x.t, y.t), 0.002);
   }
   EXPECT_FALSE(jf["warnings"].empty()) << "the far point should be warned about";
+}
+// Case 18 for detect: the scene (and, second, the models too) 1e6 m away give the same
+// detections moved by the offset, and --save-labels keeps the far coordinates in double.
+TEST_F(Detect, SceneAt1e6MetresGivesTheOriginDetectionsShifted) {
+  const Proc base = Det(in_->target);
+  ASSERT_EQ(base.code, 0) << base.err;
+  const nlohmann::json jb = nlohmann::json::parse(base.out);
+  ASSERT_FALSE(jb["detections"].empty()) << base.out;
+  const Eigen::Vector3d o(1e6, -1e6, 2e6);
+  Cloud far = io::ReadCloud(in_->target);
+  far.origin += o;
+  if (far.sensor_origin) *far.sensor_origin += o;
+  io::WriteCloud(tmp_ + "/far.pcd", far, io::Format::kPcdBinary);
+  const std::string db = tmp_ + "/db";
+  fs::create_directories(db);
+  for (const char* m : {"mug", "horse", "box_cube"}) {
+    Mesh shifted = io::ReadMesh(in_->db + "/" + m + ".ply");
+    shifted.origin += o;
+    io::WriteMesh(db + "/" + m + ".ply", shifted);
+  }
+  fs::copy_file(in_->db + "/models.json", db + "/models.json");
+  const std::string labels = tmp_ + "/labels.ply";
+  const Proc scene_far = Det(tmp_ + "/far.pcd", {"--save-labels", labels});
+  const Proc both_far = Exec(WithOptions({EvorecBin(), "detect", "--models", db, "--scene", tmp_ + "/far.pcd",
+                                          "--backend", "cpu", "--seed", "1"},
+                                         {}));
+  for (const Proc* p : {&scene_far, &both_far}) {
+    ASSERT_EQ(p->code, 0) << p->err;
+    const nlohmann::json jf = nlohmann::json::parse(p->out);
+    ASSERT_EQ(jf["detections"].size(), jb["detections"].size()) << p->out;
+    const bool models_far = p == &both_far;
+    for (size_t i = 0; i < jb["detections"].size(); ++i) {
+      const Pose12 x = FirstDetection(nlohmann::json{{"detections", {jb["detections"][i]}}}.dump());
+      const Pose12 y = FirstDetection(nlohmann::json{{"detections", {jf["detections"][i]}}}.dump());
+      EXPECT_EQ(x.model, y.model);
+      EXPECT_LT(RotationDeg(x.R, y.R), 1.0);
+      // p = R x + t  =>  with the scene at +o: t + o; with the models at +o too: t + o - R o.
+      Eigen::Matrix3d R;
+      for (int k = 0; k < 9; ++k) R(k / 3, k % 3) = x.R[size_t(k)];
+      const Eigen::Vector3d t = Eigen::Vector3d(x.t[0], x.t[1], x.t[2]) + o - (models_far ? Eigen::Vector3d(R * o) : Eigen::Vector3d::Zero());
+      EXPECT_LT(Distance(y.t, {t.x(), t.y(), t.z()}), 0.003) << (models_far ? "models far too" : "scene far");
+    }
+  }
+  const std::string ply = ReadAll(labels);
+  EXPECT_NE(ply.find("property double x"), std::string::npos);
+}
+// F7 with a huge swarm: one generation's batch takes seconds; the CPU fitness polls per pose.
+TEST_F(Detect, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) {
+  RunOptions o;
+  o.signal = SIGTERM;
+  o.signal_after_s = 1.0;
+  o.env = {{"EVOREC_INTERRUPT_GRACE_S", "0"}};  // no watchdog: the cooperative path alone
+  const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply", bop = tmp_ + "/d.csv";
+  const Proc p = Det(in_->target, {"--generations", "1000", "--particles", "20000", "--swarms", "16", "--json", out,
+                                   "--save-labels", labels, "--bop", bop},
+                     o);
+  EXPECT_EQ(p.code, 130) << p.err;
+  EXPECT_GE(p.after_signal, 0.0);
+  EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
+  std::fprintf(stderr, "detect huge swarm: stopped %.3f s after SIGTERM\n", p.after_signal);
+  EXPECT_FALSE(Exists(out));
+  EXPECT_FALSE(Exists(labels));
+  EXPECT_FALSE(Exists(bop));
+  for (const char* part : {"d.json", "labels", "d.csv", ".tmp"})
+    EXPECT_TRUE(FilesContaining(tmp_, part).empty()) << part;
 }
 TEST_F(Detect, StdinSceneWorks) {
   RunOptions o;
