@@ -346,10 +346,10 @@ class CudaEngine final : public EngineBase {
         Check(EvorecSearchFused(g, buf, tmpl, partial, counter, st, blocks, stream_), "kernel evorec_search_fused");
       } else {
         if (options_.texture) {
-          // Merged chunks once a generation is many waves of blocks (the paper's single wave
-          // wants every thread it can get; the large workload wants fewer block reductions).
+          // Merged chunks: as measured on an H100 (tools/bench/NOTES-resident.md), 2 on a
+          // generation of one wave (the paper's), 8 on one of many waves (the large workload).
           const int merge = options_.tex_merge > 0 ? options_.tex_merge
-                            : r.blocks() > 8 * size_t(wave_blocks_) ? 4 : 1;
+                            : r.blocks() > 8 * size_t(wave_blocks_) ? 8 : 2;
           const int groups = (r.chunks + merge - 1) / merge;
           Check(EvorecSearchEvalTex(buf, tmpl, texs, options_.texture_half, merge, st, partial,
                                     static_cast<int>(r.particles() * groups), stream_),

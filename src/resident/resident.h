@@ -31,8 +31,8 @@ struct EngineOptions {
   /// CUDA textures: fields stored as 16-bit floats in units of the voxel's square (half the
   /// bytes, so ten references' 128^3 fields fit an H100's L2; ~5e-4 relative rounding).
   bool texture_half = false;
-  /// CUDA textures, split launch: target chunks per eval block (0 = auto: 4 when a generation
-  /// spans more than eight waves of blocks, else 1).
+  /// CUDA textures, split launch: target chunks per eval block (0 = auto: 8 when a generation
+  /// spans more than eight waves of blocks, else 2).
   int tex_merge = 0;
   /// OpenCL: one work-item per particle over all target points (no fused launch); auto = on
   /// for CPU devices, where it vectorizes across particles instead of synchronizing blocks.

@@ -27,6 +27,7 @@ struct Config {
   int generations = 90;
   int refine_candidates = 3;
   double multistart_deg = -1;  // < 0: the recognizer's default
+  bool refine = true;
 };
 
 struct Builtin {
@@ -76,17 +77,18 @@ int Run(int targets, const std::string& configs, bool quick) {
   for (std::string c; std::getline(ss, c, ',');) {
     Config k;
     k.label = c;
-    // <backend>[-device][-s<swarms>][-g<generations>][-r<refined candidates>][-m<multistart step deg>]
+    // <backend>[-device][-n (no ICP)][-s<swarms>][-g<generations>][-r<refined>][-m<multistart step deg>]
     std::stringstream parts(c);
     std::string part;
     std::getline(parts, k.backend, '-');
     while (std::getline(parts, part, '-')) {
       if (part == "device") k.device_loop = true;
+      else if (part == "n") k.refine = false;
       else if (part[0] == 's') k.swarms = std::stoi(part.substr(1));
       else if (part[0] == 'g') k.generations = std::stoi(part.substr(1));
       else if (part[0] == 'r') k.refine_candidates = std::stoi(part.substr(1));
       else if (part[0] == 'm') k.multistart_deg = std::stod(part.substr(1));
-      else Fail(ExitCode::kUsage, "--configs: '" + part + "' in '" + c + "' is not device, s<N>, g<N>, r<N> or m<deg>");
+      else Fail(ExitCode::kUsage, "--configs: '" + part + "' in '" + c + "' is not device, n, s<N>, g<N>, r<N> or m<deg>");
     }
     list.push_back(k);
   }
@@ -115,6 +117,7 @@ int Run(int targets, const std::string& configs, bool quick) {
     ro.search.generations = k.generations;
     ro.device_loop = k.device_loop;
     ro.refine_candidates = k.refine_candidates;
+    ro.refine = k.refine;
     if (k.multistart_deg >= 0) ro.multistart_step_deg = k.multistart_deg;
     recognize::Recognizer rec(b.db, *backend, ro);
     std::vector<double> ms, search, refine;
@@ -161,7 +164,7 @@ Table MakeRecognizeTable() {
             sub.add_option("--targets", *targets, "clean targets per configuration (10 per model for 100)")
                 ->capture_default_str();
             sub.add_option("--configs", *configs,
-                           "comma-separated <backend>[-device][-s<swarms>][-g<generations>][-r<refined>][-m<multistart deg>]")
+                           "comma-separated <backend>[-device][-n][-s<swarms>][-g<generations>][-r<refined>][-m<multistart deg>]")
                 ->capture_default_str();
             return [targets, configs, &quick] { return Run(quick ? 4 : *targets, *configs, quick); };
           }};

@@ -125,7 +125,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
         }
         o.texture = o.texture_half = true;
         o.launch = L::kSplit;
-        for (int merge : {1, 2, 8}) {  // auto is 1 on the paper workload, 4 on the large one
+        for (int merge : {1, 2, 4, 8}) {  // auto is 2 on the paper workload, 8 on the large one
           o.tex_merge = merge;
           variants.push_back({"split graph texture half merge " + std::to_string(merge), o});
         }
