@@ -61,6 +61,10 @@ class Backend {
 
   /// Uploads a reference cloud (normals needed only for visibility); returns its index.
   virtual int AddReference(const Cloud& reference) = 0;
+  /// Releases every reference and its field (host and device copies); the next AddReference
+  /// returns 0 again. Call it before reusing a backend for another model set: device buffers
+  /// are kept and refilled, so a backend serving database after database does not grow.
+  virtual void ClearReferences() = 0;
   /// Sets the cloud the references are matched against (the target, or the scene).
   virtual void SetTarget(const Cloud& target) = 0;
 

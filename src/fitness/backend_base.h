@@ -25,6 +25,7 @@ class BackendBase : public Backend {
       : layout_(options.field_voxel, options.threads), field_build_(options.field_build), strategy_(options.strategy) {}
   Strategy strategy() const override { return strategy_; }
   int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
+  void ClearReferences() override { layout_.ClearReferences(); }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
   void EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
   void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries, const ReferenceCentricOptions& options,

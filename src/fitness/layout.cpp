@@ -90,6 +90,11 @@ int Layout::AddReference(const Cloud& reference) {
   return static_cast<int>(refs_.size()) - 1;
 }
 
+void Layout::ClearReferences() {
+  refs_.clear();
+  Compact();  // keeps only the target; dirty from 0, so devices refill (and re-make fields)
+}
+
 void Layout::SetTarget(const Cloud& target) {
   if (target_.count > 0) {
     garbage_ += 8 * static_cast<size_t>(target_.count) + (target_.field >= 0 ? target_.info.bytes / 4 : 0);

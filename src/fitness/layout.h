@@ -15,6 +15,9 @@ class Layout {
   Layout(float field_voxel, int threads) : voxel_(field_voxel), threads_(threads) {}
 
   int AddReference(const Cloud& reference);
+  /// Drops every reference (the target stays); the buffer is compacted and marked for a full
+  /// re-upload.
+  void ClearReferences();
   void SetTarget(const Cloud& target);
   size_t references() const { return refs_.size(); }
   bool has_target() const { return target_.count > 0; }

@@ -13,4 +13,7 @@ add_dependencies(cli_end_to_end_test evorec evorec-scene)
 if(TARGET evorec-soak AND NOT EVOREC_SANITIZE)
   add_test(NAME soak_quick COMMAND evorec-soak --quick)
   set_tests_properties(soak_quick PROPERTIES TIMEOUT 300 LABELS "soak")
+  # One backend for every rebuilt database, its references released in between: no growth.
+  add_test(NAME soak_quick_reuse_backend COMMAND evorec-soak --quick --reuse-backend)
+  set_tests_properties(soak_quick_reuse_backend PROPERTIES TIMEOUT 300 LABELS "soak")
 endif()

@@ -89,8 +89,10 @@ struct Outcome {
 // The library's intended use: a backend and a Recognizer per model database, many Recognize
 // calls; both are torn down and rebuilt every `rebuild_every` recognitions, so their teardown
 // (host and device memory, OpenCL objects) is soaked too.
+// With `reuse_backend`, one backend serves every rebuilt database: its references are released
+// (Backend::ClearReferences) before the next recognizer uploads its own, so device memory stays flat.
 Outcome Soak(const std::string& dir, fitness::BackendKind kind, size_t iterations,
-             const std::vector<size_t>& checkpoints, size_t rebuild_every) {
+             const std::vector<size_t>& checkpoints, size_t rebuild_every, bool reuse_backend) {
   recognize::RecognizerOptions opt;
   opt.search.population = 12;
   opt.search.generations = 8;
@@ -106,9 +108,10 @@ Outcome Soak(const std::string& dir, fitness::BackendKind kind, size_t iteration
   for (size_t i = 1; i <= iterations; ++i) {
     if (!recognizer || i % rebuild_every == 1) {
       recognizer.reset();  // the old ones go first: their memory must come back
-      backend.reset();
+      if (reuse_backend && backend) backend->ClearReferences();
+      else backend.reset();
       db = std::make_unique<io::ModelDatabase>(io::LoadModelDatabase(dir + "/db"));
-      backend = fitness::CreateBackend(bopt);
+      if (!backend) backend = fitness::CreateBackend(bopt);
       recognizer = std::make_unique<recognize::Recognizer>(*db, *backend, opt);
     }
     const size_t k = i % 8;
@@ -135,7 +138,7 @@ int main(int argc, char** argv) {
   CLI::App app{"evorec-soak: repeated recognitions in one process, watching memory and file descriptors"};
   size_t iterations = 1000, backend_every = 250;
   std::string backends = "cpu,opencl";
-  bool quick = false;
+  bool quick = false, reuse_backend = false;
   double rss_tolerance_mb = 8, hwm_tolerance_mb = 8;
   app.add_option("--iterations", iterations, "Recognitions per backend")->capture_default_str();
   app.add_option("--backend", backends, "Comma-separated: cpu, opencl")->capture_default_str();
@@ -149,6 +152,8 @@ int main(int argc, char** argv) {
   size_t report_every = 0;
   app.add_option("--report-every", report_every, "Also sample every N recognitions (0 = only 10, 10%, end)");
   app.add_flag("--quick", quick, "200 recognitions per backend (the ctest variant)");
+  app.add_flag("--reuse-backend", reuse_backend,
+               "Keep one backend for every rebuild, releasing its references (ClearReferences)");
   CLI11_PARSE(app, argc, argv);
   if (quick) iterations = 80, backend_every = 20;
   if (iterations < 20) iterations = 20;
@@ -177,7 +182,7 @@ int main(int argc, char** argv) {
       if (!kinds.count(name)) throw Error(ExitCode::kUsage, "--backend " + name + ": expected cpu or opencl");
       Outcome o;
       try {
-        o = Soak(dir, kinds[name], iterations, checkpoints, backend_every);
+        o = Soak(dir, kinds[name], iterations, checkpoints, backend_every, reuse_backend);
       } catch (const Error& e) {
         if (e.code() != ExitCode::kUnavailable) throw;
         std::printf("%-7s skipped: %s\n", name.c_str(), e.what());
@@ -196,11 +201,14 @@ int main(int argc, char** argv) {
       const Sample& b = o.samples.back();
       const double drss = (b.rss_kb - a.rss_kb) / 1024.0, dhwm = (b.hwm_kb - a.hwm_kb) / 1024.0;
       const bool ok = drss <= rss_tolerance_mb && dhwm <= hwm_tolerance_mb && b.fds <= a.fds &&
-                      o.device_bytes.back() <= DeviceLimit(o.device_bytes[a_index]);
+                      o.device_bytes.back() <= (reuse_backend ? o.device_bytes[a_index] + (1u << 20)
+                                                              : DeviceLimit(o.device_bytes[a_index]));
       std::printf("  growth %zu -> %zu: VmRSS %+.1f MB (tolerance %.0f), VmHWM %+.1f MB (tolerance %.0f), "
-                  "fds %+ld, device %+.2f MB (limit 2x + 1 MB: compaction at half garbage): %s\n", a.iteration,
+                  "fds %+ld, device %+.2f MB (limit %s): %s\n", a.iteration,
                   b.iteration, drss, rss_tolerance_mb, dhwm, hwm_tolerance_mb, long(b.fds) - long(a.fds),
                   (double(o.device_bytes.back()) - double(o.device_bytes[a_index])) / 1048576.0,
+                  reuse_backend ? "+1 MB: references released at every rebuild"
+                                : "2x + 1 MB: compaction at half garbage",
                   ok ? "ok" : "GROWTH");
       if (!ok) rc = 1;
     }
