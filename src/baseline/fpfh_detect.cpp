@@ -1,12 +1,14 @@
 // FPFH + geometric consistency grouping through PCL, as a hypothesis generator for detect.
 #include "baseline/fpfh_detect.h"
 
+#include <pcl/console/print.h>
 #include <pcl/correspondence.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/recognition/cg/geometric_consistency.h>
 #include <pcl/recognition/impl/cg/geometric_consistency.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <memory>
 
 #include "baseline/pcl_features.h"
@@ -52,6 +54,8 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
       options.threads < 0)
     Fail(ExitCode::kUsage, "fpfh detect options: max_correspondences >= 3, gc_threshold >= 3, "
                            "max_hypotheses >= 1, threads >= 0 expected");
+  // GC's RANSAC reports every group too small to sample on stderr: not errors here.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   auto state = std::make_shared<State>();
   state->o = options;
   return [state](const detect::GeneratorInput& in) {
@@ -79,6 +83,8 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
     }
     std::vector<detect::PoseHypothesis> out;
     if (!in.rest || in.rest->size() < 3) return out;
+    // GC's RANSAC draws from std::rand: reseed so that a round's hypotheses are repeatable.
+    std::srand(static_cast<unsigned>(o.seed + uint64_t(in.round)));
     const Described scene = internal::Describe(ToPcl(*in.rest), st.voxel, st.normal_radius,
                                                st.feature_radius, o.threads,
                                                in.viewpoint.cast<float>(), false);

@@ -3,6 +3,8 @@
 // goes through evorec detect's own ICP, verification and cross-model selection, so the
 // comparison with the swarms is of the hypothesis generation alone (`evorec detect --method fpfh`).
 #pragma once
+#include <cstdint>
+
 #include "detect/detector.h"
 
 namespace evorec::baseline {
@@ -17,6 +19,7 @@ struct FpfhDetectOptions {
   int gc_threshold = 6;         ///< minimum correspondences per group
   int max_hypotheses = 10;      ///< per model and round, largest groups first
   int threads = 1;              ///< OpenMP threads for normals and features
+  uint64_t seed = 1;            ///< std::srand(seed + round) before each round (GC's RANSAC uses std::rand)
 };
 
 /// A generator for DetectOptions::generator. Model features are computed on the first call and

@@ -11,6 +11,9 @@
 #include "core/log.h"
 #include "detect/detector.h"
 #include "detect/labels.h"
+#ifdef EVOREC_HAVE_FPFH_DETECT
+#include "baseline/fpfh_detect.h"
+#endif
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/model_db.h"
@@ -78,7 +81,18 @@ std::string BopCsv(const detect::DetectResult& r, int scene_id, int im_id) {
 int Run(const DetectArgs& a, const CLI::App& app) {
   const auto t_start = std::chrono::steady_clock::now();
   detect::DetectOptions opt;
-  opt.search.method = optim::ParseMethod(a.method);
+  // --method fpfh: FPFH + geometric consistency grouping make the hypotheses instead of the
+  // swarms; ICP, verification and selection are the same.
+  const bool fpfh = a.method == "fpfh";
+  opt.search.method = fpfh ? optim::Method::kPsoGlobal : optim::ParseMethod(a.method);
+  if (fpfh) {
+#ifdef EVOREC_HAVE_FPFH_DETECT
+    opt.generator = baseline::MakeFpfhGcGenerator();
+    opt.generator_name = "fpfh-gc";
+#else
+    Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
+#endif
+  }
   opt.search = optim::Params::Defaults(opt.search.method);
   const optim::Params base = detect::DetectOptions::DefaultSearch();
   opt.search.population = base.population;
@@ -161,7 +175,7 @@ int Run(const DetectArgs& a, const CLI::App& app) {
 
   nlohmann::json out = ResultSkeleton("detect", StatusName(r.status), a.seed);
   out["backend"] = {{"name", backend->name()}, {"device", backend->device()}, {"strategy", a.strategy}};
-  out["method"] = optim::MethodName(opt.search.method);
+  out["method"] = fpfh ? opt.generator_name : optim::MethodName(opt.search.method);
   out["timing_ms"] = {{"load", load_ms},          {"prepare", r.timing.prepare},
                       {"search", r.timing.search}, {"refine", r.timing.refine},
                       {"total", MsSince(t_start)}};
@@ -205,7 +219,7 @@ Command AddDetectCommand(CLI::App& root) {
   app->add_option("--scene", args->scene, "Scene cloud (PCD, PLY, XYZ; - for stdin)")->required();
   app->add_option("--backend", args->backend, "auto | cuda | opencl | cpu")->capture_default_str();
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
-  app->add_option("--method", args->method, "pso | pso-ring | de")->capture_default_str();
+  app->add_option("--method", args->method, "pso | pso-ring | de | fpfh (FPFH + geometric consistency, PCL)")->capture_default_str();
   app->add_option("--max-instances", args->max_instances, "At most this many detections (0 = no limit)");
   app->add_option("--min-score", args->min_score, "Accept hypotheses scoring at least this, in [0, 1] (default 0.7)");
   app->add_option("--seed", args->seed, "Random seed")->capture_default_str();

@@ -162,6 +162,7 @@ void ValidateOptions(const DetectOptions& o) {
   Require(o.min_score >= 0 && o.min_score <= 1, "--min-score", o.min_score, "a value in [0, 1]");
   Require(o.min_inlier_fraction >= 0 && o.min_inlier_fraction <= 1, "--min-inlier-fraction",
           o.min_inlier_fraction, "a value in [0, 1]");
+  Require(std::isfinite(o.max_clutter_fraction) && o.max_clutter_fraction >= 0, "--max-clutter", o.max_clutter_fraction, ">= 0");
   Require(o.max_overlap > 0 && o.max_overlap <= 1, "--max-overlap", o.max_overlap, "a value in (0, 1]");
   Require(o.swarms_per_seed >= 1 && o.swarms_per_seed <= 256, "--swarms", o.swarms_per_seed, "1 .. 256");
   Require(o.max_instances >= 0, "--max-instances", o.max_instances, "an integer >= 0");
@@ -177,6 +178,9 @@ void ValidateOptions(const DetectOptions& o) {
   Require(std::isfinite(o.search_tau_factor) && o.search_tau_factor >= 1 && o.search_tau_factor <= 10,
           "--search-tau-factor", o.search_tau_factor, "1 .. 10");
   Require(o.spin_steps >= 0 && o.spin_steps <= 360, "--spin-steps", o.spin_steps, "0 .. 360");
+  Require(o.slide_steps >= 0 && o.slide_steps <= 100, "--slide-steps", o.slide_steps, "0 .. 100");
+  Require(o.spin_candidates >= 0 && o.spin_candidates <= 64, "--spin-candidates", o.spin_candidates, "0 .. 64");
+  Require(std::isfinite(o.spin_margin) && o.spin_margin >= 0, "--spin-margin", o.spin_margin, ">= 0");
   Require(o.search_points >= 10, "--search-points", double(o.search_points), ">= 10");
   Require(o.verify_points >= 10, "--verify-points", double(o.verify_points), ">= 10");
   if (o.crop) {
@@ -356,7 +360,9 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
         gi.models.push_back(&slot.verify);
         gi.full.push_back(&slot.full);
         gi.diameters.push_back(slot.diameter);
+        gi.centroids.push_back(slot.centroid);
       }
+      gi.offset = offset;
       gi.tau = tau;
       gi.spacing = spacing;
       gi.round = round;
@@ -417,6 +423,44 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       pose.t = Eigen::Vector3d(run.swarms[s_i].best_x[3], run.swarms[s_i].best_x[4], run.swarms[s_i].best_x[5]);
       proposals.emplace_back(box_slot[s_i], pose);
     }
+    // Principal-axis proposals: a cluster about the size of a model, with the model's axes
+    // laid along the cluster's (every sign, the two longest either way). An upright mallet
+    // whose swarms settle on its head with the handle astray is caught this way.
+    if (o.axis_proposals)
+      for (const auto& cluster : clusters) {
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (int i : cluster) c += rest.points[size_t(i)].cast<double>();
+        c /= double(cluster.size());
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        Bounds b{c, c};
+        for (int i : cluster) {
+          const Eigen::Vector3d d = rest.points[size_t(i)].cast<double>() - c;
+          cov += d * d.transpose();
+          b.min = b.min.cwiseMin(c + d), b.max = b.max.cwiseMax(c + d);
+        }
+        const Eigen::Matrix3d A = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+        for (size_t k = 0; k < slots.size(); ++k) {
+          const Slot& slot = slots[k];
+          const double extent = b.Extent().norm();
+          if (extent < o.min_cluster_fraction * slot.diameter || b.Extent().maxCoeff() > 1.5 * slot.diameter) continue;
+          for (int swap = 0; swap < 2; ++swap) {
+            Eigen::Matrix3d As = A;
+            if (swap) As.col(1).swap(As.col(2));
+            for (int sign = 0; sign < 4; ++sign) {
+              Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+              D(1, 1) = (sign & 1) ? -1 : 1;
+              D(2, 2) = (sign & 2) ? -1 : 1;
+              Pose p;
+              p.R = As * D * slot.axes.transpose();
+              if (p.R.determinant() < 0) p.R = As * D * Eigen::Vector3d(-1, 1, 1).asDiagonal() * slot.axes.transpose();
+              // The visible half lies towards the sensor: the centroid sits a bit behind.
+              const Eigen::Vector3d away = (c - vp_local).normalized();
+              p.t = c + 0.3 * slot.radius * away;
+              proposals.emplace_back(int(k), p);
+            }
+          }
+        }
+      }
     }
 
     // Refine and verify each proposal, skipping repeats of a pose already refined.
@@ -467,6 +511,15 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
             t.R = pose.R * Eigen::AngleAxisd(angle, slot.axes.col(a)).toRotationMatrix();
             turns.push_back(t);
           }
+        // Right turn, wrong place along an axis (a mallet's head slides along its own axis
+        // and the thin handle barely moves the fitness): shifts along each principal axis.
+        for (int a = 0; a < 3; ++a)
+          for (int step = -o.slide_steps; step <= o.slide_steps; ++step) {
+            if (step == 0) continue;
+            Pose t = pose;
+            t.t = pose.t + pose.R * slot.axes.col(a) * (0.75 * slot.radius * step / o.slide_steps);
+            turns.push_back(t);
+          }
         turns.push_back(pose);
         queries.resize(turns.size());
         for (size_t q = 0; q < turns.size(); ++q) {
@@ -477,21 +530,40 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
           }
         }
         backend.EvaluateReferenceCentric(queries, rco, fit, inl);
-        size_t best = turns.size() - 1;
         auto objective = [&](size_t q) {
           return double(fit[q]) / (search_tau * search_tau) - double(inl[q]) / double(slot.search.size());
         };
+        // The search objective only ranks the turns: a handle seen edge-on moves it little,
+        // so the best few turns are refined and judged by the verification score.
+        std::vector<size_t> rank;
         for (size_t q = 0; q + 1 < turns.size(); ++q)
-          if (objective(q) < objective(best)) best = q;
-        if (best + 1 < turns.size()) {
-          const Pose turned = o.icp ? RefineIcp(slot.search, turns[best], rest.points, rest_grid, icp).pose : turns[best];
+          if (objective(q) < objective(turns.size() - 1) + o.spin_margin) rank.push_back(q);
+        std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return objective(a) < objective(b); });
+        if (rank.size() > size_t(o.spin_candidates)) rank.resize(size_t(o.spin_candidates));
+        const Pose start = pose;
+        for (size_t q : rank) {
+          const Pose turned = o.icp ? RefineIcp(slot.search, turns[q], rest.points, rest_grid, icp).pose : turns[q];
+          if (SamePose(turned, start, slot.radius)) continue;
           Evidence e = Verify(slot.verify, turned, ctx, &slot.search);
           if (e.score > h.evidence.score) h.pose = pose = turned, h.evidence = std::move(e);
         }
       }
+      if (o.icp && o.polish && h.evidence.inlier_fraction >= 0.75 && h.evidence.score >= 0.25 &&
+          h.evidence.score < o.min_score) {
+        // A near miss (a thin handle, a cylinder that slides along its axis) pulled in with
+        // the denser model before the thresholds judge it.
+        IcpOptions fine = icp;
+        fine.max_dist_start = 2.0 * tau;
+        fine.max_dist_end = 0.4 * tau;
+        fine.iterations = 30;
+        const Pose refined = RefineIcp(slot.verify, h.pose, rest.points, rest_grid, fine).pose;
+        Evidence e = Verify(slot.verify, refined, ctx, &slot.search);
+        if (e.score > h.evidence.score) h.pose = pose = refined, h.evidence = std::move(e);
+      }
       const Evidence& e = h.evidence;
       const size_t expected = e.visible - e.occluded;
       h.passes = e.score >= o.min_score && e.inlier_fraction >= o.min_inlier_fraction &&
+                 e.clutter_fraction <= o.max_clutter_fraction &&
                  e.inliers >= o.min_inliers &&
                  double(expected) >= o.min_expected_fraction * double(e.visible);
       if (!h.passes) h.why = "thresholds";

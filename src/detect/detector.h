@@ -27,6 +27,8 @@ struct GeneratorInput {
   std::vector<double> diameters;
   double tau = 0.0;       ///< verification truncation (m)
   double spacing = 0.0;   ///< median scene point spacing (m)
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< the working frame's origin in the scene's frame
+  std::vector<Eigen::Vector3d> centroids;            ///< each model's centroid in its file frame
   int round = 0;
 };
 /// One pose hypothesis: centred model `model` -> working-frame scene.
@@ -63,10 +65,19 @@ struct DetectOptions {
   double max_overlap = 0.3;          ///< shared scene points / the smaller set above which two hypotheses conflict
   double clutter_radius_tau = 2.5;   ///< clutter probe radius, in units of tau (0 = off)
   double clutter_weight = 1.0;       ///< score penalty per unexplained nearby scene point, relative to explained ones
+  /// Unexplained nearby points / explained ones above which a hypothesis is rejected (a small
+  /// box on a face or the head of a larger object). 0.12: chosen on the even scenes of
+  /// detect_experiment, checked on the odd ones (docs/results/detect.md).
+  double max_clutter_fraction = 0.12;
   int max_instances = 0;        ///< 0 = no limit
   int max_rounds = 2;           ///< explain-away rounds
   double min_cluster_fraction = 0.35;  ///< a model is not seeded on clusters smaller than this fraction of its diameter
   int spin_steps = 11;          ///< turns tried about each principal axis of a well-placed hypothesis (0 = off)
+  int spin_candidates = 3;      ///< best turns (by the search objective) refined by ICP and verified
+  double spin_margin = 0.05;    ///< a turn is a candidate when its objective is at most this worse than the pose's
+  int slide_steps = 6;          ///< shifts tried each way along each principal axis, up to 0.75 x the model radius (0 = off)
+  bool axis_proposals = false;  ///< also propose each model with its principal axes along a model-sized cluster's
+  bool polish = false;          ///< fine ICP with the verification model before the thresholds (near misses)
   bool icp = true;              ///< refine hypotheses with point-to-point ICP
   bool free_space = true;       ///< use occlusion and free-space reasoning when the sensor is known
   double time_budget_ms = 0.0;  ///< 0 = none

@@ -5,6 +5,7 @@
 // miss and false positive happened), SPLIT=odd|even (only odd / even scene indices: held-out
 // halves for calibration), and the option overrides read below.
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -21,7 +22,7 @@ namespace {
 
 struct Totals {
   int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0, scenes = 0;
-  double total_ms = 0, max_ms = 0;
+  double total_ms = 0, max_ms = 0, cpu_ms = 0, max_cpu_ms = 0;
 };
 
 double Env(const char* name, double fallback) {
@@ -45,6 +46,14 @@ void DiagnoseMiss(const io::ModelDatabase& db, const detect::testing::TruthObjec
   if (!best) {
     std::printf("     diag miss %s vis %.2f: no hypothesis of this model at all\n", o.model.c_str(), o.visible_fraction);
     return;
+  }
+  {
+    // The closest hypothesis relative to the truth, in the model frame at its centroid.
+    const Pose rel = o.pose.Inverse() * best->pose;
+    const Eigen::AngleAxisd aa(rel.R);
+    const Eigen::Vector3d dc = rel * m.centroid - m.centroid;
+    std::printf("     diag rel: turn %.1f deg about (%.2f %.2f %.2f), centroid shift (%.3f %.3f %.3f) model frame\n",
+                aa.angle() * 180 / M_PI, aa.axis().x(), aa.axis().y(), aa.axis().z(), dc.x(), dc.y(), dc.z());
   }
   std::printf("     diag miss %s vis %.2f: closest hypothesis err/d %.3f (%s) score %.3f inl %.3f clutter %.3f "
               "inliers %zu free %zu explained %zu round %d\n",
@@ -122,12 +131,36 @@ int main(int argc, char** argv) {
       if (std::getenv("SEARCHPTS")) o.search_points = size_t(std::atoi(std::getenv("SEARCHPTS")));
       o.clutter_weight = Env("CLUTTERW", o.clutter_weight);
       o.min_score = Env("MINSCORE", o.min_score);
+      o.max_clutter_fraction = Env("MAXCLUTTER", o.max_clutter_fraction);
       o.min_inlier_fraction = Env("MININL", o.min_inlier_fraction);
       o.search_tau_factor = Env("STAU", o.search_tau_factor);
       o.max_overlap = Env("OVERLAP", o.max_overlap);
       if (std::getenv("ROUNDS")) o.max_rounds = std::atoi(std::getenv("ROUNDS"));
+      if (std::getenv("SPINK")) o.spin_candidates = std::atoi(std::getenv("SPINK"));
+      if (std::getenv("SPIN")) o.spin_steps = std::atoi(std::getenv("SPIN"));
+      if (std::getenv("AXES")) o.axis_proposals = std::atoi(std::getenv("AXES")) != 0;
+      if (std::getenv("SLIDE")) o.slide_steps = std::atoi(std::getenv("SLIDE"));
+      o.spin_margin = Env("SPINM", o.spin_margin);
+      if (std::getenv("POLISH")) o.polish = std::atoi(std::getenv("POLISH")) != 0;
       if (std::getenv("STAG")) o.search.stagnation_generations = std::atoi(std::getenv("STAG"));
       if (std::getenv("METHOD")) o.search.method = optim::ParseMethod(std::getenv("METHOD"));
+      if (method == "oracle") {
+        // The truth poses as the only hypotheses: what verification makes of the right answer.
+        o.generator = [&truth, &db](const detect::GeneratorInput& in) {
+          std::vector<detect::PoseHypothesis> out;
+          if (in.round > 0) return out;
+          for (const auto& to : truth) {
+            const int k = int(db.Find(to.model) - db.models.data());
+            detect::PoseHypothesis h;
+            h.model = k;
+            // centred model -> working frame: p_w = R (q + c) + t - offset.
+            h.pose.R = to.pose.R;
+            h.pose.t = to.pose.R * in.centroids[size_t(k)] + to.pose.t - in.offset;
+            out.push_back(h);
+          }
+          return out;
+        };
+      }
       if (method == "fpfh") {
 #ifdef EVOREC_HAVE_FPFH_DETECT
         o.generator = baseline::MakeFpfhGcGenerator();
@@ -138,17 +171,20 @@ int main(int argc, char** argv) {
 #endif
       }
       const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
       const detect::DetectResult r = detect::Detect(db, sc.cloud, o, *backend);
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double cpu_ms = 1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC;
       const auto t = detect::testing::Evaluate(db, truth, r.detections);
       Totals& T = totals[mi];
+      T.cpu_ms += cpu_ms, T.max_cpu_ms = std::max(T.max_cpu_ms, cpu_ms);
       ++T.scenes, T.total_ms += ms, T.max_ms = std::max(T.max_ms, ms);
       T.relevant += t.relevant, T.found += t.found, T.dets += t.detections, T.fps += t.false_positives,
           T.ignored += t.ignored;
-      std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms "
+      std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms (cpu %.0f ms) "
                   "(prepare %.0f search %.0f refine %.0f, %d swarms, %d rounds) on %s\n",
                   s, method.c_str(), co.objects, sc.cloud.size(), t.relevant, t.found, t.detections,
-                  t.false_positives, ms, r.timing.prepare, r.timing.search, r.timing.refine, r.swarms, r.rounds,
+                  t.false_positives, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.swarms, r.rounds,
                   backend->name().c_str());
       if (std::getenv("VERBOSE")) {
         for (const auto& to : truth) {
@@ -188,10 +224,11 @@ int main(int argc, char** argv) {
     const Totals& T = totals[mi];
     const int counted = T.dets - T.ignored;
     std::printf("TOTAL [%s] %d scenes: recall %.3f (%d/%d) precision %.3f (%d/%d; %d wrong-pose detections of "
-                "instances under 40%% visible not counted; strict %.3f) mean time %.0f ms, max %.0f ms\n",
+                "instances under 40%% visible not counted; strict %.3f) mean time %.0f ms, max %.0f ms; process CPU time mean %.0f ms, max %.0f ms\n",
                 methods[mi].c_str(), T.scenes, T.relevant ? double(T.found) / T.relevant : 1.0, T.found, T.relevant,
                 counted ? double(counted - T.fps) / counted : 1.0, counted - T.fps, counted, T.ignored,
-                T.dets ? double(T.dets - T.fps - T.ignored) / T.dets : 1.0, T.total_ms / std::max(1, T.scenes), T.max_ms);
+                T.dets ? double(T.dets - T.fps - T.ignored) / T.dets : 1.0, T.total_ms / std::max(1, T.scenes), T.max_ms,
+                T.cpu_ms / std::max(1, T.scenes), T.max_cpu_ms);
   }
   return 0;
 }

@@ -114,3 +114,71 @@ TEST(Detector, BadOptionsAreUsageErrors) {
 
 }  // namespace
 }  // namespace evorec::detect
+
+namespace evorec::detect {
+namespace {
+
+// The hypothesis-generator hook (the FPFH baseline's entry point): the truth poses as the only
+// proposals are refined, verified and accepted; an empty generator finds nothing; every
+// rejected hypothesis names its reason when asked to keep them.
+TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
+  const scene::Scene sc = Clutter(31, 3);
+  const auto& db = testing::BuiltinDatabase();
+  const auto truth = testing::TruthObjects(sc.truth);
+  DetectOptions o = Options();
+  o.keep_rejected = true;
+  int calls = 0;
+  o.generator = [&](const GeneratorInput& in) {
+    ++calls;
+    EXPECT_NE(in.rest, nullptr);
+    EXPECT_EQ(in.models.size(), db.models.size());
+    EXPECT_EQ(in.full.size(), db.models.size());
+    EXPECT_GT(in.tau, 0.0);
+    std::vector<PoseHypothesis> out;
+    if (in.round > 0) return out;
+    for (const auto& t : truth) {
+      const int k = int(db.Find(t.model) - db.models.data());
+      PoseHypothesis h;
+      h.model = k;
+      h.pose.R = t.pose.R;
+      h.pose.t = t.pose.R * in.centroids[size_t(k)] + t.pose.t - in.offset;
+      out.push_back(h);
+      // A wrong model at the same place must lose to the right one.
+      PoseHypothesis wrong = h;
+      wrong.model = (k + 1) % int(db.models.size());
+      out.push_back(wrong);
+    }
+    return out;
+  };
+  auto backend = Cpu();
+  const DetectResult r = Detect(db, sc.cloud, o, *backend);
+  EXPECT_GE(calls, 1);
+  EXPECT_EQ(r.swarms, 0);
+  ExpectAllFound(sc, r);
+  for (const Detection& d : r.rejected) {
+    EXPECT_FALSE(d.rejected.empty()) << d.model;
+    const std::vector<std::string> reasons = {"screen", "thresholds", "conflict", "final-conflict", "limit"};
+    EXPECT_NE(std::find(reasons.begin(), reasons.end(), d.rejected), reasons.end()) << d.rejected;
+  }
+  for (const Detection& d : r.detections) EXPECT_TRUE(d.rejected.empty());
+
+  o.generator = [](const GeneratorInput&) { return std::vector<PoseHypothesis>{}; };
+  auto backend2 = Cpu();
+  EXPECT_TRUE(Detect(db, sc.cloud, o, *backend2).detections.empty());
+}
+
+TEST(Detector, NewOptionsAreValidated) {
+  DetectOptions o;
+  o.max_clutter_fraction = -1;
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.spin_candidates = -1;
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.slide_steps = 1000;
+  EXPECT_THROW(ValidateOptions(o), Error);
+  EXPECT_NO_THROW(ValidateOptions(DetectOptions()));
+}
+
+}  // namespace
+}  // namespace evorec::detect

@@ -1,0 +1,62 @@
+// The scene-detector baseline (FPFH + geometric consistency grouping feeding detect's
+// verification) on a small seeded clutter scene, and its option checks.
+#include <gtest/gtest.h>
+
+#include "../detect/clutter_fixture.h"
+#include "baseline/fpfh_detect.h"
+#include "core/error.h"
+#include "fitness/backend.h"
+
+namespace evorec::baseline {
+namespace {
+
+TEST(FpfhDetect, FindsInstancesInASmallClutterScene) {
+  scene::ClutterOptions co;
+  // detect_experiment's scene 0: three boxes, about half of each visible.
+  co.seed = 1000;
+  co.objects = 3;
+  co.points = 4000;
+  co.plane = true;
+  co.noise = 0.001;
+  const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
+  const auto& db = detect::testing::BuiltinDatabase();
+  detect::DetectOptions o;
+  o.remove_plane = true;
+  int calls = 0;
+  const detect::HypothesisGenerator fpfh = MakeFpfhGcGenerator();
+  o.generator = [&](const detect::GeneratorInput& in) {
+    ++calls;
+    const auto h = fpfh(in);
+    if (in.round == 0) {
+      EXPECT_FALSE(h.empty());
+    }
+    return h;
+  };
+  fitness::BackendOptions bo;
+  bo.kind = fitness::BackendKind::kCpu;
+  auto backend = fitness::CreateBackend(bo);
+  const detect::DetectResult r = detect::Detect(db, sc.cloud, o, *backend);
+  EXPECT_GE(calls, 1);
+  EXPECT_EQ(r.swarms, 0);
+  const auto t = detect::testing::Evaluate(db, detect::testing::TruthObjects(sc.truth), r.detections);
+  ASSERT_GT(t.relevant, 0);
+  EXPECT_GE(t.found, t.relevant - 1) << "relevant " << t.relevant;
+  EXPECT_EQ(t.false_positives, 0);
+}
+
+TEST(FpfhDetect, BadOptionsAreUsageErrors) {
+  FpfhDetectOptions o;
+  o.gc_threshold = 1;
+  try {
+    MakeFpfhGcGenerator(o);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kUsage);
+  }
+  o = FpfhDetectOptions();
+  o.voxel = -1;
+  EXPECT_THROW(MakeFpfhGcGenerator(o), Error);
+}
+
+}  // namespace
+}  // namespace evorec::baseline
