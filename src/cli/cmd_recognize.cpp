@@ -28,6 +28,7 @@ struct RecognizeArgs {
   std::string refine = "icp", json, save_aligned;
   int particles = 24, generations = 90, swarms = 4;
   double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0, max_range = 0;
+  double multistart_step = 30;
   uint64_t seed = 1;
   bool device_loop = false;
   size_t max_points = 4000, search_points = 1000;
@@ -63,6 +64,7 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   opt.max_target_points = opt.max_reference_points = a.max_points;
   opt.search_target_points = std::min(a.search_points, a.max_points);
   opt.refine = a.refine == "icp";
+  opt.multistart_step_deg = a.multistart_step;
   opt.device_loop = a.device_loop;
   opt.max_range = a.max_range;
   fitness::BackendOptions bopt;
@@ -127,6 +129,7 @@ int Run(const RecognizeArgs& a) {
   RequireRange("--translation-range", a.translation_range, 1e-6, 1e3);
   RequireRange("--field-voxel", a.field_voxel, 0.0, 1.0);
   RequireRange("--max-range", a.max_range, 0.0, 1e12);
+  RequireRange("--multistart-step", a.multistart_step, 0.0, 180.0);
   RequireRange("--max-points", a.max_points, size_t(3), size_t(100000000));
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
   if (a.refine != "icp" && a.refine != "none")
@@ -246,6 +249,10 @@ Command AddRecognizeCommand(CLI::App& root) {
                   "Drop target points this far (m) from its median (0 = 10 model diameters)");
   app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   app->add_option("--refine", args->refine, "icp | none")->capture_default_str();
+  app->add_option("--multistart-step", args->multistart_step,
+                  "With --refine icp: ICP every reference from its swarms' bests and from turns about "
+                  "its principal axes by multiples of this (degrees; 0 = off)")
+      ->capture_default_str();
   app->add_flag("--device-loop", args->device_loop,
                "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "optim/encoding.h"
 #include "recognize/icp.h"
 #ifdef EVOREC_HAVE_RESIDENT
@@ -85,8 +86,6 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     ref.points = Subsample(centred.points, options_.max_reference_points);
     ref.index = std::make_shared<const NearestIndex>(ref.points);
     ref.axes = PrincipalAxes(ref.points);
-    if (options_.refine && options_.multistart_step_deg > 0)
-      ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, m.diameter / 50.0, 0.15 * m.diameter);
     Cloud upload;
     upload.points = ref.points;
     backend_.AddReference(upload);
@@ -210,9 +209,11 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   if (options_.refine && options_.multistart_step_deg > 0 && usable) {
     MultiStartOptions mo;
     mo.exact = false;
-    for (int r = 0; r < n_refs; ++r) {
-      const Reference& ref = references_[r];
-      if (!ref.grid) continue;
+    for (int r = 0; r < n_refs && !Interrupted(); ++r) {
+      Reference& ref = references_[r];
+      // Built on first use (after the search, where a signal is polled between references).
+      if (!ref.grid)
+        ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, ref.diameter / 50.0, 0.15 * ref.diameter);
       const Pose base = GridIcp(*ref.grid, ref.points, centred.points, centred_pose[r]).pose;
       std::vector<Pose> starts = {base};
       for (int s = 0; s < swarms; ++s)

@@ -90,7 +90,7 @@ class Recognizer {
     double diameter = 0;
     Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes of `points`
     std::shared_ptr<const NearestIndex> index;  ///< over `points`, for exact fitness and ICP
-    std::shared_ptr<const ClosestPointGrid> grid;  ///< approximate pairs for the multi-start ICP
+    std::shared_ptr<const ClosestPointGrid> grid;  ///< approximate pairs for the multi-start ICP (lazy)
   };
   const io::ModelDatabase& db_;
   fitness::Backend& backend_;
