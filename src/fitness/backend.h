@@ -40,8 +40,9 @@ struct BackendOptions {
   int device_index = 0;      ///< GPU / OpenCL device ordinal
   FieldBuild field_build = FieldBuild::kAuto;  ///< where fields are built
   /// CUDA, field strategy: lookups through 3-D textures (hardware trilinear filtering with
-  /// 8-bit weights: the bound in tests/fitness/oracle.h widens by the voxel/512 it moves a point).
-  bool texture = false;
+  /// 8-bit weights: the bound in tests/fitness/oracle.h widens by the voxel/512 it moves a point;
+  /// measured faster on an H100, tools/bench/NOTES-fitness.md). Ignored by the other backends.
+  bool texture = true;
 };
 
 /// Geometry and size of a squared-distance field (all zero when the strategy builds none).

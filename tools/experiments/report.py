@@ -367,9 +367,12 @@ def recognition(rows, out, points):
     return text
 
 
-def timing(rows, out, gpu_note):
-    fig, ax = plt.subplots(figsize=(6, 2.8))
-    labels, vals = [], []
+TIMING_HEADER = ["configuration", "device", "target points", "refs × particles", "generations × repeats",
+                 "search (ms, median)", "90 generations", "speed-up", "setup (ms)"]
+
+
+def timing_lines(rows):
+    """Table rows of timing.csv, speed-ups against its own one-thread C++ field row."""
     base = None
     for r in rows:
         if r["backend"] == "cpu" and r["strategy"] == "field" and r["threads"] == "1":
@@ -379,12 +382,25 @@ def timing(rows, out, gpu_note):
         t = float(r["projected_90_ms"])
         measured = int(r["generations"]) == 90
         label = f"{r['backend']} {r['strategy']}" + (f" {r['threads']} thr" if r["backend"] == "cpu" else "")
-        labels.append(label)
-        vals.append(t / 1000.0)
         lines.append([label, r["device"], r["target_points"], f"{r['references']} × {r['particles']}",
                       f"{r['generations']} × {r['repeats']}", fmt(float(r["search_ms"])),
                       fmt(t / 1000.0) + (" s" if measured else " s (projected)"),
                       fmt(base / t) + "×" if base else "–", fmt(float(r["setup_ms"]))])
+    return lines
+
+
+def timing_gpu(rows, source):
+    """The same table from a run on a GPU machine (its own CPU rows give the ratios)."""
+    return ("\n### §5.2 on the GPU machine\n\n"
+            f"{source}. Speed-ups are against that machine's own one-thread C++ field row of the same run.\n\n"
+            + table(TIMING_HEADER, timing_lines(rows)))
+
+
+def timing(rows, out, gpu_note):
+    fig, ax = plt.subplots(figsize=(6, 2.8))
+    lines = timing_lines(rows)
+    labels = [line[0] for line in lines]
+    vals = [float(r["projected_90_ms"]) / 1000.0 for r in rows]
     ax.barh(labels, vals, color="tab:blue")
     ax.set_xscale("log")
     ax.set_xlabel("time of 90 generations (s); 10 refs × 24 particles", fontsize=8)
@@ -398,9 +414,8 @@ def timing(rows, out, gpu_note):
             "brute force; it is measured over few generations and projected to 90 (generation 0 counts as one "
             "evaluation). The paper: 60.5 s on one i7 thread, 16.4 s on 8 cores, 3.2 s on a GTX 680 "
             "(18.9× one thread).\n\n![timing](timing.png)\n\n"
-            + table(["configuration", "device", "target points", "refs × particles", "generations × repeats",
-                     "search (ms, median)", "90 generations", "speed-up", "setup (ms)"], lines)
-            + f"\nGPU (CUDA): {gpu_note}\n")
+            + table(TIMING_HEADER, lines)
+            + (f"\nGPU (CUDA): {gpu_note}\n" if gpu_note else ""))
 
 
 def machine():
@@ -429,6 +444,10 @@ def main():
     ap.add_argument("--out", required=True, help="folder for README.md and the PNGs")
     ap.add_argument("--gpu-note", default="not measured on this machine (no GPU here)",
                     help="line for the CUDA timing row")
+    ap.add_argument("--gpu-timing", default=None,
+                    help="timing.csv of a run on a GPU machine, rendered as its own table")
+    ap.add_argument("--gpu-timing-source", default="A run of `evorec-experiments --only timing` on a GPU machine",
+                    help="where --gpu-timing comes from (machine, commit, command)")
     ap.add_argument("--commit", default=None, help="commit the CSVs were made at (default: HEAD)")
     ap.add_argument("--note", action="append", default=[], help="extra line for the header (repeatable)")
     ap.add_argument("--findings", default=None, help="Markdown file inserted after the header (a summary)")
@@ -478,7 +497,10 @@ def main():
     if rec:
         parts.append(recognition(rec, a.out, meta.get("recognition_points", "?")))
     if tim:
-        parts.append(timing(tim, a.out, a.gpu_note))
+        parts.append(timing(tim, a.out, None if a.gpu_timing else a.gpu_note))
+    if a.gpu_timing:
+        with open(a.gpu_timing, newline="") as f:
+            parts.append(timing_gpu(list(csv.DictReader(f)), a.gpu_timing_source))
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("".join(parts))
     print(f"wrote {a.out}/README.md")
