@@ -99,6 +99,33 @@ TEST_F(Scene, OddPathsWorkAndTheSameSeedIsByteIdentical) {
 }
 
 // detect: runs once the detect command is in the binary.
+// Case 18 through the whole chain: models 1e6 m from zero -> evorec-scene target (a far scan and
+// a truth in file coordinates) -> recognize -> eval: success, sub-millimetre TE, as at the origin.
+TEST_F(Scene, FarModelsGiveAFarTargetThatRecognizeAndEvalGetRight) {
+  const Eigen::Vector3d o(1e6, -1e6, 1e6);
+  const std::string db = tmp_ + "/db";
+  fs::create_directories(db);
+  for (const char* m : {"mug", "horse", "box_cube"}) {
+    Mesh shifted = io::ReadMesh(in_->db + "/" + m + ".ply");
+    shifted.origin += o;
+    io::WriteMesh(db + "/" + m + ".ply", shifted);
+  }
+  fs::copy_file(in_->db + "/models.json", db + "/models.json");
+  const std::string target = tmp_ + "/t.pcd", truth = tmp_ + "/t.json", result = tmp_ + "/r.json";
+  ASSERT_EQ(Target(target, truth, {"--model", "horse", "--points", "1500"}, {}, db).code, 0);
+  const Cloud t = io::ReadCloud(target);
+  EXPECT_LT((Centroid(t) - o).norm(), 1.0) << "the scan lies at the models' place";
+  const Proc r = Exec(RecognizeArgs(target, {"--json", result}, db));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Proc e = Exec({EvorecBin(), "eval", "--models", db, "--truth", truth, "--result", result});
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  ASSERT_EQ(j["objects"].size(), 1u) << e.out;
+  EXPECT_TRUE(j["objects"][0]["success"].get<bool>()) << e.out;
+  EXPECT_LT(j["objects"][0]["te_m"].get<double>(), 0.002) << e.out;
+  EXPECT_LT(j["objects"][0]["add"].get<double>(), 0.003) << e.out;
+}
+
 class Detect : public CliTest {
  protected:
   void SetUp() override {
