@@ -1,9 +1,11 @@
 #include "recognize/recognizer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "core/error.h"
 #include "core/interrupt.h"
@@ -119,6 +121,29 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
 #endif
 }
 
+namespace {
+
+/// fn(r) for r in [0, n) on up to `threads` threads (0 = all cores); each r runs on one thread,
+/// so results do not depend on the thread count.
+template <typename Fn>
+void ForEachReference(int n, int threads, const Fn& fn) {
+  const int t = std::min(n, threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())));
+  if (t <= 1) {
+    for (int r = 0; r < n; ++r) fn(r);
+    return;
+  }
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int r; (r = next++) < n;) fn(r);
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < t; ++i) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+}
+
+}  // namespace
+
 RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress& progress) {
   RecognizeResult result;
   auto t0 = std::chrono::steady_clock::now();
@@ -209,7 +234,8 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   if (options_.refine && options_.multistart_step_deg > 0 && usable) {
     MultiStartOptions mo;
     mo.exact = false;
-    for (int r = 0; r < n_refs && !Interrupted(); ++r) {
+    ForEachReference(n_refs, options_.threads, [&](int r) {
+      if (Interrupted()) return;
       Reference& ref = references_[r];
       // Built on first use (after the search, where a signal is polled between references).
       if (!ref.grid)
@@ -222,32 +248,33 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
           RotatedStarts(base, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
       starts.insert(starts.end(), turned.begin(), turned.end());
       centred_pose[r] = MultiStartIcp(*ref.index, *ref.grid, ref.points, centred.points, starts, mo).pose;
-    }
+    });
   }
 
   // Rank on the exact fitness (the search may have used the field's approximation), then ICP
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
   // reference that merely converged better.
-  for (int r = 0; r < n_refs; ++r)
+  ForEachReference(n_refs, options_.threads, [&](int r) {
     cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
+  });
   if (options_.refine && usable) {
     std::vector<int> order(n_refs);
     for (int i = 0; i < n_refs; ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
               [&](int a, int b) { return cands[a].fitness < cands[b].fitness; });
     const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
-    for (int i = 0; i < k; ++i) {
+    ForEachReference(k, options_.threads, [&](int i) {
       const int r = order[i];
       const IcpResult icp = RefineIcp(*references_[r].index, references_[r].points, centred.points,
                                       centred_pose[r]);
       centred_pose[r] = icp.pose;
       cands[r].fitness = icp.fitness;
       cands[r].refined = true;
-    }
+    });
   }
   result.timing.refine = MsSince(t0);
 
-  for (int r = 0; r < n_refs; ++r) {
+  ForEachReference(n_refs, options_.threads, [&](int r) {
     // Undo the centroid frames: p_target = R (p_model - c_R) + t + c_T.
     const Pose& m = centred_pose[r];
     Candidate& c = cands[r];
@@ -257,7 +284,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     c.inlier_fraction = InlierFraction(*references_[r].index, centred.points, m,
                                        kInlierDiameterFraction * references_[r].diameter);
     c.score = c.inlier_fraction;
-  }
+  });
   std::stable_sort(cands.begin(), cands.end(),
                    [](const Candidate& a, const Candidate& b) { return a.fitness < b.fitness; });
   result.candidates = std::move(cands);

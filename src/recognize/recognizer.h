@@ -44,6 +44,9 @@ struct RecognizerOptions {
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
   /// the field strategy and the search has no polish or time budget; else the host loop.
   bool device_loop = false;
+  /// CPU threads for the per-reference refinement, re-ranking and scoring (0 = all cores);
+  /// the result does not depend on it.
+  int threads = 0;
 };
 
 /// One reference's best alignment; `pose` maps model-file coordinates to target coordinates.

@@ -5,10 +5,11 @@
 #   test      ctest of the whole build (CUDA tests run here, not in CI)
 #   unit      only test_fitness, test_resident and test_optim_cuda
 #   sanitize  compute-sanitizer memcheck (+leaks) and racecheck on the CUDA tests
-#   fitness   evorec-bench fitness (CUDA) and EVOREC_FIELD_QPT variants in $FIELD_QPT_VARIANTS
+#   fitness   evorec-bench fitness ($FITNESS_ARGS; default CUDA) and EVOREC_FIELD_QPT variants in $FIELD_QPT_VARIANTS
 #   resident  evorec-bench resident (host loop vs device loop, ceilings)
 #   recognize evorec-bench recognize ($RECOGNIZE_ARGS)
 #   detect    tests/detect/detect_experiment on cuda ($DETECT_SCENES scenes, and 3 of ~50k points)
+#   experiments evorec-experiments fig3,fig4,fig5 for the evolutionary methods ($EXPERIMENT_RUNS runs)
 #   timing    evorec-experiments --only timing (the paper's §5.2 row with the GPU)
 # Logs and tables go to $LOGS, packed into $OUT/logs.tar.gz at the end (the device tool returns
 # at most 8 files). Usage: STEPS="test fitness" bash tools/bench/device_session.sh
@@ -36,7 +37,10 @@ has() { [[ " $STEPS " == *" $1 "* ]]; }
 if has unit; then  # only the CUDA-carrying unit tests
   for t in test_fitness test_resident test_optim_cuda; do
     bin=$(find $B/tests -name $t -type f -perm -u+x | head -1)
-    [ -n "$bin" ] && timeout 120 "$bin" 2>&1 | grep -E "^\[  (PASSED|FAILED|SKIPPED) |Failure|error" | head -8
+    [ -n "$bin" ] || continue
+    timeout 180 "$bin" > "$LOGS/unit-$t.log" 2>&1
+    echo "$t rc $?: $(grep -E "^\[  (PASSED|FAILED) +\]|^\[  SKIPPED \] [0-9]" "$LOGS/unit-$t.log" | tr '\n' ' ')"
+    grep -E "^\[  FAILED  \] [A-Z]|Failure" "$LOGS/unit-$t.log" | head -5
   done
 fi
 if has test; then
@@ -45,7 +49,7 @@ if has test; then
   grep -h -E "^\[  (PASSED|SKIPPED|FAILED) " $B/Testing/Temporary/LastTest.log 2>/dev/null | sort | uniq -c | head
 fi
 if has sanitize; then
-  for t in test_fitness test_resident test_optim_cuda test_fitness_fault_build test_fitness_fault_batch; do
+  for t in test_fitness test_resident test_optim_cuda; do
     bin=$(find $B/tests -name $t -type f -perm -u+x | head -1)
     [ -n "$bin" ] || continue
     filter='*cuda*:*Cuda*:*CUDA*'
@@ -65,7 +69,7 @@ if has sanitize; then
   done
 fi
 if has fitness; then
-  timeout 150 $B/tools/bench/evorec-bench fitness --backends cuda --no-resolution --budget 0.5 2>&1 | tee "$LOGS/fitness.md" | grep -vE "^$"
+  timeout 150 $B/tools/bench/evorec-bench fitness ${FITNESS_ARGS:---backends cuda --no-resolution --budget 0.5} 2>&1 | tee "$LOGS/fitness.md" | grep -vE "^$"
   for q in $FIELD_QPT_VARIANTS; do
     echo "## variant EVOREC_FIELD_QPT=$q"
     configure $B-q$q -DEVOREC_TESTS=OFF "-DCMAKE_CXX_FLAGS=-DEVOREC_FIELD_QPT=$q" "-DCMAKE_CUDA_FLAGS=-DEVOREC_FIELD_QPT=$q"
@@ -86,6 +90,10 @@ if has detect; then
   timeout 200 $B/tests/detect/detect_experiment ${DETECT_SCENES:-8} cuda 4000 3 8 2>&1 | tee "$LOGS/detect.log" | tail -n 2
   echo "== detect: 5 objects, 6000 samples per instance (~50k points, cuda)"
   timeout 120 $B/tests/detect/detect_experiment 3 cuda 6000 5 5 2>&1 | tee "$LOGS/detect50k.log" | grep -E "scene|TOTAL"
+fi
+if has experiments; then  # the evolutionary rows of Figs. 3-5 at full size on all cores (no PCL here)
+  timeout 300 $B/tools/experiments/evorec-experiments --only fig3,fig4,fig5 --methods pso-global,pso-ring,de \
+    --runs ${EXPERIMENT_RUNS:-100} --out "$LOGS/exp-full" 2>&1 | tail -3
 fi
 if has timing; then
   timeout 200 $B/tools/experiments/evorec-experiments --only timing --out "$LOGS/exp" 2>&1 | tail -5

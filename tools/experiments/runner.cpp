@@ -193,6 +193,7 @@ class Worker {
     ro.search.seed = job.search_seed;
     ro.swarms = job.swarms;
     ro.refine = job.refine;
+    ro.threads = 1;  // parallelism comes from the worker pool
     ro.max_target_points = job.max_target_points;
     ro.search_target_points = job.search_target_points > 0 ? job.search_target_points : job.max_target_points;
     e->recognizer = std::make_unique<recognize::Recognizer>(e->db, *e->backend, ro);
