@@ -92,7 +92,7 @@ if has detect; then
   timeout 120 $B/tests/detect/detect_experiment 3 cuda 6000 5 5 2>&1 | tee "$LOGS/detect50k.log" | grep -E "scene|TOTAL"
 fi
 if has experiments; then  # the evolutionary rows of Figs. 3-5 at full size on all cores (no PCL here)
-  timeout 300 $B/tools/experiments/evorec-experiments --only fig3,fig4,fig5 --methods pso-global,pso-ring,de \
+  timeout ${EXPERIMENT_TIMEOUT:-300} $B/tools/experiments/evorec-experiments --only fig3,fig4,fig5 --methods pso-global,pso-ring,de \
     --runs ${EXPERIMENT_RUNS:-100} --out "$LOGS/exp-full" 2>&1 | tail -3
 fi
 if has timing; then
