@@ -192,7 +192,7 @@ class CudaBackend final : public BackendBase {
     return true;
   }
 
-  // Fields larger than this keep the buffer lookups (a texture would double their memory).
+  // Fields larger than this (a texture would double their memory) keep the buffer lookups.
   static constexpr size_t kMaxTextureBytes = size_t(256) << 20;
 
   /// The texture index of a job's field (made from the device buffer on first use), or -1.
@@ -202,11 +202,16 @@ class CudaBackend final : public BackendBase {
     if (it != tex_index_.end()) return it->second;
     const size_t n = size_t(job.dims[0]) * job.dims[1] * job.dims[2];
     int index = -1;
-    if (n * sizeof(float) <= kMaxTextureBytes) {
-      const cudaExtent ext = make_cudaExtent(job.dims[0], job.dims[1], job.dims[2]);
-      const cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
-      cudaArray_t array = nullptr;
-      Check(cudaMalloc3DArray(&array, &fmt, ext), "cudaMalloc3DArray (field texture)");
+    const cudaExtent ext = make_cudaExtent(job.dims[0], job.dims[1], job.dims[2]);
+    const cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
+    cudaArray_t array = nullptr;
+    cudaError_t alloc = n * sizeof(float) <= kMaxTextureBytes ? cudaMalloc3DArray(&array, &fmt, ext)
+                                                              : cudaErrorMemoryAllocation;
+    if (alloc != cudaSuccess) {
+      // No room for a texture copy, or an extent the device's textures cannot hold: this field
+      // keeps the buffer lookups (a broken context would fail the next call anyway).
+      cudaGetLastError();
+    } else {
       arrays_.push_back(array);
       cudaMemcpy3DParms copy{};
       copy.srcPtr = make_cudaPitchedPtr(static_buf_.as<float>() + job.field_offset, job.dims[0] * sizeof(float),
