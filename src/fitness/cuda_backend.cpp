@@ -11,6 +11,7 @@
 #include "core/log.h"
 #include "fitness/backend_base.h"
 #include "fitness/backends.h"
+#include "field_texture.h"
 #include "launch.h"
 
 namespace evorec::fitness {
@@ -213,22 +214,10 @@ class CudaBackend final : public BackendBase {
       cudaGetLastError();
     } else {
       arrays_.push_back(array);
-      cudaMemcpy3DParms copy{};
-      copy.srcPtr = make_cudaPitchedPtr(static_buf_.as<float>() + job.field_offset, job.dims[0] * sizeof(float),
-                                        job.dims[0], job.dims[1]);
-      copy.dstArray = array;
-      copy.extent = ext;
-      copy.kind = cudaMemcpyDeviceToDevice;
-      Check(cudaMemcpy3DAsync(&copy, stream_), "cudaMemcpy3DAsync (field texture)");
-      cudaResourceDesc res{};
-      res.resType = cudaResourceTypeArray;
-      res.res.array.array = array;
-      cudaTextureDesc td{};
-      td.addressMode[0] = td.addressMode[1] = td.addressMode[2] = cudaAddressModeClamp;
-      td.filterMode = cudaFilterModeLinear;
-      td.readMode = cudaReadModeElementType;
       cudaTextureObject_t t = 0;
-      Check(cudaCreateTextureObject(&t, &res, &td, nullptr), "cudaCreateTextureObject");
+      Check(EvorecFillFieldTexture(array, static_buf_.as<float>() + job.field_offset, sizeof(float), job.dims[0],
+                                   job.dims[1], job.dims[2], cudaMemcpyDeviceToDevice, stream_, &t),
+            "field texture (cudaMemcpy3DAsync, cudaCreateTextureObject)");
       index = static_cast<int>(texs_.size());
       texs_.push_back(t);
       tex_bytes_ += n * sizeof(float);

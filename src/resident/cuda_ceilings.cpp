@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "resident/resident.h"
+#include "field_texture.h"
 #include "search_launch.h"
 
 namespace evorec::resident {
@@ -90,22 +91,9 @@ Ceilings MeasureCudaCeilings(int device_index) {
   cudaChannelFormatDesc fmt = cudaCreateChannelDesc<float>();
   cudaArray_t array = nullptr;
   Check(cudaMalloc3DArray(&array, &fmt, make_cudaExtent(n, n, n)), "cudaMalloc3DArray");
-  cudaMemcpy3DParms copy{};
-  copy.srcPtr = make_cudaPitchedPtr(host.data(), n * sizeof(float), n, n);
-  copy.dstArray = array;
-  copy.extent = make_cudaExtent(n, n, n);
-  copy.kind = cudaMemcpyHostToDevice;
-  Check(cudaMemcpy3D(&copy), "cudaMemcpy3D");
-  cudaResourceDesc res{};
-  res.resType = cudaResourceTypeArray;
-  res.res.array.array = array;
-  cudaTextureDesc td{};
-  td.addressMode[0] = td.addressMode[1] = td.addressMode[2] = cudaAddressModeClamp;
-  td.filterMode = cudaFilterModeLinear;
-  td.readMode = cudaReadModeElementType;
-  td.normalizedCoords = 0;
   cudaTextureObject_t tex = 0;
-  Check(cudaCreateTextureObject(&tex, &res, &td, nullptr), "cudaCreateTextureObject");
+  Check(EvorecFillFieldTexture(array, host.data(), sizeof(float), n, n, n, cudaMemcpyHostToDevice, s, &tex),
+        "field texture (cudaMemcpy3DAsync, cudaCreateTextureObject)");
   for (int coherent : {0, 1}) {
     const double ms = MedianMs(s, 10, [&] {
       Check(EvorecTextureCeiling(tex, n, n, n, per_thread, threads, coherent, out, s), "kernel TextureCeiling");

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "resident/engine_base.h"
 #include "resident/engines.h"
+#include "field_texture.h"
 #include "search_launch.h"
 
 namespace evorec::resident {
@@ -254,21 +255,10 @@ class CudaEngine final : public EngineBase {
         for (size_t i = 0; i < n; ++i) halves[i] = __float2half_rn(std::min(field[i] * scale, 65000.0f));
         src = halves.data();
       }
-      cudaMemcpy3DParms copy{};
-      copy.srcPtr = make_cudaPitchedPtr(src, job.dims[0] * texel, job.dims[0], job.dims[1]);
-      copy.dstArray = array;
-      copy.extent = ext;
-      copy.kind = cudaMemcpyHostToDevice;
-      Check(cudaMemcpy3D(&copy), "cudaMemcpy3D (field texture)");
-      cudaResourceDesc res{};
-      res.resType = cudaResourceTypeArray;
-      res.res.array.array = array;
-      cudaTextureDesc td{};
-      td.addressMode[0] = td.addressMode[1] = td.addressMode[2] = cudaAddressModeClamp;
-      td.filterMode = cudaFilterModeLinear;
-      td.readMode = cudaReadModeElementType;
       cudaTextureObject_t tex = 0;
-      Check(cudaCreateTextureObject(&tex, &res, &td, nullptr), "cudaCreateTextureObject");
+      Check(EvorecFillFieldTexture(array, src, texel, job.dims[0], job.dims[1], job.dims[2], cudaMemcpyHostToDevice,
+                                   stream_, &tex),
+            "field texture (cudaMemcpy3DAsync, cudaCreateTextureObject)");
       texs_.push_back(tex);
       tex_bytes_ += n * texel;
     }
