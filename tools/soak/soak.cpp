@@ -2,6 +2,7 @@
 // recognize, write the result JSON atomically) on the CPU and OpenCL backends, watching
 // VmRSS/VmHWM and the open file descriptors for growth. Exit 1 on growth beyond the tolerance.
 //   evorec-soak [--iterations 1000] [--backend cpu,opencl] [--rebuild-every 250] [--quick]
+#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
   size_t iterations = 1000, backend_every = 250;
   std::string backends = "cpu,opencl";
   bool quick = false, reuse_backend = false;
-  double rss_tolerance_mb = 8, hwm_tolerance_mb = 8;
+  double rss_tolerance_mb = 2, hwm_tolerance_mb = 2;
   app.add_option("--iterations", iterations, "Recognitions per backend")->capture_default_str();
   app.add_option("--backend", backends, "Comma-separated: cpu, opencl")->capture_default_str();
   app.add_option("--rebuild-every", backend_every,
@@ -151,10 +152,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   size_t report_every = 0;
   app.add_option("--report-every", report_every, "Also sample every N recognitions (0 = only 10, 10%, end)");
-  app.add_flag("--quick", quick, "200 recognitions per backend (the ctest variant)");
+  app.add_flag("--quick", quick, "80 recognitions per backend, rebuilt every 20 (the ctest variant)");
   app.add_flag("--reuse-backend", reuse_backend,
                "Keep one backend for every rebuild, releasing its references (ClearReferences)");
   CLI11_PARSE(app, argc, argv);
+  // glibc raises its mmap threshold each time a large mmapped block is freed, so a rebuilt backend's
+  // buffers (PoCL's are host memory) then come from the heap and stay mapped after they are freed:
+  // VmRSS stepped by ~16 MB at random rebuilds without any leak. A fixed threshold returns freed
+  // large blocks to the system, so VmRSS tracks live memory and growth means a leak.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   if (quick) iterations = 80, backend_every = 20;
   if (iterations < 20) iterations = 20;
   if (backend_every < 1) backend_every = 1;
