@@ -95,7 +95,7 @@ int Run(int targets, const std::string& configs, bool quick) {
   std::printf("## recognize: one target among %zu built-in models, clean, random pose; %d targets per row\n\n",
               b.db.models.size(), targets);
   std::printf("| config | backend (device) | device loop | swarms x particles x gens | median ms | p95 ms | "
-              "search ms | refine ms | correct object | pose success | median vs first row |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "prepare ms | search ms | refine ms | correct object | pose success | median vs first row |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   double first_median = 0;
   for (const Config& k : list) {
     fitness::BackendOptions bo;
@@ -120,7 +120,7 @@ int Run(int targets, const std::string& configs, bool quick) {
     ro.refine = k.refine;
     if (k.multistart_deg >= 0) ro.multistart_step_deg = k.multistart_deg;
     recognize::Recognizer rec(b.db, *backend, ro);
-    std::vector<double> ms, search, refine;
+    std::vector<double> ms, prepare, search, refine;
     int correct = 0, success = 0;
     bool on_device = false;
     for (int i = -1; i < targets; ++i) {  // i = -1: warm-up (fields, uploads, graph capture)
@@ -133,6 +133,7 @@ int Run(int targets, const std::string& configs, bool quick) {
       const recognize::RecognizeResult r = rec.Recognize(target.cloud);
       if (i < 0) continue;
       ms.push_back((Now() - t0) * 1e3);
+      prepare.push_back(r.timing.prepare);
       search.push_back(r.timing.search);
       refine.push_back(r.timing.refine);
       on_device = r.device_loop;
@@ -146,9 +147,9 @@ int Run(int targets, const std::string& configs, bool quick) {
     }
     const double med = Percentile(ms, 0.5);
     if (first_median == 0) first_median = med;
-    std::printf("| %s | %s (%s) | %s | %d x %d x %d | %.2f | %.2f | %.2f | %.2f | %.1f %% | %.1f %% | %.2fx |\n",
+    std::printf("| %s | %s (%s) | %s | %d x %d x %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f %% | %.1f %% | %.2fx |\n",
                 k.label.c_str(), backend->name().c_str(), backend->device().c_str(), on_device ? "yes" : "no",
-                k.swarms, ro.search.population, k.generations, med, Percentile(ms, 0.95), Percentile(search, 0.5),
+                k.swarms, ro.search.population, k.generations, med, Percentile(ms, 0.95), Percentile(prepare, 0.5), Percentile(search, 0.5),
                 Percentile(refine, 0.5), 100.0 * correct / targets, 100.0 * success / targets, first_median / med);
     std::fflush(stdout);
   }

@@ -20,6 +20,8 @@ namespace {
 struct Workload {
   std::string name;
   int refs, swarms, population, generations;
+  int target_points = 0;       ///< a subsample of the target (0 = all of it)
+  bool new_target = false;     ///< SetTarget before every run, as each Recognize() does
 };
 
 struct Scenario {
@@ -87,7 +89,11 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
     std::printf("| same, coherent | %.1f G lookups/s |\n", c.texture_coherent_glookups);
     std::printf("\n(%s)\n", c.detail.c_str());
   }
-  std::vector<Workload> loads = {{"paper 10x1x24x90", 10, 1, 24, 90}, {"large 10x16x64x200", 10, 16, 64, 200}};
+  // "recognition": the recognizer's device search (4 swarms per reference over a 1000-point
+  // subsample of the target, which is set anew for every recognition).
+  std::vector<Workload> loads = {{"paper 10x1x24x90", 10, 1, 24, 90},
+                                 {"large 10x16x64x200", 10, 16, 64, 200},
+                                 {"recognition 10x4x24x90, 1000 pts, new target", 10, 4, 24, 90, 1000, true}};
   if (quick) loads = {{"quick 3x1x24x20", 3, 1, 24, 20}};
   const int points = quick ? 1000 : 4000;
   const Scenario sc = MakeScenario(10, points, 7);
@@ -95,6 +101,12 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
   std::printf("| workload | path | ms | process CPU s | poses/s | lookups/s | of coherent gather | of coherent texture | best F ref 0 (m^2) | ref 0 wins |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Workload& w : loads) {
+    Cloud target = sc.target;
+    if (w.target_points > 0 && size_t(w.target_points) < target.size()) {
+      const double step = double(target.size()) / w.target_points;
+      target.points.clear();
+      for (int i = 0; i < w.target_points; ++i) target.points.push_back(sc.target.points[size_t(i * step)]);
+    }
     std::vector<optim::Box> boxes(size_t(w.refs) * w.swarms, optim::RigidBox(0.1));
     std::vector<int> ref;
     for (int r = 0; r < w.refs; ++r) ref.insert(ref.end(), w.swarms, r);
@@ -102,7 +114,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
     p.population = w.population;
     p.generations = w.generations;
     const double poses = double(boxes.size()) * w.population * (w.generations + 1);
-    const double lookups = poses * double(sc.target.size());
+    const double lookups = poses * double(target.size());
     const bool big = w.refs * w.swarms * w.population > 1000;
     // Device loop on every engine there is.
     for (resident::DeviceKind kind : {resident::DeviceKind::kCuda, resident::DeviceKind::kOpenCL}) {
@@ -146,16 +158,18 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       for (const auto& [label, o] : variants) {
         std::unique_ptr<resident::Engine> e = resident::CreateEngine(o);
         for (const Cloud& r : sc.refs) e->AddReference(r);
-        e->SetTarget(sc.target);
+        e->SetTarget(target);
         Row row{w.name, "device " + e->name() + " " + label};
         resident::ResidentResult res = e->Run(p, boxes, ref);  // warm-up
         std::vector<double> ms, cpu;
         for (int i = 0; i < (big && cpu_device ? 1 : reps); ++i) {
           p.seed = 1 + i;
+          const double t0 = Now();
           const std::clock_t c0 = std::clock();
+          if (w.new_target) e->SetTarget(target);
           res = e->Run(p, boxes, ref);
           cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
-          ms.push_back(res.wall_ms);
+          ms.push_back(w.new_target ? (Now() - t0) * 1e3 : res.wall_ms);
         }
         row.ms = Median(ms);
         row.cpu_s = Median(cpu);
@@ -179,7 +193,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       }
       if (big && b->name() != "cuda" && !large_on_cpu) continue;
       for (const Cloud& r : sc.refs) b->AddReference(r);
-      b->SetTarget(sc.target);
+      b->SetTarget(target);
       std::vector<fitness::PoseQuery> q;
       std::vector<float> v;
       auto batch = [&](const std::vector<optim::Vec>& x, std::vector<double>& f) {
