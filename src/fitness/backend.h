@@ -72,6 +72,9 @@ class Backend {
   /// Paper §4.1: F = (1/N_T) sum_{p in T} min_{q in R'} ||p - q||^2, one value per query.
   virtual void EvaluateTargetCentric(const std::vector<PoseQuery>& queries,
                                      std::vector<float>& fitness) = 0;
+  /// The same fitness by brute force whatever strategy() is (N_T x N_R distances per query): the
+  /// exact values a field-based search's winners are ranked by, fast on a GPU.
+  virtual void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) = 0;
   /// F = (1/N_R) sum_{q in R'} rho(min_{p in S} ||q - p||^2) and per query the number of posed
   /// reference points within tau of the scene. With visibility, N_R counts visible points only.
   virtual void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,

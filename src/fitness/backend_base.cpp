@@ -12,7 +12,7 @@
 
 namespace evorec::fitness {
 
-void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, RunParams params,
+void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, bool exact, RunParams params,
                            std::vector<float>& fitness, std::vector<uint32_t>& inliers) {
   fitness.assign(queries.size(), 0.0f);
   inliers.assign(queries.size(), 0);
@@ -24,7 +24,7 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
     return true;
   };
   if (interrupted()) return;
-  params.field = strategy_ == Strategy::kField;
+  params.field = strategy_ == Strategy::kField && !exact;
   if (params.field) layout_.EnsureFields(reference_centric, &BackendBase::Policy, this);
   // Jobs grouped by reference, so consecutive jobs (threads, blocks) share one cloud's field in
   // the caches; results go back to the caller's order. Batches usually come grouped already.
@@ -49,7 +49,12 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
 
 void BackendBase::EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) {
   std::vector<uint32_t> unused;
-  Evaluate(queries, false, RunParams{}, fitness, unused);
+  Evaluate(queries, false, false, RunParams{}, fitness, unused);
+}
+
+void BackendBase::EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) {
+  std::vector<uint32_t> unused;
+  Evaluate(queries, false, true, RunParams{}, fitness, unused);
 }
 
 void BackendBase::EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,
@@ -63,7 +68,7 @@ void BackendBase::EvaluateReferenceCentric(const std::vector<PoseQuery>& queries
   p.empty_value = p.tau2;
   p.visibility = options.visibility ? 1 : 0;
   for (int i = 0; i < 3; ++i) p.viewpoint[i] = options.viewpoint[i];
-  Evaluate(queries, true, p, fitness, inliers);
+  Evaluate(queries, true, false, p, fitness, inliers);
 }
 
 void ShrinkBatchAfterOom(const std::string& api, const std::string& device, size_t n,

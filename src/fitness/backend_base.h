@@ -28,6 +28,7 @@ class BackendBase : public Backend {
   void ClearReferences() override { layout_.ClearReferences(); }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
   void EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
+  void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
   void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries, const ReferenceCentricOptions& options,
                                 std::vector<float>& fitness, std::vector<uint32_t>& inliers) override;
   FieldInfo ReferenceField(int reference) const override {
@@ -50,7 +51,7 @@ class BackendBase : public Backend {
   static bool Policy(const FieldInfo& info, int points, const void* self) {
     return static_cast<const BackendBase*>(self)->BuildOnDevice(info, points);
   }
-  void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, RunParams params,
+  void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, bool exact, RunParams params,
                 std::vector<float>& fitness, std::vector<uint32_t>& inliers);
   Strategy strategy_;
   std::vector<evorec_job> jobs_;

@@ -279,7 +279,10 @@ class CudaEngine final : public EngineBase {
   bool UploadStatic() {
     const std::vector<float>& data = layout_.data();
     size_t from = layout_.dirty_from();
-    const bool moved = static_.Grow((data.size() + data.size() / 2) * sizeof(float), "clouds and fields");
+    // Headroom of half the data, so a new target per run (appended to the layout) stays in place:
+    // a move re-uploads everything and re-captures the graph (~9 ms a recognition on an H100).
+    const size_t need = data.size() * sizeof(float);
+    const bool moved = need > static_.bytes() && static_.Grow(need + need / 2, "clouds and fields");
     if (moved) from = 0;
     if (from < data.size()) {
       Check(cudaMemcpy(static_.get() + from * sizeof(float), data.data() + from, (data.size() - from) * sizeof(float),

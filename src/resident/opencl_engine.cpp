@@ -97,7 +97,8 @@ class OpenClEngine final : public EngineBase {
     const size_t S = r.swarms, N = r.particles(), G1 = r.generations + 1;
     const std::vector<float>& data = layout_.data();
     size_t from = layout_.dirty_from();
-    if (Grow("static", (data.size() + data.size() / 2) * sizeof(float))) from = 0;
+    const size_t need = data.size() * sizeof(float);  // headroom as in the CUDA engine
+    if (need > buffers_["static"].bytes && Grow("static", need + need / 2)) from = 0;
     if (from < data.size()) Write("static", data.data() + from, (data.size() - from) * sizeof(float), from * sizeof(float));
     layout_.MarkUploaded();
     Grow("cfg", r.cfg.size() * sizeof(int));

@@ -122,6 +122,19 @@ TEST_P(FitnessTest, TargetCentricMatchesOracle) {
   }
 }
 
+TEST_P(FitnessTest, ExactTargetCentricMatchesOracleWhateverTheStrategy) {
+  MakeScene(700, 500, 40);
+  std::vector<PoseQuery> queries = MakeQueries(12);
+  std::vector<float> fitness;
+  backend_->EvaluateTargetCentric(queries, fitness);  // a field call first: fields built, textures made
+  backend_->EvaluateTargetCentricExact(queries, fitness);
+  ASSERT_EQ(fitness.size(), queries.size());
+  for (size_t j = 0; j < queries.size(); ++j) {
+    const double want = TargetCentric(Ref(queries[j].reference), target_, queries[j]);
+    EXPECT_NEAR(fitness[j], want, 1e-5 * want) << "query " << j;
+  }
+}
+
 TEST_P(FitnessTest, ReferenceCentricMatchesOracleWithInliersAndVisibility) {
   MakeScene(600, 900, 300);
   std::vector<PoseQuery> queries = MakeQueries(12);
