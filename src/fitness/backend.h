@@ -73,8 +73,12 @@ class Backend {
   virtual void EvaluateTargetCentric(const std::vector<PoseQuery>& queries,
                                      std::vector<float>& fitness) = 0;
   /// The same fitness by brute force whatever strategy() is (N_T x N_R distances per query): the
-  /// exact values a field-based search's winners are ranked by, fast on a GPU.
-  virtual void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) = 0;
+  /// exact values a field-based search's winners are ranked by, fast on a GPU. With
+  /// `inlier_distance` (one per query), also the number of target points within it of the posed
+  /// reference in `inliers`.
+  virtual void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness,
+                                          const std::vector<float>* inlier_distance = nullptr,
+                                          std::vector<uint32_t>* inliers = nullptr) = 0;
   /// F = (1/N_R) sum_{q in R'} rho(min_{p in S} ||q - p||^2) and per query the number of posed
   /// reference points within tau of the scene. With visibility, N_R counts visible points only.
   virtual void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,

@@ -52,9 +52,33 @@ void BackendBase::EvaluateTargetCentric(const std::vector<PoseQuery>& queries, s
   Evaluate(queries, false, false, RunParams{}, fitness, unused);
 }
 
-void BackendBase::EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) {
-  std::vector<uint32_t> unused;
-  Evaluate(queries, false, true, RunParams{}, fitness, unused);
+void BackendBase::EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness,
+                                             const std::vector<float>* inlier_distance,
+                                             std::vector<uint32_t>* inliers) {
+  std::vector<uint32_t> counts;
+  Evaluate(queries, false, true, RunParams{}, fitness, counts);
+  if (!inlier_distance || !inliers) return;
+  if (inlier_distance->size() != queries.size())
+    Fail(ExitCode::kSoftware, "fitness: " + std::to_string(inlier_distance->size()) + " inlier distances for " +
+                                  std::to_string(queries.size()) + " queries");
+  // The kernels count points within the truncation distance, which also truncates the fitness:
+  // one more run per distinct distance (a reference's), whose fitness is not kept.
+  inliers->assign(queries.size(), 0);
+  std::vector<bool> done(queries.size(), false);
+  std::vector<float> unused;
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (done[i]) continue;
+    const float d = (*inlier_distance)[i];
+    std::vector<size_t> same;
+    std::vector<PoseQuery> group;
+    for (size_t j = i; j < queries.size(); ++j) {
+      if (!done[j] && (*inlier_distance)[j] == d) same.push_back(j), group.push_back(queries[j]), done[j] = true;
+    }
+    RunParams p;
+    p.tau2 = d * d;
+    Evaluate(group, false, true, p, unused, counts);
+    for (size_t k = 0; k < same.size(); ++k) (*inliers)[same[k]] = counts[k];
+  }
 }
 
 void BackendBase::EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,

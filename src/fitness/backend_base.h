@@ -28,7 +28,9 @@ class BackendBase : public Backend {
   void ClearReferences() override { layout_.ClearReferences(); }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
   void EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
-  void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
+  void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness,
+                                  const std::vector<float>* inlier_distance = nullptr,
+                                  std::vector<uint32_t>* inliers = nullptr) override;
   void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries, const ReferenceCentricOptions& options,
                                 std::vector<float>& fitness, std::vector<uint32_t>& inliers) override;
   FieldInfo ReferenceField(int reference) const override {

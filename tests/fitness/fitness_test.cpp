@@ -127,11 +127,24 @@ TEST_P(FitnessTest, ExactTargetCentricMatchesOracleWhateverTheStrategy) {
   std::vector<PoseQuery> queries = MakeQueries(12);
   std::vector<float> fitness;
   backend_->EvaluateTargetCentric(queries, fitness);  // a field call first: fields built, textures made
-  backend_->EvaluateTargetCentricExact(queries, fitness);
+  std::vector<float> distance(queries.size());
+  for (size_t j = 0; j < queries.size(); ++j) distance[j] = queries[j].reference == 0 ? 0.004f : 0.01f;
+  std::vector<uint32_t> inliers;
+  backend_->EvaluateTargetCentricExact(queries, fitness, &distance, &inliers);
   ASSERT_EQ(fitness.size(), queries.size());
+  ASSERT_EQ(inliers.size(), queries.size());
   for (size_t j = 0; j < queries.size(); ++j) {
     const double want = TargetCentric(Ref(queries[j].reference), target_, queries[j]);
     EXPECT_NEAR(fitness[j], want, 1e-5 * want) << "query " << j;
+    // Inliers: target points within the distance of the posed reference (float rounding may
+    // move a point lying on the boundary).
+    const Rigid m = FromQuery(queries[j]);
+    const std::vector<Eigen::Vector3d> ref = Widen(Ref(queries[j].reference));
+    int count = 0;
+    for (const auto& p : target_.points) {
+      count += NearestD2(m.R.transpose() * (p.cast<double>() - m.t), ref) <= double(distance[j]) * distance[j];
+    }
+    EXPECT_NEAR(double(inliers[j]), count, 1.0) << "query " << j;
   }
 }
 
