@@ -1,6 +1,7 @@
 # evorec_fitness: the backend interface, the C++ backend, and the OpenCL / CUDA backends when
 # their SDKs were found (compile definitions EVOREC_HAVE_OPENCL / EVOREC_HAVE_CUDA).
-add_library(evorec_fitness backend.cpp backend_base.cpp layout.cpp field_builder.cpp cpu_backend.cpp)
+add_library(evorec_fitness backend.cpp backend_base.cpp layout.cpp field_builder.cpp cpu_backend.cpp
+            cpu_field_avx2.cpp)
 target_include_directories(evorec_fitness PUBLIC ${PROJECT_SOURCE_DIR}/kernels_cl)
 target_link_libraries(evorec_fitness PUBLIC evorec_core)
 

@@ -43,6 +43,9 @@ struct BackendOptions {
   /// 8-bit weights: the bound in tests/fitness/oracle.h widens by the voxel/512 it moves a point;
   /// measured faster on an H100, tools/bench/NOTES-fitness.md). Ignored by the other backends.
   bool texture = true;
+  /// CPU backend, field strategy: AVX2 lookups, 8 points at a time, when the CPU has AVX2 (the
+  /// same values as the portable loop, which false forces). Ignored by the other backends.
+  bool simd = true;
 };
 
 /// Geometry and size of a squared-distance field (all zero when the strategy builds none).

@@ -2,6 +2,7 @@
 // them in vector registers and streams the data cloud once per group (the kernels' tiling).
 #include "fitness/backends.h"
 #include "fitness/backend_base.h"
+#include "fitness/cpu_field.h"
 
 #include <algorithm>
 #include <atomic>
@@ -36,7 +37,7 @@ void NearestLanes(const float* d, int count, const float* qx, const float* qy, c
 
 class CpuBackend final : public BackendBase {
  public:
-  explicit CpuBackend(const BackendOptions& options) : BackendBase(options) {
+  explicit CpuBackend(const BackendOptions& options) : BackendBase(options), simd_(options.simd) {
     threads_ = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   }
   std::string name() const override { return "cpu"; }
@@ -71,6 +72,10 @@ class CpuBackend final : public BackendBase {
  private:
   float One(const evorec_job& job, const RunParams& p, uint32_t& inliers) const {
     const float* buf = layout_.data().data();
+    double simd_sum = 0;
+    uint32_t simd_count = 0;
+    if (simd_ && p.field && !p.visibility && FieldJobAvx2(buf, job, p.tau2, &simd_sum, &simd_count, &inliers))
+      return simd_count > 0 ? static_cast<float>(simd_sum / simd_count) : p.empty_value;
     float m[12];
     std::copy(job.r, job.r + 9, m);
     std::copy(job.t, job.t + 3, m + 9);
@@ -121,6 +126,7 @@ class CpuBackend final : public BackendBase {
   }
 
   int threads_;
+  bool simd_;
 };
 
 }  // namespace

@@ -354,6 +354,39 @@ TEST(FitnessFactory, AutoPicksAndSaysWhich) {
 namespace evorec::fitness::test {
 namespace {
 
+TEST(FitnessField, CpuSimdLookupsEqualThePortableLoop) {
+  const unsigned seed = std::random_device{}();
+  std::mt19937 rng(seed);
+  std::cout << "[ seed     ] " << seed << "\n";
+  Cloud ref = RandomObject(rng, 1500, 0.2), target;
+  const Rigid truth = RandomRigid(rng, 3.0, 0.1);
+  for (const auto& p : Transform(ref, truth).points)
+    if (target.size() < 997) target.points.push_back(p);  // not a multiple of 8: a partial last group
+  std::vector<PoseQuery> queries;
+  for (int i = 0; i < 40; ++i) {  // near the truth, and far off (outside the field's box)
+    queries.push_back(ToQuery(Compose(RandomRigid(rng, i < 30 ? 0.3 : 3.0, i < 30 ? 0.02 : 0.5), truth), 0));
+  }
+  std::vector<float> f[2], g[2];
+  std::vector<uint32_t> in[2];
+  for (int simd = 0; simd < 2; ++simd) {
+    BackendOptions o;
+    o.kind = BackendKind::kCpu;
+    o.simd = simd == 1;
+    auto b = CreateBackend(o);
+    b->AddReference(ref);
+    b->SetTarget(target);
+    b->EvaluateTargetCentric(queries, f[simd]);
+    ReferenceCentricOptions rc;
+    rc.tau = 0.01f;
+    b->EvaluateReferenceCentric(queries, rc, g[simd], in[simd]);
+  }
+  for (size_t j = 0; j < queries.size(); ++j) {
+    EXPECT_NEAR(f[1][j], f[0][j], 1e-6 * f[0][j]) << "query " << j;
+    EXPECT_NEAR(g[1][j], g[0][j], 1e-6 * g[0][j]) << "query " << j;
+    EXPECT_EQ(in[1][j], in[0][j]) << "query " << j;
+  }
+}
+
 TEST(FitnessField, MemoryTargetsOfTheIssue) {
   // A reference (~0.25 m) at the default resolution: <= 8 MiB.
   std::mt19937 rng(3);

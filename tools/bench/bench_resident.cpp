@@ -181,9 +181,13 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
     }
     // Host loop over each fitness backend (one fitness call and round trip per generation).
     for (const std::string& h : hosts) {
-      if (h != "cpu" && h != "opencl" && h != "cuda") continue;  // e.g. "none"
+      // cpu-portable: the C++ backend without its AVX2 field loop, the baseline of that loop.
+      if (h != "cpu" && h != "cpu-portable" && h != "opencl" && h != "cuda") continue;  // e.g. "none"
       fitness::BackendOptions bo;
-      bo.kind = h == "cpu" ? fitness::BackendKind::kCpu : (h == "opencl" ? fitness::BackendKind::kOpenCL : fitness::BackendKind::kCuda);
+      bo.kind = h == "cpu" || h == "cpu-portable" ? fitness::BackendKind::kCpu
+                : h == "opencl"                   ? fitness::BackendKind::kOpenCL
+                                                  : fitness::BackendKind::kCuda;
+      bo.simd = h != "cpu-portable";
       bo.strategy = fitness::Strategy::kField;
       std::unique_ptr<fitness::Backend> b;
       try {
@@ -205,7 +209,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
         b->EvaluateTargetCentric(q, v);
         f.assign(v.begin(), v.end());
       };
-      Row row{w.name, "host loop + " + b->name() + " field"};
+      Row row{w.name, "host loop + " + b->name() + " field" + (bo.simd ? "" : " (portable loop)")};
       optim::RunResult res = optim::Optimize(p, boxes, batch);  // warm-up (fields)
       std::vector<double> ms, cpu;
       for (int i = 0; i < (big ? 1 : std::min(reps, 3)); ++i) {
@@ -236,7 +240,7 @@ Table MakeResidentTable() {
     auto reps = std::make_shared<int>(7);
     auto large = std::make_shared<bool>(false);
     auto no_ceilings = std::make_shared<bool>(false);
-    auto hosts = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "opencl", "cuda"});
+    auto hosts = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu-portable", "cpu", "opencl", "cuda"});
     sub.add_option("--reps", *reps, "timed runs per row (median)");
     sub.add_flag("--large-on-cpu", *large, "also run the large workload on CPU engines (minutes)");
     sub.add_flag("--no-ceilings", *no_ceilings, "skip the card's ceiling tests");
