@@ -41,6 +41,7 @@ struct Plan {
   double minutes = 0;       ///< time box of the whole run (0 = none), shared by the experiments
   std::set<std::string> configs = {"paper", "evorec"};  ///< recognition: configurations to run
   std::set<std::string> conditions;  ///< recognition: condition labels to run (empty = all)
+  fitness::BackendKind backend = fitness::BackendKind::kCpu;  ///< of the evolutionary methods
 };
 
 /// Share of the time box per experiment: recognition among ten references costs the most.
@@ -73,6 +74,7 @@ Job Base(const Plan& p, const std::string& experiment, const std::string& method
   j.model = 0;  // the mallet, target and reference (the paper's §5.1-5.3)
   j.target_seed = 1000 + uint64_t(run);
   j.search_seed = 1 + uint64_t(run);
+  j.backend = p.backend;
   return j;
 }
 
@@ -233,7 +235,14 @@ int Main(int argc, char** argv) {
   app.add_option("--methods", methods, "comma-separated methods (fpfh-prerejective is extra)")
       ->capture_default_str();
   app.add_option("--workers", workers, "parallel runs (0 = all cores)")->capture_default_str();
+  std::string backend = "cpu";
+  app.add_option("--backend", backend,
+                 "fitness backend of the evolutionary methods: cpu or cuda (times are then the GPU's, not "
+                 "comparable with the paper's CPU rows)")
+      ->check(CLI::IsMember({"cpu", "cuda"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  plan.backend = backend == "cuda" ? fitness::BackendKind::kCuda : fitness::BackendKind::kCpu;
 
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
@@ -307,6 +316,7 @@ int Main(int argc, char** argv) {
   meta["recognition_points"] = plan.recognition_points;
   meta["configs"] = plan.configs;
   meta["conditions"] = plan.conditions;
+  meta["backend"] = backend;
   const auto run_start = std::chrono::steady_clock::now();
   double total_share = 0, cumulative_share = 0;
   for (const auto& e : selected) total_share += Share(e);

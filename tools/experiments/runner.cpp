@@ -102,7 +102,7 @@ std::string EngineKey(const Job& j) {
   return (j.all_references ? std::string("all") : std::to_string(j.model)) + "|" + j.method + "|" +
          std::to_string(j.max_target_points) + "|" + std::to_string(j.search_target_points) + "|" + std::to_string(j.field_voxel) + "|" +
          std::to_string(j.generations) + "|" + std::to_string(j.particles) + "|" +
-         std::to_string(j.swarms) + "|" + (j.refine ? "icp" : "none");
+         std::to_string(j.swarms) + "|" + (j.refine ? "icp" : "none") + "|" + std::to_string(int(j.backend));
 }
 
 class Worker {
@@ -181,7 +181,7 @@ class Worker {
       e->db.models = {models_.db.models[size_t(job.model)]};
     }
     fitness::BackendOptions bo;
-    bo.kind = fitness::BackendKind::kCpu;
+    bo.kind = job.backend;
     bo.strategy = fitness::Strategy::kField;
     bo.threads = 1;  // parallelism comes from the worker pool
     bo.field_voxel = float(job.field_voxel);
