@@ -161,7 +161,7 @@ int Run(int targets, const std::string& configs, bool quick) {
 Table MakeRecognizeTable() {
   return {"recognize", [](CLI::App& sub, bool& quick) -> TableRunner {
             auto targets = std::make_shared<int>(100);
-            auto configs = std::make_shared<std::string>("cpu,cuda,cuda-device,cuda-device-s8");
+            auto configs = std::make_shared<std::string>("cpu,cuda,cuda-device,cuda-device-n-s16-g45");
             sub.add_option("--targets", *targets, "clean targets per configuration (10 per model for 100)")
                 ->capture_default_str();
             sub.add_option("--configs", *configs,
