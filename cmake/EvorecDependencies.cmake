@@ -15,6 +15,14 @@ if(NOT TARGET nlohmann_json::nlohmann_json)
   target_include_directories(nlohmann_json::nlohmann_json INTERFACE ${NLOHMANN_INCLUDE_DIR})
 endif()
 
+# nanoflann (kd-tree), header-only: Debian's libnanoflann-dev.
+find_package(nanoflann QUIET CONFIG)
+if(NOT TARGET nanoflann::nanoflann)
+  find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp HINTS ${EVOREC_THIRD_PARTY_DIR}/nanoflann REQUIRED)
+  add_library(nanoflann::nanoflann INTERFACE IMPORTED)
+  target_include_directories(nanoflann::nanoflann INTERFACE ${NANOFLANN_INCLUDE_DIR})
+endif()
+
 find_package(CLI11 QUIET CONFIG)
 if(NOT TARGET CLI11::CLI11)
   find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp HINTS ${EVOREC_THIRD_PARTY_DIR} REQUIRED)

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 build_dir=${1:-build}
 shift || true
 
-packages=(build-essential cmake pkg-config libeigen3-dev libpcl-dev libflann-dev
+packages=(build-essential cmake pkg-config libeigen3-dev libpcl-dev libflann-dev libnanoflann-dev
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo libgtest-dev libcli11-dev
   nlohmann-json3-dev libspdlog-dev libfmt-dev librandom123-dev python3-numpy python3-matplotlib
   python3-scipy)

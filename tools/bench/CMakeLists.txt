@@ -1,5 +1,5 @@
 # evorec-bench: throughput tables, one source file per table (bench_<name>.cpp), registered in main.cpp.
-add_executable(evorec-bench main.cpp bench_fitness.cpp)
+add_executable(evorec-bench main.cpp bench_fitness.cpp bench_nearest.cpp)
 target_link_libraries(evorec-bench PRIVATE evorec_fitness CLI11::CLI11)
 evorec_target(evorec-bench)
 # The device-loop tables, when the resident layer is built.

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   CLI::App app{"evorec-bench: throughput tables of the evorec kernels"};
   bool quick = false;
   app.add_flag("--quick", quick, "small sizes and short timings (a smoke run)");
-  std::vector<Table> tables = {MakeFitnessTable()};
+  std::vector<Table> tables = {MakeFitnessTable(), MakeNearestTable()};
 #ifdef EVOREC_BENCH_RESIDENT
   tables.push_back(MakeResidentTable());
 #endif
