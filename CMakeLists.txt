@@ -10,7 +10,7 @@ set(EVOREC_SKIP_LAYERS "" CACHE STRING "Layers (src/ folders) to leave out, e.g.
 option(EVOREC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # Where header-only dependencies (Eigen, nlohmann/json, CLI11) and GoogleTest's sources live on
 # machines without Debian's packages (the GPU machine); empty means "use find_package only".
-set(EVOREC_THIRD_PARTY_DIR "" CACHE PATH "Fallback folder with eigen3/, nlohmann/, CLI/, googletest/")
+set(EVOREC_THIRD_PARTY_DIR "" CACHE PATH "Fallback folder with eigen3/, nlohmann/, CLI/, nanoflann/, googletest/")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
