@@ -4,10 +4,16 @@
 #include "detect/detector.h"
 
 #include <Eigen/Eigenvalues>
+#include <time.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <thread>
 
 #include "core/error.h"
 #include "core/interrupt.h"
@@ -25,6 +31,43 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+// CPU time of the whole process (every thread), milliseconds.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
+/// fn(i) for i in [0, n) on up to `threads` threads (0 = all cores), like the recognizer's
+/// ForEachReference: each i runs on one thread and writes only its own result, so the results
+/// do not depend on the thread count. The first exception is rethrown after all threads end.
+template <typename Fn>
+void ForEachIndex(size_t n, int threads, const Fn& fn) {
+  const size_t t = std::min(n, size_t(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))));
+  if (t <= 1) {
+    for (size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (size_t i; (i = next++) < n;) {
+      try {
+        fn(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = n;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t k = 1; k < t; ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
 }
 
 // A model prepared for the search: clouds centred on the model's centroid (double precision).
@@ -139,8 +182,9 @@ void ToQuery(const optim::Vec& x, int reference, fitness::PoseQuery& q) {
 }
 
 bool SamePose(const Pose& a, const Pose& b, double radius) {
+  if (!((a.t - b.t).norm() < 0.1 * radius)) return false;  // the cheap test first
   const double angle = Eigen::AngleAxisd(a.R.transpose() * b.R).angle();
-  return (a.t - b.t).norm() < 0.1 * radius && angle < 10.0 * M_PI / 180.0;
+  return angle < 10.0 * M_PI / 180.0;
 }
 
 }  // namespace
@@ -181,6 +225,7 @@ void ValidateOptions(const DetectOptions& o) {
   Require(o.slide_steps >= 0 && o.slide_steps <= 100, "--slide-steps", o.slide_steps, "0 .. 100");
   Require(o.spin_candidates >= 0 && o.spin_candidates <= 64, "--spin-candidates", o.spin_candidates, "0 .. 64");
   Require(std::isfinite(o.spin_margin) && o.spin_margin >= 0, "--spin-margin", o.spin_margin, ">= 0");
+  Require(o.threads >= 0 && o.threads <= 4096, "--threads", o.threads, "0 (all cores) .. 4096");
   Require(o.search_points >= 10, "--search-points", double(o.search_points), ">= 10");
   Require(o.verify_points >= 10, "--verify-points", double(o.verify_points), ">= 10");
   if (o.crop) {
@@ -325,6 +370,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
   rco.visibility = true;
   for (int a = 0; a < 3; ++a) rco.viewpoint[a] = float(vp_local[a]);
 
+  const int threads = o.threads;
   std::vector<fitness::PoseQuery> queries;
   std::vector<float> fit;
   std::vector<uint32_t> inl;
@@ -463,90 +509,144 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       }
     }
 
-    // Refine and verify each proposal, skipping repeats of a pose already refined.
+    // Refine and verify each proposal, skipping repeats of a pose already refined. Each
+    // proposal is refined on its own (on `threads` threads), and the results are merged in the
+    // proposals' order, so they do not depend on the thread count.
     const auto t_refine = Clock::now();
-    const GridIndex rest_grid(rest.points, std::max(2.0 * tau, search_tau));
+    const double cpu_refine = CpuMs();
+    // Cells of tau: a nearest query scans about (2 r + cell)^3 around q, so cells as small as
+    // the final correspondence radius cost far fewer distances than cells of max_dist_start.
+    const GridIndex rest_grid(rest.points, tau);
     IcpOptions icp;
     icp.max_dist_start = std::max(2.0 * tau, search_tau);
     icp.max_dist_end = 0.7 * tau;
     icp.viewpoint = vp_local;
     icp.iterations = 12;  // a coarse pull-in for screening; accepted poses get a fine ICP later
-    std::vector<Hypothesis> round_h;
-    std::vector<std::pair<int, Pose>> seen;
-    for (const auto& [k, proposed] : proposals) {
+    struct Item {
+      int slot = 0;
+      Pose proposed;
+      Hypothesis h;
+      bool skipped = false, screened = false, spin = false;
+      std::vector<Pose> turns;  ///< the turned and shifted poses, then the pose itself
+      size_t first_query = 0;   ///< of `turns` in the batched call
+    };
+    std::vector<Item> items;
+    {
+      std::vector<std::pair<int, Pose>> seen;
+      for (const auto& [k, proposed] : proposals) {
+        bool repeat = false;
+        for (const auto& [sk, sp] : seen)
+          if (sk == k && SamePose(sp, proposed, slots[size_t(k)].radius)) {
+            repeat = true;
+            break;
+          }
+        if (repeat) continue;
+        seen.emplace_back(k, proposed);
+        Item it;
+        it.slot = k;
+        it.proposed = proposed;
+        items.push_back(std::move(it));
+      }
+    }
+    // Stage 1: coarse ICP, the sparse screen, verification, and the turns to try.
+    ForEachIndex(items.size(), threads, [&](size_t i) {
+      Item& it = items[i];
       // Best swarms first, so a budget cut still refines the most promising (about one per
       // cluster) hypotheses.
-      if (o.time_budget_ms > 0 && MsSince(t0) > o.time_budget_ms && seen.size() >= clusters.size()) {
-        res.status = optim::Status::kTimeout;
-        break;
+      if ((o.time_budget_ms > 0 && i >= clusters.size() && MsSince(t0) > o.time_budget_ms) || Interrupted()) {
+        it.skipped = true;
+        return;
       }
-      if (Interrupted()) break;
-      const Slot& slot = slots[size_t(k)];
-      Pose pose = proposed;
-      bool repeat = false;
-      for (const auto& [sk, sp] : seen) repeat = repeat || (sk == k && SamePose(sp, pose, slot.radius));
-      if (repeat) continue;
-      seen.emplace_back(k, pose);
+      const Slot& slot = slots[size_t(it.slot)];
+      Pose pose = it.proposed;
       if (o.icp) pose = RefineIcp(slot.search, pose, rest.points, rest_grid, icp).pose;
-      Hypothesis h;
+      Hypothesis& h = it.h;
       h.round = round;
-      h.slot = k;
+      h.slot = it.slot;
       h.pose = pose;
       // Most swarms end on clutter: a cheap check with the sparse model screens them out.
       h.evidence = Verify(slot.search, pose, quick_ctx);
       if (h.evidence.inlier_fraction < 0.4) {
         h.why = "screen";
-        rejected.push_back(std::move(h));
-        continue;
+        it.screened = true;
+        return;
       }
       h.evidence = Verify(slot.verify, pose, ctx, &slot.search);
-      if (o.spin_steps > 0 && h.evidence.inlier_fraction >= 0.5) {
-        // Right place, wrong turn (a handle or spout on the far side): try the pose turned
-        // about each principal axis in one batched call; ICP and verify the best turn.
-        std::vector<Pose> turns;
-        for (int a = 0; a < 3; ++a)
-          for (int step = 1; step <= o.spin_steps; ++step) {
-            const double angle = 2.0 * M_PI * step / (o.spin_steps + 1);
-            Pose t = pose;
-            t.R = pose.R * Eigen::AngleAxisd(angle, slot.axes.col(a)).toRotationMatrix();
-            turns.push_back(t);
-          }
-        // Right turn, wrong place along an axis (a mallet's head slides along its own axis
-        // and the thin handle barely moves the fitness): shifts along each principal axis.
-        for (int a = 0; a < 3; ++a)
-          for (int step = -o.slide_steps; step <= o.slide_steps; ++step) {
-            if (step == 0) continue;
-            Pose t = pose;
-            t.t = pose.t + pose.R * slot.axes.col(a) * (0.75 * slot.radius * step / o.slide_steps);
-            turns.push_back(t);
-          }
-        turns.push_back(pose);
-        queries.resize(turns.size());
-        for (size_t q = 0; q < turns.size(); ++q) {
-          queries[q].reference = slot.reference;
-          for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) queries[q].R[3 * r + c] = float(turns[q].R(r, c));
-            queries[q].t[r] = float(turns[q].t[r]);
-          }
+      if (o.spin_steps <= 0 || h.evidence.inlier_fraction < 0.5) return;
+      // Right place, wrong turn (a handle or spout on the far side): the pose turned about
+      // each principal axis, all in one batched call below; ICP and verify the best turns.
+      it.spin = true;
+      for (int a = 0; a < 3; ++a)
+        for (int step = 1; step <= o.spin_steps; ++step) {
+          const double angle = 2.0 * M_PI * step / (o.spin_steps + 1);
+          Pose t = pose;
+          t.R = pose.R * Eigen::AngleAxisd(angle, slot.axes.col(a)).toRotationMatrix();
+          it.turns.push_back(t);
         }
-        backend.EvaluateReferenceCentric(queries, rco, fit, inl);
+      // Right turn, wrong place along an axis (a mallet's head slides along its own axis
+      // and the thin handle barely moves the fitness): shifts along each principal axis.
+      for (int a = 0; a < 3; ++a)
+        for (int step = -o.slide_steps; step <= o.slide_steps; ++step) {
+          if (step == 0) continue;
+          Pose t = pose;
+          t.t = pose.t + pose.R * slot.axes.col(a) * (0.75 * slot.radius * step / o.slide_steps);
+          it.turns.push_back(t);
+        }
+      it.turns.push_back(pose);
+    });
+    // A budget cut or an interrupt keeps the refined prefix, as a sequential loop would.
+    for (size_t i = 0; i < items.size(); ++i)
+      if (items[i].skipped) {
+        if (o.time_budget_ms > 0 && !Interrupted()) res.status = optim::Status::kTimeout;
+        items.resize(i);
+        break;
+      }
+    // Stage 2: every hypothesis' turns and shifts in one call (the backend is not shared
+    // between threads; one large batch also suits a GPU better than one small call each).
+    queries.clear();
+    for (Item& it : items) {
+      if (!it.spin) continue;
+      it.first_query = queries.size();
+      const int reference = slots[size_t(it.slot)].reference;
+      for (const Pose& t : it.turns) {
+        fitness::PoseQuery q;
+        q.reference = reference;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(t.R(r, c));
+          q.t[r] = float(t.t[r]);
+        }
+        queries.push_back(q);
+      }
+    }
+    if (!queries.empty()) backend.EvaluateReferenceCentric(queries, rco, fit, inl);
+    // Stage 3: the best turns refined and judged by the verification score, then the thresholds.
+    ForEachIndex(items.size(), threads, [&](size_t i) {
+      Item& it = items[i];
+      if (it.screened) return;
+      const Slot& slot = slots[size_t(it.slot)];
+      Hypothesis& h = it.h;
+      if (it.spin) {
+        const size_t n = it.turns.size();
         auto objective = [&](size_t q) {
-          return double(fit[q]) / (search_tau * search_tau) - double(inl[q]) / double(slot.search.size());
+          const size_t j = it.first_query + q;
+          return double(fit[j]) / (search_tau * search_tau) - double(inl[j]) / double(slot.search.size());
         };
         // The search objective only ranks the turns: a handle seen edge-on moves it little,
         // so the best few turns are refined and judged by the verification score.
         std::vector<size_t> rank;
-        for (size_t q = 0; q + 1 < turns.size(); ++q)
-          if (objective(q) < objective(turns.size() - 1) + o.spin_margin) rank.push_back(q);
+        for (size_t q = 0; q + 1 < n; ++q)
+          if (objective(q) < objective(n - 1) + o.spin_margin) rank.push_back(q);
         std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return objective(a) < objective(b); });
         if (rank.size() > size_t(o.spin_candidates)) rank.resize(size_t(o.spin_candidates));
-        const Pose start = pose;
+        const Pose start = h.pose;
         for (size_t q : rank) {
-          const Pose turned = o.icp ? RefineIcp(slot.search, turns[q], rest.points, rest_grid, icp).pose : turns[q];
+          const Pose turned = o.icp ? RefineIcp(slot.search, it.turns[q], rest.points, rest_grid, icp).pose : it.turns[q];
           if (SamePose(turned, start, slot.radius)) continue;
           Evidence e = Verify(slot.verify, turned, ctx, &slot.search);
-          if (e.score > h.evidence.score) h.pose = pose = turned, h.evidence = std::move(e);
+          if (e.score > h.evidence.score) h.pose = turned, h.evidence = std::move(e);
         }
+        it.turns.clear();
+        it.turns.shrink_to_fit();
       }
       if (o.icp && o.polish && h.evidence.inlier_fraction >= 0.75 && h.evidence.score >= 0.25 &&
           h.evidence.score < o.min_score) {
@@ -558,7 +658,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
         fine.iterations = 30;
         const Pose refined = RefineIcp(slot.verify, h.pose, rest.points, rest_grid, fine).pose;
         Evidence e = Verify(slot.verify, refined, ctx, &slot.search);
-        if (e.score > h.evidence.score) h.pose = pose = refined, h.evidence = std::move(e);
+        if (e.score > h.evidence.score) h.pose = refined, h.evidence = std::move(e);
       }
       const Evidence& e = h.evidence;
       const size_t expected = e.visible - e.occluded;
@@ -567,8 +667,13 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
                  e.inliers >= o.min_inliers &&
                  double(expected) >= o.min_expected_fraction * double(e.visible);
       if (!h.passes) h.why = "thresholds";
-      round_h.push_back(std::move(h));
+    });
+    std::vector<Hypothesis> round_h;
+    for (Item& it : items) {
+      if (it.screened) rejected.push_back(std::move(it.h));
+      else round_h.push_back(std::move(it.h));
     }
+    items.clear();
     // Cross-model selection: the hypothesis explaining the most scene points well goes first;
     // one that shares most of its points with an accepted one is explained away.
     std::stable_sort(round_h.begin(), round_h.end(), BetterExplains);
@@ -605,6 +710,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     for (const Hypothesis& h : rejected)
       if (h.passes && h.round == round) pool.push_back(h);
     res.timing.refine += MsSince(t_refine);
+    res.timing.refine_cpu += CpuMs() - cpu_refine;
     if (fresh == 0 || res.status == optim::Status::kTimeout) break;
   }
 

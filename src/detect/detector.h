@@ -85,6 +85,10 @@ struct DetectOptions {
   HypothesisGenerator generator;  ///< when set, replaces the swarm search (see HypothesisGenerator)
   std::string generator_name;     ///< reported as the method, e.g. "fpfh-gc"
   bool keep_rejected = false;     ///< fill DetectResult::rejected with every refined hypothesis (diagnostics)
+  /// CPU threads for the per-hypothesis refinement (ICP, verification, turns); 0 = all cores.
+  /// The detections do not depend on it: each hypothesis is refined on its own and the
+  /// results are merged in a fixed order (the selection and explain-away stay sequential).
+  int threads = 0;
 
   static optim::Params DefaultSearch();
 };
@@ -111,7 +115,8 @@ struct Detection {
 };
 
 struct DetectTiming {
-  double prepare = 0, search = 0, refine = 0, total = 0;  ///< milliseconds
+  double prepare = 0, search = 0, refine = 0, total = 0;  ///< milliseconds (wall)
+  double refine_cpu = 0;  ///< CPU time of the refine stage, every thread (ms)
 };
 
 struct DetectResult {

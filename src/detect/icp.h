@@ -25,8 +25,8 @@ struct IcpResult {
   double rmse = 0.0;           ///< of the last correspondences
 };
 
-/// Refines `init` (model -> scene) so that `model` lies on `scene`; `grid` indexes `scene` with
-/// a cell >= max_dist_start. Returns `init` unchanged when fewer than 6 correspondences exist.
+/// Refines `init` (model -> scene) so that `model` lies on `scene`; `grid` indexes `scene` (any
+/// cell; about the final correspondence distance is cheapest). Returns `init` unchanged when fewer than 6 correspondences exist.
 IcpResult RefineIcp(const Cloud& model, const Pose& init, const std::vector<Point>& scene,
                     const GridIndex& grid, const IcpOptions& options);
 

@@ -6,6 +6,29 @@
 #include <cmath>
 
 namespace evorec::detect {
+namespace {
+
+// Membership marks over scene indices, one set per thread and reused across calls (an epoch
+// stamp instead of clearing): the explained and clutter sets are unions of tens of thousands
+// of overlapping radius queries, which sorting and deduplicating cost far more than marking.
+struct Marks {
+  std::vector<uint32_t> stamp;
+  uint32_t epoch = 0;
+  void Begin(size_t n) {
+    if (stamp.size() < n) stamp.assign(n, 0);
+    if (++epoch == 0) std::fill(stamp.begin(), stamp.end(), 0), epoch = 1;
+  }
+  bool Insert(int i) {
+    uint32_t& s = stamp[size_t(i)];
+    if (s == epoch) return false;
+    s = epoch;
+    return true;
+  }
+  bool Has(int i) const { return stamp[size_t(i)] == epoch; }
+};
+thread_local Marks explained_marks, shell_marks;
+
+}  // namespace
 
 Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
                 const Cloud* shell_model) {
@@ -13,20 +36,24 @@ Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
   const double tau2 = ctx.tau * ctx.tau;
   const bool normals = model.has_normals();
   double sum_in2 = 0.0, sum_rho = 0.0, sum_w = 0.0;
-  std::vector<int> near;
+  Marks& explained = explained_marks;
+  explained.Begin(ctx.scene->size());
   e.points = model.size();
   for (size_t i = 0; i < model.size(); ++i) {
     const Eigen::Vector3d q = pose * model.points[i].cast<double>();
-    // Every scene point on the posed surface is explained, seen at a grazing angle or not.
-    ctx.grid->Radius(q, ctx.tau, near);
-    e.explained.insert(e.explained.end(), near.begin(), near.end());
+    // Every scene point on the posed surface is explained, seen at a grazing angle or not; the
+    // nearest of them (the last of equally near ones, as GridIndex::Nearest) is the inlier.
+    double d2 = tau2;
+    int j = -1;
+    ctx.grid->ForEachWithin(q, ctx.tau, [&](int k, double d) {
+      if (explained.Insert(k)) e.explained.push_back(k);
+      if (d <= d2) d2 = d, j = k;
+    });
     if (normals) {
       const Eigen::Vector3d n = pose.R * model.normals[i].cast<double>();
       if (n.dot(ctx.viewpoint - q) <= 0) continue;
     }
     ++e.visible;
-    double d2 = tau2;
-    const int j = ctx.grid->Nearest(q, ctx.tau, &d2);
     if (j >= 0) {
       ++e.inliers;
       sum_in2 += d2;
@@ -45,28 +72,26 @@ Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
     sum_rho += tau2;
   }
   std::sort(e.explained.begin(), e.explained.end());
-  e.explained.erase(std::unique(e.explained.begin(), e.explained.end()), e.explained.end());
   if (shell_model && ctx.clutter_radius > 0) {
     // Aldoma et al.'s clutter term: a hypothesis that sits inside a larger surface leaves that
-    // surface's points around it unexplained.
-    std::vector<int> shell;
-    for (const Point& p : shell_model->points) {
-      ctx.grid->Radius(pose * p.cast<double>(), ctx.clutter_radius, near);
-      shell.insert(shell.end(), near.begin(), near.end());
-    }
-    std::sort(shell.begin(), shell.end());
-    shell.erase(std::unique(shell.begin(), shell.end()), shell.end());
+    // surface's points around it unexplained. Points of a separate (unconnected) object nearby
+    // are not this hypothesis' clutter.
+    std::vector<int> mine;
     if (ctx.labels) {
-      // Points of a separate (unconnected) object nearby are not this hypothesis' clutter.
-      std::vector<int> mine;
       for (int j : e.explained) mine.push_back((*ctx.labels)[size_t(j)]);
       std::sort(mine.begin(), mine.end());
       mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
-      shell.erase(std::remove_if(shell.begin(), shell.end(), [&](int j) {
-                    return !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(j)]);
-                  }), shell.end());
     }
-    e.clutter = shell.size() - Overlap(shell, e.explained);
+    Marks& shell = shell_marks;
+    shell.Begin(ctx.scene->size());
+    size_t clutter = 0;
+    for (const Point& p : shell_model->points)
+      ctx.grid->ForEachWithin(pose * p.cast<double>(), ctx.clutter_radius, [&](int k, double) {
+        if (!shell.Insert(k) || explained.Has(k)) return;
+        if (ctx.labels && !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(k)])) return;
+        ++clutter;
+      });
+    e.clutter = clutter;
     e.clutter_fraction = double(e.clutter) / double(std::max<size_t>(1, e.explained.size()));
   }
   const size_t expected = e.visible - e.occluded;

@@ -11,3 +11,11 @@ if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET
   endif()
 endif()
 evorec_test(test_detect SOURCES ${_detect_tests} LIBS evorec_detect $<TARGET_NAME_IF_EXISTS:evorec_scene>)
+# The quick detect table of evorec-bench (tools/bench/bench_detect.cpp): a child process per
+# row, and a cuda row that must print 'unavailable' cleanly where there is no CUDA (a row that
+# fails otherwise makes it exit non-zero).
+if(TARGET evorec-bench AND TARGET evorec_detect AND TARGET evorec_scene
+   AND EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/bench_detect.cpp)
+  add_test(NAME bench_detect_quick COMMAND evorec-bench --quick detect --backends cpu,cuda)
+  set_tests_properties(bench_detect_quick PROPERTIES TIMEOUT 300)
+endif()

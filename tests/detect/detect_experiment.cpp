@@ -3,7 +3,8 @@
 // Usage: detect_experiment [scenes] [backend] [points] [min objects] [max objects]
 // Environment: METHODS=pso,fpfh (default pso), FIRST=scene index to start at, DIAG=1 (why each
 // miss and false positive happened), SPLIT=odd|even (only odd / even scene indices: held-out
-// halves for calibration), and the option overrides read below.
+// halves for calibration), THREADS=n (refinement threads, default all cores), DUMP=1 (every
+// detection in full precision), and the option overrides read below.
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -144,6 +145,7 @@ int main(int argc, char** argv) {
       if (std::getenv("POLISH")) o.polish = std::atoi(std::getenv("POLISH")) != 0;
       if (std::getenv("STAG")) o.search.stagnation_generations = std::atoi(std::getenv("STAG"));
       if (std::getenv("METHOD")) o.search.method = optim::ParseMethod(std::getenv("METHOD"));
+      if (std::getenv("THREADS")) o.threads = std::atoi(std::getenv("THREADS"));
       if (method == "oracle") {
         // The truth poses as the only hypotheses: what verification makes of the right answer.
         o.generator = [&truth, &db](const detect::GeneratorInput& in) {
@@ -182,9 +184,10 @@ int main(int argc, char** argv) {
       T.relevant += t.relevant, T.found += t.found, T.dets += t.detections, T.fps += t.false_positives,
           T.ignored += t.ignored;
       std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms (cpu %.0f ms) "
-                  "(prepare %.0f search %.0f refine %.0f, %d swarms, %d rounds) on %s\n",
+                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, %d swarms, %d rounds) on %s\n",
                   s, method.c_str(), co.objects, sc.cloud.size(), t.relevant, t.found, t.detections,
-                  t.false_positives, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.swarms, r.rounds,
+                  t.false_positives, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.timing.refine_cpu,
+                  r.swarms, r.rounds,
                   backend->name().c_str());
       if (std::getenv("VERBOSE")) {
         for (const auto& to : truth) {
@@ -198,6 +201,14 @@ int main(int argc, char** argv) {
               best = std::min(best, detect::testing::PoseError(*db.Find(to.model), d.pose, to.pose) / db.Find(to.model)->diameter);
           std::printf("   det %s score %.3f clutter %.3f inl %.3f err/d %.3f\n", d.model.c_str(), d.score,
                       d.clutter_fraction, d.inlier_fraction, best);
+        }
+      }
+      if (std::getenv("DUMP")) {
+        // Every detection in full precision (THREADS=1 vs THREADS=n must print the same).
+        for (const auto& d : r.detections) {
+          std::printf("   dump %s score %.17g inl %zu expl %zu R", d.model.c_str(), d.score, d.inliers, d.scene_points.size());
+          for (int k = 0; k < 9; ++k) std::printf(" %.17g", d.pose.R(k / 3, k % 3));
+          std::printf(" t %.17g %.17g %.17g\n", d.pose.t.x(), d.pose.t.y(), d.pose.t.z());
         }
       }
       for (const auto& m : t.misses) std::printf("   miss %s\n", m.c_str());

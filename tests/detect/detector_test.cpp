@@ -167,6 +167,43 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
   EXPECT_TRUE(Detect(db, sc.cloud, o, *backend2).detections.empty());
 }
 
+// The per-hypothesis refinement runs on a thread pool; each hypothesis is refined on its own
+// and the results are merged in a fixed order, so one thread and four give the same answer, bit
+// for bit, rejected hypotheses included.
+TEST(Detector, SameDetectionsForAnyThreadCount) {
+  const scene::Scene sc = Clutter(12, 4);
+  const auto& db = testing::BuiltinDatabase();
+  auto run = [&](int threads) {
+    DetectOptions o = Options();
+    o.threads = threads;
+    o.keep_rejected = true;
+    auto backend = Cpu();
+    return Detect(db, sc.cloud, o, *backend);
+  };
+  const DetectResult one = run(1), four = run(4);
+  ASSERT_FALSE(one.detections.empty());
+  auto expect_same = [](const std::vector<Detection>& a, const std::vector<Detection>& b, const char* what) {
+    ASSERT_EQ(a.size(), b.size()) << what;
+    for (size_t i = 0; i < a.size(); ++i) {
+      SCOPED_TRACE(std::string(what) + " " + std::to_string(i) + " " + a[i].model);
+      EXPECT_EQ(a[i].model, b[i].model);
+      EXPECT_EQ(a[i].score, b[i].score);
+      EXPECT_EQ(a[i].fitness, b[i].fitness);
+      EXPECT_EQ(a[i].inliers, b[i].inliers);
+      EXPECT_EQ(a[i].clutter_fraction, b[i].clutter_fraction);
+      EXPECT_EQ(a[i].pose.R, b[i].pose.R);
+      EXPECT_EQ(a[i].pose.t, b[i].pose.t);
+      EXPECT_EQ(a[i].scene_points, b[i].scene_points);
+      EXPECT_EQ(a[i].rejected, b[i].rejected);
+      EXPECT_EQ(a[i].round, b[i].round);
+    }
+  };
+  expect_same(one.detections, four.detections, "detection");
+  expect_same(one.candidates, four.candidates, "candidate");
+  expect_same(one.rejected, four.rejected, "rejected");
+  ExpectAllFound(sc, four);
+}
+
 TEST(Detector, NewOptionsAreValidated) {
   DetectOptions o;
   o.max_clutter_fraction = -1;
@@ -176,6 +213,9 @@ TEST(Detector, NewOptionsAreValidated) {
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
   o.slide_steps = 1000;
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.threads = -1;
   EXPECT_THROW(ValidateOptions(o), Error);
   EXPECT_NO_THROW(ValidateOptions(DetectOptions()));
 }

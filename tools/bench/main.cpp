@@ -5,6 +5,12 @@
 #include "bench.h"
 #include "core/error.h"
 
+#ifdef EVOREC_BENCH_DETECT
+namespace evorec::bench {
+Table MakeDetectTable();  ///< bench_detect.cpp: detect time and peak memory vs models, points, instances
+}
+#endif
+
 int main(int argc, char** argv) {
   using namespace evorec::bench;
   CLI::App app{"evorec-bench: throughput tables of the evorec kernels"};
@@ -16,6 +22,9 @@ int main(int argc, char** argv) {
 #endif
 #ifdef EVOREC_BENCH_RECOGNIZE
   tables.push_back(MakeRecognizeTable());
+#endif
+#ifdef EVOREC_BENCH_DETECT
+  tables.push_back(MakeDetectTable());
 #endif
   std::vector<std::pair<CLI::App*, TableRunner>> runners;
   for (Table& t : tables) {
