@@ -230,6 +230,24 @@ TEST_P(ResidentTest, StoppingRulesMatchTheHostLoop) {
   EXPECT_LE(dev.swarms[0].generations, 8);
 }
 
+TEST_P(ResidentTest, ANewTargetPerRunKeepsTheDeviceBuffers) {
+  // As the recognizer does: a new target before every run. The clouds and fields buffer has
+  // headroom, so it must not be reallocated (and everything re-uploaded) each time.
+  std::vector<optim::Box> boxes;
+  std::vector<int> ref;
+  Boxes(1, boxes, ref);
+  optim::Params p = optim::Params::Defaults(optim::Method::kPsoGlobal);
+  p.generations = 3;
+  engine_->Run(p, boxes, ref);
+  const size_t bytes = engine_->DeviceBytes();
+  for (int i = 0; i < 6; ++i) {
+    engine_->SetTarget(Transformed(Object(10 + i, 600, 0.1), scenario_.truth));
+    const ResidentResult r = engine_->Run(p, boxes, ref);
+    EXPECT_TRUE(std::isfinite(r.swarms[0].best_f));
+    EXPECT_EQ(engine_->DeviceBytes(), bytes) << "run " << i;
+  }
+}
+
 TEST_P(ResidentTest, LaunchShapesAndReplaysAgree) {
   std::vector<optim::Box> boxes;
   std::vector<int> ref;
