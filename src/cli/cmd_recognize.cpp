@@ -29,6 +29,8 @@ struct RecognizeArgs {
   int particles = 24, generations = 90, swarms = 4;
   double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0, max_range = 0;
   double multistart_step = 30;
+  double view_margin = 0.2;
+  int covering = 128;
   uint64_t seed = 1;
   bool device_loop = false;
   size_t max_points = 4000, search_points = 1000;
@@ -65,6 +67,8 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   opt.search_target_points = std::min(a.search_points, a.max_points);
   opt.refine = a.refine == "icp";
   opt.multistart_step_deg = a.multistart_step;
+  opt.view_margin = a.view_margin;
+  opt.covering_rotations = a.covering;
   opt.device_loop = a.device_loop;
   opt.max_range = a.max_range;
   fitness::BackendOptions bopt;
@@ -130,6 +134,8 @@ int Run(const RecognizeArgs& a) {
   RequireRange("--field-voxel", a.field_voxel, 0.0, 1.0);
   RequireRange("--max-range", a.max_range, 0.0, 1e12);
   RequireRange("--multistart-step", a.multistart_step, 0.0, 180.0);
+  RequireRange("--view-margin", a.view_margin, 0.0, 10.0);
+  RequireRange("--covering", a.covering, 0, 100000);
   RequireRange("--max-points", a.max_points, size_t(3), size_t(100000000));
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
   if (a.refine != "icp" && a.refine != "none")
@@ -252,6 +258,15 @@ Command AddRecognizeCommand(CLI::App& root) {
   app->add_option("--multistart-step", args->multistart_step,
                   "With --refine icp: ICP every reference from its swarms' bests and from turns about "
                   "its principal axes by multiples of this (degrees; 0 = off)")
+      ->capture_default_str();
+  app->add_option("--covering", args->covering,
+                  "With the multi-start: also ICP from this many rotations spread over all "
+                  "orientations, each placed on the visible part of the target (0 = off)")
+      ->capture_default_str();
+  app->add_option("--view-margin", args->view_margin,
+                  "With --refine icp: among poses within this relative fitness margin of the best, "
+                  "prefer the one that leaves the least of the model unexplained where the view "
+                  "shows the object (0 = off: the lowest fitness wins)")
       ->capture_default_str();
   app->add_flag("--device-loop", args->device_loop,
                "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");

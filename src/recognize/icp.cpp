@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <cstdint>
 
 #include "core/metrics.h"
 
@@ -100,6 +101,108 @@ std::vector<Pose> RotatedStarts(const Pose& pose, const Eigen::Matrix3d& axes,
   return out;
 }
 
+namespace {
+double RadicalInverse(uint32_t i, uint32_t base) {
+  double f = 1.0, r = 0.0;
+  for (; i > 0; i /= base) {
+    f /= double(base);
+    r += f * double(i % base);
+  }
+  return r;
+}
+
+bool SamePose(const Pose& p, const Pose& q) {
+  return RotationErrorDeg(p, q) < 2.0 && (p.t - q.t).norm() < 2e-3;
+}
+}  // namespace
+
+std::vector<Eigen::Matrix3d> SpreadRotations(int n) {
+  std::vector<Eigen::Matrix3d> out;
+  for (int i = 0; i < n; ++i) {
+    if (i == 0) {
+      out.push_back(Eigen::Matrix3d::Identity());
+      continue;
+    }
+    const double u1 = RadicalInverse(uint32_t(i), 2), u2 = RadicalInverse(uint32_t(i), 3),
+                 u3 = RadicalInverse(uint32_t(i), 5);
+    const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
+    const Eigen::Quaterniond q(b * std::cos(2 * M_PI * u3), a * std::sin(2 * M_PI * u2),
+                               a * std::cos(2 * M_PI * u2), b * std::sin(2 * M_PI * u3));
+    out.push_back(q.normalized().toRotationMatrix());
+  }
+  return out;
+}
+
+std::vector<Pose> CoveringStarts(const std::vector<Point>& reference, const std::vector<Point>& target,
+                                 const std::vector<Eigen::Matrix3d>& rotations) {
+  std::vector<Pose> out;
+  if (reference.empty() || target.empty()) return out;
+  Eigen::Vector3d tc = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tlo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), thi = -tlo;
+  for (const Point& p : target) {
+    tc += p.cast<double>();
+    tlo = tlo.cwiseMin(p.cast<double>());
+    thi = thi.cwiseMax(p.cast<double>());
+  }
+  tc /= double(target.size());
+  const Eigen::Vector3d extent = thi - tlo;
+  std::vector<Eigen::Vector3d> posed(reference.size());
+  for (const Eigen::Matrix3d& R : rotations) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (size_t i = 0; i < reference.size(); ++i) {
+      posed[i] = R * reference[i].cast<double>();
+      mean += posed[i];
+      lo = lo.cwiseMin(posed[i]);
+      hi = hi.cwiseMax(posed[i]);
+    }
+    mean /= double(reference.size());
+    Pose p;
+    p.R = R;
+    p.t = tc - mean;
+    out.push_back(p);
+    int axis = 0;
+    double deficit = -1.0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = (hi[a] - lo[a] - extent[a]) / std::max(hi[a] - lo[a], 1e-12);
+      if (d > deficit) deficit = d, axis = a;
+    }
+    if (deficit <= 0.1) continue;
+    for (int side = 0; side < 2; ++side) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      size_t n = 0;
+      for (const Eigen::Vector3d& q : posed) {
+        const bool in = side == 0 ? q[axis] <= lo[axis] + extent[axis] : q[axis] >= hi[axis] - extent[axis];
+        if (in) sum += q, ++n;
+      }
+      if (n == 0) continue;
+      p.t = tc - sum / double(n);
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<Point>& reference,
+                               const std::vector<Point>& target, const std::vector<Pose>& starts,
+                               int keep, const IcpOptions& options) {
+  std::vector<IcpResult> runs;
+  runs.reserve(starts.size());
+  for (const Pose& s : starts) runs.push_back(GridIcp(grid, reference, target, s, options));
+  std::vector<size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return runs[a].fitness < runs[b].fitness; });
+  std::vector<Pose> out;
+  for (size_t i : order) {
+    if (int(out.size()) >= keep) break;
+    bool same = false;
+    for (const Pose& q : out) same = same || SamePose(runs[i].pose, q);
+    if (!same) out.push_back(runs[i].pose);
+  }
+  return out;
+}
+
 IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& reference,
                   const std::vector<Point>& target, const Pose& initial, const IcpOptions& options) {
   IcpResult result{initial, std::numeric_limits<double>::infinity(), 0};
@@ -132,10 +235,12 @@ IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& refere
   return result;
 }
 
-IcpResult MultiStartIcp(const NearestIndex& index, const ClosestPointGrid& grid,
-                        const std::vector<Point>& reference, const std::vector<Point>& target,
-                        const std::vector<Pose>& starts, const MultiStartOptions& options) {
-  if (starts.empty()) return IcpResult{Pose(), TargetCentricFitness(index, target, Pose()), 0};
+std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& index, const ClosestPointGrid& grid,
+                                        const std::vector<Point>& reference,
+                                        const std::vector<Point>& target,
+                                        const std::vector<Pose>& starts,
+                                        const MultiStartOptions& options) {
+  if (starts.empty()) return {IcpResult{Pose(), TargetCentricFitness(index, target, Pose()), 0}};
   // Same fractional stride as the recognizer's subsample.
   std::vector<Point> coarse;
   if (options.coarse_points == 0 || target.size() <= options.coarse_points) {
@@ -153,24 +258,80 @@ IcpResult MultiStartIcp(const NearestIndex& index, const ClosestPointGrid& grid,
   std::iota(order.begin(), order.end(), size_t(0));
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return runs[a].fitness < runs[b].fitness; });
-  // Polish the best coarse results that are not the same pose twice (converged starts).
+  // Polish the best coarse results that are not the same pose twice (converged starts), and
+  // with a view score the best explaining ones near the best fitness.
   std::vector<Pose> picked;
-  IcpResult best{starts.front(), std::numeric_limits<double>::infinity(), 0};
-  for (size_t i : order) {
-    if (int(picked.size()) >= std::max(1, options.polish)) break;
-    const Pose& p = runs[i].pose;
-    bool same = false;
-    for (const Pose& q : picked)
-      same = same || (RotationErrorDeg(p, q) < 2.0 && (p.t - q.t).norm() < 2e-3);
-    if (same) continue;
-    picked.push_back(p);
-    // Grid pairs rank the polished poses (one reference, one grid: the same bias for all).
-    const IcpResult fine = grid.empty() ? RefineIcp(index, reference, target, p, options.fine)
-                                        : GridIcp(grid, reference, target, p, options.fine);
-    if (fine.fitness < best.fitness) best = fine;
+  auto pick = [&](const std::vector<size_t>& ranked, int n) {
+    int added = 0;
+    for (size_t i : ranked) {
+      if (added >= n) break;
+      bool same = false;
+      for (const Pose& q : picked) same = same || SamePose(runs[i].pose, q);
+      if (same) continue;
+      picked.push_back(runs[i].pose);
+      ++added;
+    }
+  };
+  pick(order, std::max(1, options.polish));
+  if (options.view && options.view_polish > 0) {
+    std::vector<size_t> near;
+    std::vector<double> score(runs.size(), 0.0);
+    for (size_t i : order) {
+      if (!(runs[i].fitness <= runs[order.front()].fitness * (1.0 + options.view_margin))) break;
+      score[i] = options.view(runs[i].pose);
+      near.push_back(i);
+    }
+    std::stable_sort(near.begin(), near.end(), [&](size_t a, size_t b) { return score[a] < score[b]; });
+    pick(near, options.view_polish);
   }
+  std::vector<IcpResult> out;
+  for (const Pose& p : picked) {
+    // Grid pairs rank the polished poses (one reference, one grid: the same bias for all).
+    IcpResult fine = grid.empty() ? RefineIcp(index, reference, target, p, options.fine)
+                                  : GridIcp(grid, reference, target, p, options.fine);
+    if (options.exact && !grid.empty()) fine = RefineIcp(index, reference, target, fine.pose, options.fine);
+    out.push_back(fine);
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const IcpResult& a, const IcpResult& b) { return a.fitness < b.fitness; });
+  return out;
+}
+
+IcpResult MultiStartIcp(const NearestIndex& index, const ClosestPointGrid& grid,
+                        const std::vector<Point>& reference, const std::vector<Point>& target,
+                        const std::vector<Pose>& starts, const MultiStartOptions& options) {
+  if (starts.empty()) return IcpResult{Pose(), TargetCentricFitness(index, target, Pose()), 0};
+  // Rank the polished results on the grid, then (with `exact`) finish only the best.
+  MultiStartOptions grid_only = options;
+  grid_only.exact = false;
+  const std::vector<IcpResult> all = MultiStartIcpAll(index, grid, reference, target, starts, grid_only);
+  IcpResult best = all.front();
   if (options.exact && !grid.empty()) best = RefineIcp(index, reference, target, best.pose, options.fine);
   return best;
+}
+
+double UnexplainedFraction(const NearestIndex& target_index, const std::vector<Point>& target,
+                           const std::vector<Point>& reference, const Pose& pose, double tau) {
+  if (reference.empty() || target.empty()) return 0.0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Point& p : target) {
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  // counts[0]: no cut; counts[1 + 2a + s]: the cut beyond the extent along +axis a (s = 0) or
+  // -axis a (s = 1) excuses the missing points beyond it.
+  size_t counts[7] = {0, 0, 0, 0, 0, 0, 0};
+  for (const Point& r : reference) {
+    const Eigen::Vector3d q = pose * r.cast<double>();
+    if (target_index.Nearest(q, nullptr, tau) >= 0) continue;
+    ++counts[0];
+    for (int a = 0; a < 3; ++a) {
+      counts[1 + 2 * a] += q[a] < hi[a] - tau;
+      counts[2 + 2 * a] += q[a] > lo[a] + tau;
+    }
+  }
+  return double(*std::min_element(counts, counts + 7)) / double(reference.size());
 }
 
 }  // namespace evorec::recognize

@@ -1,6 +1,7 @@
 // Point-to-point ICP that descends the paper's target-centric fitness: every target point is
 // paired with its nearest posed reference point, so each step lowers F(T, M(R)) exactly.
 #pragma once
+#include <functional>
 #include <vector>
 
 #include "core/cloud.h"
@@ -52,6 +53,24 @@ std::vector<Pose> RotatedStarts(const Pose& pose, const Eigen::Matrix3d& axes,
 IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& reference,
                   const std::vector<Point>& target, const Pose& initial, const IcpOptions& options = {});
 
+/// `n` rotations spread evenly over SO(3) (a Halton sequence through Shoemake's uniform
+/// quaternions), the identity first; deterministic.
+std::vector<Eigen::Matrix3d> SpreadRotations(int n);
+
+/// Starts that need no estimate of the pose: every rotation of `rotations`, translated so that
+/// the posed reference covers the target. Its centroid goes on the target's centroid; and where
+/// the posed reference outreaches the target along an axis by more than 10 % (the paper's
+/// occlusion cuts everything beyond a plane normal to an axis), also the reference's slab of the
+/// target's extent at either end of that axis goes on the target's centroid.
+std::vector<Pose> CoveringStarts(const std::vector<Point>& reference, const std::vector<Point>& target,
+                                 const std::vector<Eigen::Matrix3d>& rotations);
+
+/// The `keep` best distinct results (by grid fitness) of short grid ICP runs from `starts` on
+/// `target` (subsample it first): a cheap screen of many starts.
+std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<Point>& reference,
+                               const std::vector<Point>& target, const std::vector<Pose>& starts,
+                               int keep, const IcpOptions& options = {10, 1e-3, 0.0});
+
 struct MultiStartOptions {
   IcpOptions coarse{20, 1e-3, 0.0};  ///< the short ICP run from every start (on the grid)
   size_t coarse_points = 500;        ///< target subsample of the coarse runs
@@ -60,6 +79,13 @@ struct MultiStartOptions {
   /// Finish the best polished result with the exact ICP and return its exact fitness; false
   /// returns the grid ICP's pose and fitness (the caller refines the few that matter).
   bool exact = true;
+  /// Optional view score of a pose (lower is better, e.g. UnexplainedFraction): then also the
+  /// `view_polish` distinct coarse results with the lowest score among those within
+  /// `view_margin` (relative) of the best coarse fitness are polished, so a pose that explains a
+  /// partial view is not crowded out by poses of a slightly lower fitness.
+  std::function<double(const Pose&)> view;
+  int view_polish = 3;
+  double view_margin = 0.3;
 };
 
 /// ICP from every start on a subsample of `target` (grid pairs; exact pairs when `grid` is
@@ -69,5 +95,24 @@ struct MultiStartOptions {
 IcpResult MultiStartIcp(const NearestIndex& reference_index, const ClosestPointGrid& grid,
                         const std::vector<Point>& reference, const std::vector<Point>& target,
                         const std::vector<Pose>& starts, const MultiStartOptions& options = {});
+
+/// The same runs, but every polished result (at most `options.polish` distinct poses, best
+/// first by their fitness; with `exact`, each finished by the exact ICP): the alternatives a
+/// partial view cannot tell apart by the target-centric fitness alone.
+std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& reference_index, const ClosestPointGrid& grid,
+                                        const std::vector<Point>& reference,
+                                        const std::vector<Point>& target,
+                                        const std::vector<Pose>& starts,
+                                        const MultiStartOptions& options = {});
+
+/// What a partial view says against a pose: the fraction of the posed reference's points
+/// (`reference`, posed by `pose` into the target's frame) that no target point lies within
+/// `tau` of (`target_index` indexes the target), although they lie where the view shows the
+/// object. Without a sensor the view is the paper's occlusion, everything beyond a plane normal
+/// to one axis cut away: each of the six cuts (beyond the target's extent minus `tau` along ±x,
+/// ±y, ±z) and no cut are tried and the one that excuses the most missing points counts.
+/// 0 = the view is fully explained; the truth scores near 0 under such a cut.
+double UnexplainedFraction(const NearestIndex& target_index, const std::vector<Point>& target,
+                           const std::vector<Point>& reference, const Pose& pose, double tau);
 
 }  // namespace evorec::recognize

@@ -79,6 +79,7 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
   if (db.models.empty()) Fail(ExitCode::kDataErr, "model database '" + db.folder + "' is empty");
   double largest = 0.0;
   for (const io::Model& m : db.models) largest = std::max(largest, m.diameter);
+  if (options_.covering_rotations > 0) covering_ = SpreadRotations(options_.covering_rotations);
   max_range_ = options_.max_range > 0 ? options_.max_range : std::max(1.0, 10.0 * largest);
   for (const io::Model& m : db.models) {
     Reference ref;
@@ -231,9 +232,16 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   // or spout turned away (a basin ICP cannot leave) still gets its true pose.
   t0 = std::chrono::steady_clock::now();
   const bool usable = result.status != optim::Status::kInterrupted;
+  // Every distinct multi-start result per reference (grid fitness), best first.
+  std::vector<std::vector<IcpResult>> alternatives(n_refs);
   if (options_.refine && options_.multistart_step_deg > 0 && usable) {
     MultiStartOptions mo;
     mo.exact = false;
+    // Without the view check the three best distinct results, as before it.
+    mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
+    const std::vector<Point> screen_target = Subsample(centred.points, 200);
+    std::unique_ptr<NearestIndex> view_index;  // the target, for the view score of coarse poses
+    if (options_.view_margin > 0) view_index = std::make_unique<NearestIndex>(centred.points);
     ForEachReference(n_refs, options_.threads, [&](int r) {
       if (Interrupted()) return;
       Reference& ref = references_[r];
@@ -247,7 +255,24 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
       const std::vector<Pose> turned =
           RotatedStarts(base, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
       starts.insert(starts.end(), turned.begin(), turned.end());
-      centred_pose[r] = MultiStartIcp(*ref.index, *ref.grid, ref.points, centred.points, starts, mo).pose;
+      if (!covering_.empty()) {
+        const std::vector<Pose> cover = CoveringStarts(Subsample(ref.points, 300), screen_target, covering_);
+        const std::vector<Pose> kept =
+            ScreenStarts(*ref.grid, ref.points, screen_target, cover, options_.covering_keep);
+        starts.insert(starts.end(), kept.begin(), kept.end());
+      }
+      MultiStartOptions ro = mo;
+      std::vector<Point> view_points;
+      if (view_index) {
+        view_points = Subsample(ref.points, 1000);
+        const double tau = std::max(kInlierDiameterFraction * ref.diameter, 2.0 * std::sqrt(std::max(0.0, cands[r].fitness)));
+        ro.view = [&, tau](const Pose& p) {
+          return UnexplainedFraction(*view_index, centred.points, view_points, p, tau);
+        };
+        ro.view_margin = 1.5 * options_.view_margin;
+      }
+      alternatives[r] = MultiStartIcpAll(*ref.index, *ref.grid, ref.points, centred.points, starts, ro);
+      centred_pose[r] = alternatives[r].front().pose;
     });
   }
 
@@ -257,12 +282,22 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   ForEachReference(n_refs, options_.threads, [&](int r) {
     cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
   });
+  int view_winner = -1;  // the reference the view check chose, when it overruled the fitness
   if (options_.refine && usable) {
     std::vector<int> order(n_refs);
     for (int i = 0; i < n_refs; ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
               [&](int a, int b) { return cands[a].fitness < cands[b].fitness; });
     const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
+    // Hypotheses of the k best references: the best pose, then the other multi-start results.
+    struct Hypothesis {
+      int ref = 0;
+      Pose pose;
+      double fitness = 0;
+      double unexplained = 0;
+      bool refined = false;  ///< after the exact ICP
+    };
+    std::vector<std::vector<Hypothesis>> hyps(k);
     ForEachReference(k, options_.threads, [&](int i) {
       const int r = order[i];
       const IcpResult icp = RefineIcp(*references_[r].index, references_[r].points, centred.points,
@@ -270,7 +305,65 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
       centred_pose[r] = icp.pose;
       cands[r].fitness = icp.fitness;
       cands[r].refined = true;
+      hyps[i].push_back({r, icp.pose, icp.fitness, 0.0, true});
+      // The other multi-start results at their grid poses (exact fitness, no ICP yet: only a
+      // pose the view check picks gets the exact ICP).
+      if (options_.view_margin > 0)
+        for (size_t a = 1; a < alternatives[r].size(); ++a)
+          hyps[i].push_back({r, alternatives[r][a].pose,
+                             TargetCentricFitness(*references_[r].index, centred.points, alternatives[r][a].pose),
+                             0.0, false});
     });
+    // The view check: the target-centric fitness cannot tell a partial view's pose from one
+    // that puts surface where the view shows none; among the near-ties, the posed reference
+    // that leaves the least unexplained wins.
+    double best_f = std::numeric_limits<double>::infinity();
+    for (const auto& h : hyps)
+      for (const Hypothesis& x : h)
+        if (x.refined) best_f = std::min(best_f, x.fitness);
+    std::vector<Hypothesis> close;
+    for (const auto& h : hyps)
+      for (const Hypothesis& x : h)
+        if (x.fitness <= best_f * (1.0 + options_.view_margin)) close.push_back(x);
+    if (options_.view_margin > 0 && close.size() > 1) {
+      const NearestIndex target_index(centred.points);
+      auto unexplained = [&](const Hypothesis& x) {
+        const Reference& ref = references_[x.ref];
+        const double tau = std::max(kInlierDiameterFraction * ref.diameter, 2.0 * std::sqrt(best_f));
+        return UnexplainedFraction(target_index, centred.points, Subsample(ref.points, 1000), x.pose, tau);
+      };
+      ForEachReference(int(close.size()), options_.threads,
+                       [&](int i) { close[i].unexplained = unexplained(close[i]); });
+      // The lowest fitness, and the least unexplained (ties to the lower fitness).
+      size_t lowest_f = 0, lowest_u = 0;
+      while (!close[lowest_f].refined) ++lowest_f;  // the winner so far: a refined pose
+      for (size_t i = 1; i < close.size(); ++i) {
+        if (close[i].refined && close[i].fitness < close[lowest_f].fitness) lowest_f = i;
+        if (close[i].unexplained < close[lowest_u].unexplained ||
+            (close[i].unexplained == close[lowest_u].unexplained && close[i].fitness < close[lowest_u].fitness))
+          lowest_u = i;
+      }
+      cands[close[lowest_f].ref].unexplained = close[lowest_f].unexplained;
+      if (lowest_u != lowest_f &&
+          close[lowest_f].unexplained - close[lowest_u].unexplained >= options_.view_min_gain) {
+        Hypothesis w = close[lowest_u];
+        if (!w.refined) {  // the exact ICP, then the same test again
+          const IcpResult icp = RefineIcp(*references_[w.ref].index, references_[w.ref].points,
+                                          centred.points, w.pose);
+          w.pose = icp.pose;
+          w.fitness = icp.fitness;
+          w.unexplained = unexplained(w);
+        }
+        if (w.fitness <= best_f * (1.0 + options_.view_margin) &&
+            close[lowest_f].unexplained - w.unexplained >= options_.view_min_gain) {
+          centred_pose[w.ref] = w.pose;
+          cands[w.ref].fitness = w.fitness;
+          cands[w.ref].unexplained = w.unexplained;
+          cands[w.ref].refined = true;
+          view_winner = w.ref;
+        }
+      }
+    }
   }
   result.timing.refine = MsSince(t0);
 
@@ -287,6 +380,11 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   });
   std::stable_sort(cands.begin(), cands.end(),
                    [](const Candidate& a, const Candidate& b) { return a.fitness < b.fitness; });
+  if (view_winner >= 0) {  // best first: the view check's choice, then the rest by fitness
+    auto it = std::find_if(cands.begin(), cands.end(),
+                           [&](const Candidate& c) { return c.model_index == view_winner; });
+    std::rotate(cands.begin(), it, it + 1);
+  }
   result.candidates = std::move(cands);
   return result;
 }

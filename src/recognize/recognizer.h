@@ -41,6 +41,23 @@ struct RecognizerOptions {
   /// subsample, then grid ICP on the whole target from the best three; the references are then
   /// ranked by exact fitness and the `refine_candidates` best get the exact ICP.
   double multistart_step_deg = 30.0;
+  /// View check (with `refine`): among the poses within this relative margin of the best exact
+  /// fitness (every distinct multi-start result of the `refine_candidates` best references),
+  /// the one whose posed reference leaves the least of its surface unexplained where the view
+  /// shows the object wins (UnexplainedFraction); 0 = off, the lowest fitness wins.
+  double view_margin = 0.2;
+  /// Distinct multi-start results per reference kept as alternatives for the view check: this
+  /// many of the lowest fitness, and 3 more that explain the view best among the near-best.
+  int view_alternatives = 4;
+  /// Covering starts (with `refine` and the multi-start): this many rotations spread over
+  /// SO(3), each placed to cover the target (CoveringStarts), screened by short grid ICP on a
+  /// small target subsample; the `covering_keep` best join the multi-start. For a partial view
+  /// the search's best pose can be far from the truth in every reference. 0 = off.
+  int covering_rotations = 128;
+  int covering_keep = 16;
+  /// A pose other than the lowest-fitness one wins only when it leaves at least this fraction
+  /// of the reference's points less unexplained.
+  double view_min_gain = 0.02;
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
   /// the field strategy and the search has no polish or time budget; else the host loop.
   bool device_loop = false;
@@ -59,6 +76,8 @@ struct Candidate {
   double inlier_fraction = 0;  ///< target points within 0.025 * diameter of the posed model
   double score = 0;            ///< in [0,1], higher is better: the inlier fraction
   bool refined = false;
+  /// UnexplainedFraction of the pose when the view check compared it, else -1.
+  double unexplained = -1;
 };
 
 struct TimingMs {
@@ -100,6 +119,7 @@ class Recognizer {
   RecognizerOptions options_;
   double max_range_ = 0.0;  ///< options_.max_range, or its default from the models
   std::vector<Reference> references_;
+  std::vector<Eigen::Matrix3d> covering_;  ///< SpreadRotations(options_.covering_rotations)
   std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
 };
 

@@ -1,0 +1,216 @@
+// Partial views (issue 6): the paper's occlusion cuts everything above a height away, so the
+// target-centric fitness ties a pose with a pose that puts the model's surface where the view
+// shows none. The view check (UnexplainedFraction) breaks such ties, and covering starts
+// (rotations spread over SO(3), each placed on the visible slab) reach poses the search misses.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/metrics.h"
+#include "core/nearest.h"
+#include "fitness/backend.h"
+#include "recognize/closest_grid.h"
+#include "recognize/icp.h"
+#include "recognize/recognizer.h"
+
+namespace evorec::recognize {
+namespace {
+
+// A closed cylinder (radius 4 cm, height 10 cm, axis z) with a 2 x 1.2 x 5 cm handle at +x,
+// roughly centred at the origin: nearly a revolution body, the handle tells the turns apart.
+std::vector<Point> MugLike(int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Point> pts;
+  const double r = 0.04, h = 0.10;
+  for (int i = 0; i < n; ++i) {
+    const double pick = u(rng), phi = 2 * M_PI * u(rng);
+    if (pick < 0.65) {  // wall
+      pts.emplace_back(float(r * std::cos(phi)), float(r * std::sin(phi)), float(h * (u(rng) - 0.5)));
+    } else if (pick < 0.8) {  // the two caps
+      const double rho = r * std::sqrt(u(rng));
+      pts.emplace_back(float(rho * std::cos(phi)), float(rho * std::sin(phi)), float(u(rng) < 0.5 ? -h / 2 : h / 2));
+    } else {  // handle: a box surface from x = r to r + 0.02
+      Eigen::Vector3d p(r + 0.02 * u(rng), 0.012 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5));
+      const int face = int(u(rng) * 3);
+      if (face == 0) p.x() = u(rng) < 0.5 ? r : r + 0.02;
+      if (face == 1) p.y() = u(rng) < 0.5 ? -0.006 : 0.006;
+      if (face == 2) p.z() = u(rng) < 0.5 ? -0.025 : 0.025;
+      pts.push_back(p.cast<float>());
+    }
+  }
+  return pts;
+}
+
+std::vector<Point> Transformed(const std::vector<Point>& pts, const Pose& pose) {
+  std::vector<Point> out;
+  for (const Point& p : pts) out.push_back((pose * p.cast<double>()).cast<float>());
+  return out;
+}
+
+// The paper's occlusion: every point above the `keep` quantile of z removed.
+std::vector<Point> CutTop(const std::vector<Point>& pts, double keep) {
+  std::vector<float> z;
+  for (const Point& p : pts) z.push_back(p.z());
+  std::nth_element(z.begin(), z.begin() + long(keep * double(z.size())), z.end());
+  const float limit = z[size_t(keep * double(z.size()))];
+  std::vector<Point> out;
+  for (const Point& p : pts)
+    if (p.z() <= limit) out.push_back(p);
+  return out;
+}
+
+// The mug lies on its side (its axis along x, tilted a little), the handle up: a 60 % cut
+// takes the handle away. Turned half a turn about its axis, the handle points down, where the
+// view shows the bottom of the wall and nothing below it.
+Pose LyingHandleUp() {
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
+  Pose p;
+  p.R = R;  // model +x (the handle) -> scene +z
+  p.t = Eigen::Vector3d(0.01, -0.02, 0.03);
+  return p;
+}
+
+Pose TurnedAboutAxis(const Pose& pose, double angle) {
+  Pose p = pose;
+  p.R = pose.R * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return p;
+}
+
+TEST(UnexplainedFraction, BreaksTheTieOfATurnedHandleUnderACut) {
+  const std::vector<Point> ref = MugLike(3000, 1);
+  const Pose truth = LyingHandleUp();
+  ASSERT_GT((truth.R * Eigen::Vector3d::UnitX()).z(), 0.99) << "the handle should point up";
+  const std::vector<Point> target = CutTop(Transformed(MugLike(3000, 2), truth), 0.4);
+  const Pose wrong = TurnedAboutAxis(truth, M_PI);
+  const NearestIndex ref_index(ref), target_index(target);
+  // The objective cannot tell them apart: both poses explain every visible point.
+  const double f_truth = TargetCentricFitness(ref_index, target, truth);
+  const double f_wrong = TargetCentricFitness(ref_index, target, wrong);
+  EXPECT_NEAR(f_wrong / f_truth, 1.0, 0.1);
+  // The view can: the wrong pose puts its handle below the cut, where nothing was seen.
+  const double tau = 0.005;
+  const double u_truth = UnexplainedFraction(target_index, target, ref, truth, tau);
+  const double u_wrong = UnexplainedFraction(target_index, target, ref, wrong, tau);
+  EXPECT_LT(u_truth, 0.02);
+  EXPECT_GT(u_wrong, 0.05);
+  // A whole view explains the whole truth (no cut needed).
+  const std::vector<Point> whole = Transformed(MugLike(3000, 2), truth);
+  const NearestIndex whole_index(whole);
+  EXPECT_LT(UnexplainedFraction(whole_index, whole, ref, truth, tau), 0.02);
+}
+
+TEST(SpreadRotations, DeterministicAndCoverTheRotations) {
+  const std::vector<Eigen::Matrix3d> a = SpreadRotations(128), b = SpreadRotations(128);
+  ASSERT_EQ(a.size(), 128u);
+  EXPECT_TRUE(a[0].isApprox(Eigen::Matrix3d::Identity()));
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a[i] == b[i]);
+    EXPECT_NEAR(a[i].determinant(), 1.0, 1e-9);
+  }
+  // Every one of 200 random rotations lies within 50 degrees of one of the 128.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0, 1);
+  double worst = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+    Pose p;
+    p.R = q.toRotationMatrix();
+    double nearest = 180;
+    for (const Eigen::Matrix3d& R : a) {
+      Pose s;
+      s.R = R;
+      nearest = std::min(nearest, RotationErrorDeg(p, s));
+    }
+    worst = std::max(worst, nearest);
+  }
+  EXPECT_LT(worst, 50.0);
+}
+
+TEST(CoveringStarts, PutsTheVisibleSlabOnTheTarget) {
+  const std::vector<Point> ref = MugLike(2000, 3);
+  Pose truth = LyingHandleUp();
+  truth.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix() * truth.R;
+  const std::vector<Point> target = CutTop(Transformed(MugLike(2000, 4), truth), 0.4);
+  const std::vector<Pose> starts = CoveringStarts(ref, target, {truth.R});
+  ASSERT_EQ(starts.size(), 3u) << "the centroid and, the cut axis being z, both ends of z";
+  double best = 1e9;
+  for (const Pose& s : starts) {
+    EXPECT_TRUE(s.R == truth.R);
+    best = std::min(best, (s.t - truth.t).norm());
+  }
+  // The slab at the bottom end is what is left: its centroid lands near the truth.
+  EXPECT_LT(best, 0.01);
+  EXPECT_GT((starts[0].t - truth.t).norm(), 0.01) << "the centroid start alone is off";
+}
+
+io::ModelDatabase MugDb() {
+  io::ModelDatabase db;
+  db.folder = "synthetic";
+  io::Model m;
+  m.name = "mug";
+  m.cloud.points = MugLike(4000, 11);
+  m.centroid = Centroid(m.cloud.points);
+  m.diameter = Diameter(m.cloud.points);
+  db.models.push_back(m);
+  return db;
+}
+
+// Where a posed mug's handle points and how far its axis is from the truth's (degrees).
+double HandleUp(const Pose& p) { return (p.R * Eigen::Vector3d::UnitX()).z(); }
+double AxisErrorDeg(const Pose& p, const Pose& truth) {
+  const double c = std::abs((p.R * Eigen::Vector3d::UnitZ()).dot(truth.R * Eigen::Vector3d::UnitZ()));
+  return std::acos(std::min(1.0, c)) * 180.0 / M_PI;
+}
+
+// A seeded recognition of the occluded, lying mug. Any turn about its axis that keeps the handle
+// above the cut explains the view (the truth is one of them); with the view check the result is
+// one of those; without it (view_margin 0 and no covering starts: the previous recognizer) the
+// lowest fitness wins, which here is a pose with the handle turned down into the seen region.
+TEST(Recognizer, TheViewCheckPicksAPoseThatExplainsTheOccludedView) {
+  const io::ModelDatabase db = MugDb();
+  const Pose truth = LyingHandleUp();
+  Cloud target;
+  target.points = CutTop(Transformed(MugLike(4000, 12), truth), 0.4);
+  auto run = [&](double margin, int covering) {
+    fitness::BackendOptions bopt;
+    bopt.kind = fitness::BackendKind::kCpu;
+    bopt.threads = 1;
+    auto backend = fitness::CreateBackend(bopt);
+    RecognizerOptions opt;
+    opt.swarms = 2;
+    opt.search.generations = 40;
+    opt.search.seed = 3;
+    opt.threads = 1;
+    opt.view_margin = margin;
+    opt.covering_rotations = covering;
+    Recognizer recognizer(db, *backend, opt);
+    return recognizer.Recognize(target).candidates.at(0);
+  };
+  const Candidate with_view = run(RecognizerOptions().view_margin, RecognizerOptions().covering_rotations);
+  EXPECT_LT(AxisErrorDeg(with_view.pose, truth), 5.0);
+  EXPECT_GT(HandleUp(with_view.pose), 0.5);
+  EXPECT_GE(with_view.unexplained, 0.0);
+  EXPECT_LT(with_view.unexplained, 0.02);
+  const Candidate before = run(0.0, 0);
+  EXPECT_LT(before.unexplained, 0.0) << "no view check ran";
+  EXPECT_LT(AxisErrorDeg(before.pose, truth), 5.0);
+  EXPECT_LT(HandleUp(before.pose), 0.0) << "the seeded case no longer ties";
+  // Its handle lies where the view shows nothing (poses in model-file coordinates: the database
+  // model's centroid is its own, so the same points are posed).
+  const NearestIndex target_index(target.points);
+  EXPECT_GT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points, before.pose, 0.005), 0.05);
+  EXPECT_LT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points, with_view.pose, 0.005), 0.02);
+  // Same seeds, same answer.
+  const Candidate again = run(RecognizerOptions().view_margin, RecognizerOptions().covering_rotations);
+  EXPECT_TRUE(again.pose.Matrix() == with_view.pose.Matrix());
+}
+
+}  // namespace
+}  // namespace evorec::recognize
