@@ -163,10 +163,14 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   centred.normals.clear();
   Cloud search_target;
   search_target.points = Subsample(centred.points, options_.search_target_points);
+  // On a GPU the exact ranking is one brute-force batch on the backend (the CPU's exact nearest
+  // queries for ten references took ~70 ms on the H100's host); it needs the whole target there.
+  const bool rank_on_device = backend_.name() == "cuda";
   if (engine_) {
 #ifdef EVOREC_HAVE_RESIDENT
     engine_->SetTarget(search_target);
 #endif
+    if (rank_on_device) backend_.SetTarget(centred);
   } else {
     backend_.SetTarget(search_target);
   }
@@ -279,9 +283,17 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   // Rank on the exact fitness (the search may have used the field's approximation), then ICP
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
   // reference that merely converged better.
-  ForEachReference(n_refs, options_.threads, [&](int r) {
-    cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
-  });
+  if (rank_on_device) {
+    if (!engine_) backend_.SetTarget(centred);
+    queries.resize(n_refs);
+    for (int r = 0; r < n_refs; ++r) queries[r] = ToQuery(r, centred_pose[r]);
+    backend_.EvaluateTargetCentricExact(queries, values);
+    for (int r = 0; r < n_refs; ++r) cands[r].fitness = values[r];
+  } else {
+    ForEachReference(n_refs, options_.threads, [&](int r) {
+      cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
+    });
+  }
   int view_winner = -1;  // the reference the view check chose, when it overruled the fitness
   if (options_.refine && usable) {
     std::vector<int> order(n_refs);
@@ -367,6 +379,16 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   }
   result.timing.refine = MsSince(t0);
 
+  std::vector<uint32_t> inliers;
+  if (rank_on_device) {
+    std::vector<float> distance(n_refs);
+    queries.resize(n_refs);
+    for (int r = 0; r < n_refs; ++r) {
+      queries[r] = ToQuery(r, centred_pose[r]);
+      distance[r] = float(kInlierDiameterFraction * references_[r].diameter);
+    }
+    backend_.EvaluateTargetCentricExact(queries, values, &distance, &inliers);
+  }
   ForEachReference(n_refs, options_.threads, [&](int r) {
     // Undo the centroid frames: p_target = R (p_model - c_R) + t + c_T.
     const Pose& m = centred_pose[r];
@@ -374,8 +396,9 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     c.pose.R = m.R;
     c.pose.t = m.t + target_centroid - m.R * references_[r].centroid;
     c.rmse = std::sqrt(std::max(0.0, c.fitness));
-    c.inlier_fraction = InlierFraction(*references_[r].index, centred.points, m,
-                                       kInlierDiameterFraction * references_[r].diameter);
+    c.inlier_fraction = rank_on_device ? double(inliers[r]) / double(centred.size())
+                                       : InlierFraction(*references_[r].index, centred.points, m,
+                                                        kInlierDiameterFraction * references_[r].diameter);
     c.score = c.inlier_fraction;
   });
   std::stable_sort(cands.begin(), cands.end(),

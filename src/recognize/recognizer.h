@@ -104,6 +104,8 @@ class Recognizer {
   Recognizer(const io::ModelDatabase& db, fitness::Backend& backend, RecognizerOptions options);
   /// Throws Error(kDataErr) for a target with fewer than 3 finite points.
   RecognizeResult Recognize(const Cloud& target, const optim::Progress& progress = {});
+  /// The search's seed for the next Recognize calls (a database loaded once, many seeded runs).
+  void SetSeed(uint64_t seed) { options_.search.seed = seed; }
 
  private:
   struct Reference {

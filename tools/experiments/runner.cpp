@@ -157,6 +157,7 @@ class Worker {
  private:
   void RunEvolutionary(const Job& job, const Cloud& target, Row& row, Pose& true_pose) {
     Engine& e = EngineFor(job);
+    e.recognizer->SetSeed(job.search_seed);  // engines are shared across seeds
     const auto t0 = std::chrono::steady_clock::now();
     const recognize::RecognizeResult r = e.recognizer->Recognize(target);
     row.time_ms = MsSince(t0);
