@@ -341,6 +341,16 @@ TEST(FitnessFactory, AutoPicksAndSaysWhich) {
   ASSERT_TRUE(b);
   EXPECT_NE(note.find("backend auto: " + b->name()), std::string::npos) << note;
   std::cout << "[ auto     ] " << note << "\n";
+  // The pick must work: a cloud matched against itself. (Also lets PoCL's worker threads come
+  // up before the process exits: LeakSanitizer's tracer crashed on threads still starting.)
+  std::mt19937 rng(5);
+  const Cloud c = RandomObject(rng, 300, 0.1);
+  b->AddReference(c);
+  b->SetTarget(c);
+  std::vector<float> f;
+  b->EvaluateTargetCentric({PoseQuery{}}, f);
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_LT(f[0], 1e-4f);
   std::string pick;
   auto devices = ListDevices(&pick);
   EXPECT_FALSE(devices.empty());
