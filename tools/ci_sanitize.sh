@@ -22,7 +22,10 @@ cmake --build "$BUILD" -j"$JOBS"
 built=$(date +%s)
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
-export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tools/sanitize/lsan.supp}
+# use_tls=0: LeakSanitizer's tracer crashed ("Tracer caught signal 11") reading the TLS of PoCL's
+# threads in a process that exits right after building an OpenCL backend; without TLS as roots
+# the check is, if anything, stricter (a block only a thread-local points to counts as leaked).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tools/sanitize/lsan.supp:use_tls=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 POCL_CACHE_DIR=$(mktemp -d)
 export POCL_CACHE_DIR
