@@ -15,41 +15,13 @@
 #include "recognize/closest_grid.h"
 #include "recognize/icp.h"
 #include "recognize/recognizer.h"
+#include "mug_like.h"
 
 namespace evorec::recognize {
 namespace {
 
-// A closed cylinder (radius 4 cm, height 10 cm, axis z) with a 2 x 1.2 x 5 cm handle at +x,
-// roughly centred at the origin: nearly a revolution body, the handle tells the turns apart.
-std::vector<Point> MugLike(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Point> pts;
-  const double r = 0.04, h = 0.10;
-  for (int i = 0; i < n; ++i) {
-    const double pick = u(rng), phi = 2 * M_PI * u(rng);
-    if (pick < 0.65) {  // wall
-      pts.emplace_back(float(r * std::cos(phi)), float(r * std::sin(phi)), float(h * (u(rng) - 0.5)));
-    } else if (pick < 0.8) {  // the two caps
-      const double rho = r * std::sqrt(u(rng));
-      pts.emplace_back(float(rho * std::cos(phi)), float(rho * std::sin(phi)), float(u(rng) < 0.5 ? -h / 2 : h / 2));
-    } else {  // handle: a box surface from x = r to r + 0.02
-      Eigen::Vector3d p(r + 0.02 * u(rng), 0.012 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5));
-      const int face = int(u(rng) * 3);
-      if (face == 0) p.x() = u(rng) < 0.5 ? r : r + 0.02;
-      if (face == 1) p.y() = u(rng) < 0.5 ? -0.006 : 0.006;
-      if (face == 2) p.z() = u(rng) < 0.5 ? -0.025 : 0.025;
-      pts.push_back(p.cast<float>());
-    }
-  }
-  return pts;
-}
-
-std::vector<Point> Transformed(const std::vector<Point>& pts, const Pose& pose) {
-  std::vector<Point> out;
-  for (const Point& p : pts) out.push_back((pose * p.cast<double>()).cast<float>());
-  return out;
-}
+using test::MugLike;  // the default shape: 10 cm tall, a 2 x 1.2 x 5 cm handle
+using test::Transformed;
 
 // The paper's occlusion: every point above the `keep` quantile of z removed.
 std::vector<Point> CutTop(const std::vector<Point>& pts, double keep) {
