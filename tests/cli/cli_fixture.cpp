@@ -10,11 +10,25 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "io/cloud_io.h"
+
 namespace evorec::clitest {
 namespace fs = std::filesystem;
 
 std::string EvorecBin() { return EVOREC_BIN; }
 std::string SceneBin() { return EVOREC_SCENE_BIN; }
+
+std::string ShiftedDatabase(const std::string& to, const Eigen::Vector3d& offset) {
+  const std::string& from = SharedInputs().db;
+  fs::create_directories(to);
+  for (const char* m : {"mug", "horse", "box_cube"}) {
+    Mesh shifted = io::ReadMesh(from + "/" + m + ".ply");
+    shifted.origin += offset;  // the same vertices, far away: written as doubles
+    io::WriteMesh(to + "/" + m + ".ply", shifted);
+  }
+  fs::copy_file(from + "/models.json", to + "/models.json");
+  return to;
+}
 
 namespace {
 

@@ -4,6 +4,7 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -36,6 +37,9 @@ struct Pose12 {
   std::vector<double> R, t;
 };
 Pose12 FirstDetection(const std::string& json_text);
+/// A copy of the shared model database in folder `to`, every model moved by `offset` (the
+/// far-from-zero cases); returns `to`.
+std::string ShiftedDatabase(const std::string& to, const Eigen::Vector3d& offset);
 /// Rotation angle (deg) between two row-major rotations; translation distance.
 double RotationDeg(const std::vector<double>& a, const std::vector<double>& b);
 double Distance(const std::vector<double>& a, const std::vector<double>& b);

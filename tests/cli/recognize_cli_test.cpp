@@ -203,15 +203,9 @@ TEST_F(Recognize, OneOutlierAt1e30DoesNotChangeTheResult) {
 // hold double coordinates), so the pose is the origin's pose moved by o, to the millimetre.
 TEST_F(Recognize, SceneAndModelsAt1e6MetresGiveTheOriginPose) {
   const Eigen::Vector3d o(1e6, -1e6, 1e6);
-  const std::string db = tmp_ + "/db";
-  fs::create_directories(db);
-  for (const char* m : {"mug", "horse", "box_cube"}) {
-    Mesh shifted = io::ReadMesh(in_->db + "/" + m + ".ply");
-    shifted.origin += o;  // the same vertices, 1e6 m away: written as doubles
-    io::WriteMesh(db + "/" + m + ".ply", shifted);
+  const std::string db = ShiftedDatabase(tmp_ + "/db", o);
+  for (const char* m : {"mug", "horse", "box_cube"})  // the same vertices, 1e6 m away: as doubles
     ASSERT_NE(ReadAll(db + "/" + m + ".ply").find("property double x"), std::string::npos);
-  }
-  fs::copy_file(in_->db + "/models.json", db + "/models.json");
   const std::string target = tmp_ + "/far.pcd";
   Cloud far = io::ReadCloud(in_->target);
   far.origin += o;

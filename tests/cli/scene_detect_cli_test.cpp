@@ -103,14 +103,7 @@ TEST_F(Scene, OddPathsWorkAndTheSameSeedIsByteIdentical) {
 // a truth in file coordinates) -> recognize -> eval: success, sub-millimetre TE, as at the origin.
 TEST_F(Scene, FarModelsGiveAFarTargetThatRecognizeAndEvalGetRight) {
   const Eigen::Vector3d o(1e6, -1e6, 1e6);
-  const std::string db = tmp_ + "/db";
-  fs::create_directories(db);
-  for (const char* m : {"mug", "horse", "box_cube"}) {
-    Mesh shifted = io::ReadMesh(in_->db + "/" + m + ".ply");
-    shifted.origin += o;
-    io::WriteMesh(db + "/" + m + ".ply", shifted);
-  }
-  fs::copy_file(in_->db + "/models.json", db + "/models.json");
+  const std::string db = ShiftedDatabase(tmp_ + "/db", o);
   const std::string target = tmp_ + "/t.pcd", truth = tmp_ + "/t.json", result = tmp_ + "/r.json";
   ASSERT_EQ(Target(target, truth, {"--model", "horse", "--points", "1500"}, {}, db).code, 0);
   const Cloud t = io::ReadCloud(target);
@@ -239,14 +232,7 @@ TEST_F(Detect, SceneAt1e6MetresGivesTheOriginDetectionsShifted) {
   far.origin += o;
   if (far.sensor_origin) *far.sensor_origin += o;
   io::WriteCloud(tmp_ + "/far.pcd", far, io::Format::kPcdBinary);
-  const std::string db = tmp_ + "/db";
-  fs::create_directories(db);
-  for (const char* m : {"mug", "horse", "box_cube"}) {
-    Mesh shifted = io::ReadMesh(in_->db + "/" + m + ".ply");
-    shifted.origin += o;
-    io::WriteMesh(db + "/" + m + ".ply", shifted);
-  }
-  fs::copy_file(in_->db + "/models.json", db + "/models.json");
+  const std::string db = ShiftedDatabase(tmp_ + "/db", o);
   const std::string labels = tmp_ + "/labels.ply";
   const Proc scene_far = Det(tmp_ + "/far.pcd", {"--save-labels", labels});
   const Proc both_far = Exec(WithOptions({EvorecBin(), "detect", "--models", db, "--scene", tmp_ + "/far.pcd",
