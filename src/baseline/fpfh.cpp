@@ -17,8 +17,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <memory>
 #include <sstream>
 
+#include "baseline/bounded_search.h"
 #include "baseline/pcl_features.h"
 #include "core/error.h"
 
@@ -195,7 +198,11 @@ Consensus RunConsensus(const Described& model, const Described& target, const Sc
 
   pcl::SampleConsensusInitialAlignment<PointT, PointT, pcl::FPFHSignature33> sac;
   pcl::SampleConsensusPrerejective<PointT, PointT, pcl::FPFHSignature33> pre;
+  // A hair over the correspondence distance, so that float rounding cannot drop a point on it.
+  const auto search =
+      std::make_shared<internal::BoundedNearestSearch>(s.max_correspondence * (1 + 1e-5));
   if (o.variant == FpfhVariant::kSacIa) {
+    sac.setSearchMethodTarget(search);
     sac.setInputSource(model.points);
     sac.setSourceFeatures(model.features);
     sac.setInputTarget(target.points);
@@ -206,6 +213,7 @@ Consensus RunConsensus(const Described& model, const Described& target, const Sc
     sac.setNumberOfSamples(o.samples);
     sac.setCorrespondenceRandomness(k);
   } else {
+    pre.setSearchMethodTarget(search);
     pre.setInputSource(model.points);
     pre.setSourceFeatures(model.features);
     pre.setInputTarget(target.points);
@@ -336,8 +344,9 @@ FpfhResult AlignFpfh(const Cloud& model, const Cloud& target, const FpfhOptions&
 
   pcl::KdTreeFLANN<PointT> model_tree;
   model_tree.setInputCloud(model_pcl);
-  // The same model index for ICP's correspondences (built once, reused).
-  pcl::search::KdTree<PointT>::Ptr model_search(new pcl::search::KdTree<PointT>);
+  // ICP's correspondences beyond its distance are dropped, so the bounded search serves it too.
+  const auto model_search =
+      std::make_shared<internal::BoundedNearestSearch>(s.icp_max_correspondence * (1 + 1e-5));
   model_search->setInputCloud(model_pcl);
   Eigen::Matrix4f best_T = c.T;
   Fit best_fit = TargetFitness(*target_pcl, model_tree, c.T, s.max_correspondence);
