@@ -57,7 +57,8 @@ std::vector<Eigen::Matrix3d> SymmetryGroup(const std::string& name) {
   std::vector<Eigen::Matrix3d> group;
   const bool box = name.rfind("box_", 0) == 0;
   for (int perm = 0; perm < 6; ++perm) {
-    static const int kPerm[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
+    static const int kPerm[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1},
+                                    {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
     if (perm > 0 && name != "box_cube") break;
     for (int signs = 0; signs < 8; ++signs) {
       Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
@@ -100,9 +101,10 @@ namespace {
 
 std::string EngineKey(const Job& j) {
   return (j.all_references ? std::string("all") : std::to_string(j.model)) + "|" + j.method + "|" +
-         std::to_string(j.max_target_points) + "|" + std::to_string(j.search_target_points) + "|" + std::to_string(j.field_voxel) + "|" +
-         std::to_string(j.generations) + "|" + std::to_string(j.particles) + "|" +
-         std::to_string(j.swarms) + "|" + (j.refine ? "icp" : "none") + "|" + std::to_string(int(j.backend));
+         std::to_string(j.max_target_points) + "|" + std::to_string(j.search_target_points) + "|" +
+         std::to_string(j.field_voxel) + "|" + std::to_string(j.generations) + "|" +
+         std::to_string(j.particles) + "|" + std::to_string(j.swarms) + "|" +
+         (j.refine ? "icp" : "none") + "|" + std::to_string(int(j.backend));
 }
 
 class Worker {
@@ -149,8 +151,17 @@ class Worker {
     row.pose_ok = row.correct && pose_ok;
     // The objective at the truth, over the recognizer's subsample of the target.
     const NearestIndex index(m.cloud.points);
-    row.truth_fitness = recognize::TargetCentricFitness(
-        index, recognize::Subsample(target.cloud.points, job.max_target_points), truth);
+    const std::vector<Point> seen =
+        recognize::Subsample(target.cloud.points, job.max_target_points);
+    row.truth_fitness = recognize::TargetCentricFitness(index, seen, truth);
+    const NearestIndex seen_index(seen);
+    const std::vector<Point> view_points = recognize::Subsample(m.cloud.points, 1000);
+    const double tau =
+        std::max(0.025 * m.diameter, 2.0 * std::sqrt(std::max(0.0, row.truth_fitness)));
+    row.unexplained =
+        recognize::UnexplainedFraction(seen_index, seen, view_points, true_model_pose, tau);
+    row.truth_unexplained =
+        recognize::UnexplainedFraction(seen_index, seen, view_points, truth, tau);
     return row;
   }
 
@@ -196,7 +207,8 @@ class Worker {
     ro.refine = job.refine;
     ro.threads = 1;  // parallelism comes from the worker pool
     ro.max_target_points = job.max_target_points;
-    ro.search_target_points = job.search_target_points > 0 ? job.search_target_points : job.max_target_points;
+    ro.search_target_points =
+        job.search_target_points > 0 ? job.search_target_points : job.max_target_points;
     e->recognizer = std::make_unique<recognize::Recognizer>(e->db, *e->backend, ro);
     WarmUp(*e->backend, int(e->db.models.size()));
     return *engines_.emplace(key, std::move(e)).first->second;
@@ -205,7 +217,8 @@ class Worker {
   void RunFpfh(const Job& job, const Cloud& target, Row& row, Pose& true_pose) {
 #ifdef EVOREC_HAVE_PCL
     baseline::FpfhOptions o;
-    o.variant = job.method == "fpfh" ? baseline::FpfhVariant::kSacIa : baseline::FpfhVariant::kPrerejective;
+    o.variant =
+        job.method == "fpfh" ? baseline::FpfhVariant::kSacIa : baseline::FpfhVariant::kPrerejective;
     o.iterations = job.fpfh_iterations;
     o.icp_iterations = job.fpfh_icp;
     o.seed = job.search_seed;
@@ -234,7 +247,8 @@ class Worker {
       if (c.name == truth_model.name && c.result.found) true_pose = c.result.pose;
 #else
     (void)job, (void)target, (void)row, (void)true_pose;
-    Fail(ExitCode::kUnavailable, "method " + job.method + " needs the PCL baseline, which this build lacks");
+    Fail(ExitCode::kUnavailable,
+         "method " + job.method + " needs the PCL baseline, which this build lacks");
 #endif
   }
 
@@ -317,20 +331,23 @@ std::vector<Row> RunJobs(const ModelSet& models, const std::vector<Job>& jobs, i
 }
 
 std::string CsvHeader() {
-  return "experiment,method,config,condition,noise_m,occlusion,budget,target_seed,search_seed,model,"
-         "recognized,correct,re_deg,re_raw_deg,te_m,add_m,adds_m,diameter_m,symmetric,pose_ok,fitness,time_ms,"
-         "generations,status,truth_fitness";
+  return "experiment,method,config,condition,noise_m,occlusion,budget,target_seed,search_seed,"
+         "model,"
+         "recognized,correct,re_deg,re_raw_deg,te_m,add_m,adds_m,diameter_m,symmetric,pose_ok,"
+         "fitness,time_ms,"
+         "generations,status,truth_fitness,unexplained,truth_unexplained";
 }
 
 std::string CsvLine(const Row& r) {
   const Job& j = r.job;
-  return j.experiment + "," + j.method + "," + j.config + "," + j.condition + "," + Num(j.noise) + "," +
-         Num(j.occlusion) + "," + Num(j.budget) + "," + std::to_string(j.target_seed) + "," +
+  return j.experiment + "," + j.method + "," + j.config + "," + j.condition + "," + Num(j.noise) +
+         "," + Num(j.occlusion) + "," + Num(j.budget) + "," + std::to_string(j.target_seed) + "," +
          std::to_string(j.search_seed) + "," + r.model + "," + r.recognized + "," +
-         (r.correct ? "1" : "0") + "," + Num(r.re_deg) + "," + Num(r.re_raw_deg) + "," + Num(r.te_m) + "," + Num(r.add_m) + "," +
-         Num(r.adds_m) + "," + Num(r.diameter_m) + "," + (r.symmetric ? "1" : "0") + "," +
-         (r.pose_ok ? "1" : "0") + "," + Num(r.fitness) + "," + Num(r.time_ms) + "," +
-         std::to_string(r.generations) + "," + r.status + "," + Num(r.truth_fitness);
+         (r.correct ? "1" : "0") + "," + Num(r.re_deg) + "," + Num(r.re_raw_deg) + "," +
+         Num(r.te_m) + "," + Num(r.add_m) + "," + Num(r.adds_m) + "," + Num(r.diameter_m) + "," +
+         (r.symmetric ? "1" : "0") + "," + (r.pose_ok ? "1" : "0") + "," + Num(r.fitness) + "," +
+         Num(r.time_ms) + "," + std::to_string(r.generations) + "," + r.status + "," +
+         Num(r.truth_fitness) + "," + Num(r.unexplained) + "," + Num(r.truth_unexplained);
 }
 
 }  // namespace evorec::experiments
