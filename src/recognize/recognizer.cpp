@@ -103,7 +103,8 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     try {
       resident::EngineOptions eo;
       eo.kind = kind == "cuda" ? resident::DeviceKind::kCuda : resident::DeviceKind::kOpenCL;
-      eo.texture = eo.kind == resident::DeviceKind::kCuda;  // measured faster; ranking is exact anyway
+      eo.texture =
+          eo.kind == resident::DeviceKind::kCuda;  // measured faster; ranking is exact anyway
       eo.texture_half = eo.texture;
       std::shared_ptr<resident::Engine> engine = resident::CreateEngine(eo);
       for (const Reference& ref : references_) {
@@ -117,7 +118,8 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     }
   } else if (options_.device_loop) {
     log::Warn("device loop needs a cuda or opencl backend with the field strategy" +
-              (why.empty() ? std::string() : " and a search it can run (" + why + ")") + "; using the host loop");
+              (why.empty() ? std::string() : " and a search it can run (" + why + ")") +
+              "; using the host loop");
   }
 #endif
 }
@@ -128,7 +130,8 @@ namespace {
 /// so results do not depend on the thread count.
 template <typename Fn>
 void ForEachReference(int n, int threads, const Fn& fn) {
-  const int t = std::min(n, threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())));
+  const int t =
+      std::min(n, threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())));
   if (t <= 1) {
     for (int r = 0; r < n; ++r) fn(r);
     return;
@@ -153,10 +156,11 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   const size_t far = DropFarPoints(target, max_range_);
   if (far > 0)
     result.warnings.push_back("dropped " + std::to_string(far) + " target points farther than " +
-                              std::to_string(max_range_) + " m from the target's median (--max-range)");
+                              std::to_string(max_range_) +
+                              " m from the target's median (--max-range)");
   if (target.size() < 3)
-    Fail(ExitCode::kDataErr, "target has " + std::to_string(target.size()) +
-                                 " finite points; at least 3 are needed");
+    Fail(ExitCode::kDataErr,
+         "target has " + std::to_string(target.size()) + " finite points; at least 3 are needed");
   const Eigen::Vector3d target_centroid = Centroid(target);  // caller's frame: origin folded in
   Cloud centred = Translated(target, target_centroid);
   centred.points = Subsample(centred.points, options_.max_target_points);
@@ -231,54 +235,12 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     centred_pose[r] = optim::DecodeRigid(best->best_x);
   }
 
-  // Multi-start refinement of every reference on grid pairs (cheap): the search's restarts and
-  // its best pose turned about the principal axes, so a reference whose body fits with a handle
-  // or spout turned away (a basin ICP cannot leave) still gets its true pose.
+  // Multi-start refinement of every reference on grid pairs (cheap), then the exact ranking.
   t0 = std::chrono::steady_clock::now();
   const bool usable = result.status != optim::Status::kInterrupted;
-  // Every distinct multi-start result per reference (grid fitness), best first.
   std::vector<std::vector<IcpResult>> alternatives(n_refs);
-  if (options_.refine && options_.multistart_step_deg > 0 && usable) {
-    MultiStartOptions mo;
-    mo.exact = false;
-    // Without the view check the three best distinct results, as before it.
-    mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
-    const std::vector<Point> screen_target = Subsample(centred.points, 200);
-    std::unique_ptr<NearestIndex> view_index;  // the target, for the view score of coarse poses
-    if (options_.view_margin > 0) view_index = std::make_unique<NearestIndex>(centred.points);
-    ForEachReference(n_refs, options_.threads, [&](int r) {
-      if (Interrupted()) return;
-      Reference& ref = references_[r];
-      // Built on first use (after the search, where a signal is polled between references).
-      if (!ref.grid)
-        ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, ref.diameter / 50.0, 0.15 * ref.diameter);
-      const Pose base = GridIcp(*ref.grid, ref.points, centred.points, centred_pose[r]).pose;
-      std::vector<Pose> starts = {base};
-      for (int s = 0; s < swarms; ++s)
-        starts.push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
-      const std::vector<Pose> turned =
-          RotatedStarts(base, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
-      starts.insert(starts.end(), turned.begin(), turned.end());
-      if (!covering_.empty()) {
-        const std::vector<Pose> cover = CoveringStarts(Subsample(ref.points, 300), screen_target, covering_);
-        const std::vector<Pose> kept =
-            ScreenStarts(*ref.grid, ref.points, screen_target, cover, options_.covering_keep);
-        starts.insert(starts.end(), kept.begin(), kept.end());
-      }
-      MultiStartOptions ro = mo;
-      std::vector<Point> view_points;
-      if (view_index) {
-        view_points = Subsample(ref.points, 1000);
-        const double tau = std::max(kInlierDiameterFraction * ref.diameter, 2.0 * std::sqrt(std::max(0.0, cands[r].fitness)));
-        ro.view = [&, tau](const Pose& p) {
-          return UnexplainedFraction(*view_index, centred.points, view_points, p, tau);
-        };
-        ro.view_margin = 1.5 * options_.view_margin;
-      }
-      alternatives[r] = MultiStartIcpAll(*ref.index, *ref.grid, ref.points, centred.points, starts, ro);
-      centred_pose[r] = alternatives[r].front().pose;
-    });
-  }
+  if (options_.refine && options_.multistart_step_deg > 0 && usable)
+    alternatives = MultiStart(centred, run, cands, centred_pose);
 
   // Rank on the exact fitness (the search may have used the field's approximation), then ICP
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
@@ -291,92 +253,12 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     for (int r = 0; r < n_refs; ++r) cands[r].fitness = values[r];
   } else {
     ForEachReference(n_refs, options_.threads, [&](int r) {
-      cands[r].fitness = TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
+      cands[r].fitness =
+          TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
     });
   }
-  int view_winner = -1;  // the reference the view check chose, when it overruled the fitness
-  if (options_.refine && usable) {
-    std::vector<int> order(n_refs);
-    for (int i = 0; i < n_refs; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(),
-              [&](int a, int b) { return cands[a].fitness < cands[b].fitness; });
-    const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
-    // Hypotheses of the k best references: the best pose, then the other multi-start results.
-    struct Hypothesis {
-      int ref = 0;
-      Pose pose;
-      double fitness = 0;
-      double unexplained = 0;
-      bool refined = false;  ///< after the exact ICP
-    };
-    std::vector<std::vector<Hypothesis>> hyps(k);
-    ForEachReference(k, options_.threads, [&](int i) {
-      const int r = order[i];
-      const IcpResult icp = RefineIcp(*references_[r].index, references_[r].points, centred.points,
-                                      centred_pose[r]);
-      centred_pose[r] = icp.pose;
-      cands[r].fitness = icp.fitness;
-      cands[r].refined = true;
-      hyps[i].push_back({r, icp.pose, icp.fitness, 0.0, true});
-      // The other multi-start results at their grid poses (exact fitness, no ICP yet: only a
-      // pose the view check picks gets the exact ICP).
-      if (options_.view_margin > 0)
-        for (size_t a = 1; a < alternatives[r].size(); ++a)
-          hyps[i].push_back({r, alternatives[r][a].pose,
-                             TargetCentricFitness(*references_[r].index, centred.points, alternatives[r][a].pose),
-                             0.0, false});
-    });
-    // The view check: the target-centric fitness cannot tell a partial view's pose from one
-    // that puts surface where the view shows none; among the near-ties, the posed reference
-    // that leaves the least unexplained wins.
-    double best_f = std::numeric_limits<double>::infinity();
-    for (const auto& h : hyps)
-      for (const Hypothesis& x : h)
-        if (x.refined) best_f = std::min(best_f, x.fitness);
-    std::vector<Hypothesis> close;
-    for (const auto& h : hyps)
-      for (const Hypothesis& x : h)
-        if (x.fitness <= best_f * (1.0 + options_.view_margin)) close.push_back(x);
-    if (options_.view_margin > 0 && close.size() > 1) {
-      const NearestIndex target_index(centred.points);
-      auto unexplained = [&](const Hypothesis& x) {
-        const Reference& ref = references_[x.ref];
-        const double tau = std::max(kInlierDiameterFraction * ref.diameter, 2.0 * std::sqrt(best_f));
-        return UnexplainedFraction(target_index, centred.points, Subsample(ref.points, 1000), x.pose, tau);
-      };
-      ForEachReference(int(close.size()), options_.threads,
-                       [&](int i) { close[i].unexplained = unexplained(close[i]); });
-      // The lowest fitness, and the least unexplained (ties to the lower fitness).
-      size_t lowest_f = 0, lowest_u = 0;
-      while (!close[lowest_f].refined) ++lowest_f;  // the winner so far: a refined pose
-      for (size_t i = 1; i < close.size(); ++i) {
-        if (close[i].refined && close[i].fitness < close[lowest_f].fitness) lowest_f = i;
-        if (close[i].unexplained < close[lowest_u].unexplained ||
-            (close[i].unexplained == close[lowest_u].unexplained && close[i].fitness < close[lowest_u].fitness))
-          lowest_u = i;
-      }
-      cands[close[lowest_f].ref].unexplained = close[lowest_f].unexplained;
-      if (lowest_u != lowest_f &&
-          close[lowest_f].unexplained - close[lowest_u].unexplained >= options_.view_min_gain) {
-        Hypothesis w = close[lowest_u];
-        if (!w.refined) {  // the exact ICP, then the same test again
-          const IcpResult icp = RefineIcp(*references_[w.ref].index, references_[w.ref].points,
-                                          centred.points, w.pose);
-          w.pose = icp.pose;
-          w.fitness = icp.fitness;
-          w.unexplained = unexplained(w);
-        }
-        if (w.fitness <= best_f * (1.0 + options_.view_margin) &&
-            close[lowest_f].unexplained - w.unexplained >= options_.view_min_gain) {
-          centred_pose[w.ref] = w.pose;
-          cands[w.ref].fitness = w.fitness;
-          cands[w.ref].unexplained = w.unexplained;
-          cands[w.ref].refined = true;
-          view_winner = w.ref;
-        }
-      }
-    }
-  }
+  const int view_winner =
+      options_.refine && usable ? RefineBest(centred, alternatives, centred_pose, cands) : -1;
   result.timing.refine = MsSince(t0);
 
   std::vector<uint32_t> inliers;
@@ -396,9 +278,10 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     c.pose.R = m.R;
     c.pose.t = m.t + target_centroid - m.R * references_[r].centroid;
     c.rmse = std::sqrt(std::max(0.0, c.fitness));
-    c.inlier_fraction = rank_on_device ? double(inliers[r]) / double(centred.size())
-                                       : InlierFraction(*references_[r].index, centred.points, m,
-                                                        kInlierDiameterFraction * references_[r].diameter);
+    c.inlier_fraction = rank_on_device
+                            ? double(inliers[r]) / double(centred.size())
+                            : InlierFraction(*references_[r].index, centred.points, m,
+                                             kInlierDiameterFraction * references_[r].diameter);
     c.score = c.inlier_fraction;
   });
   std::stable_sort(cands.begin(), cands.end(),
@@ -410,6 +293,152 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   }
   result.candidates = std::move(cands);
   return result;
+}
+
+// The search's restarts and its best pose turned about the principal axes (and the covering
+// starts), so a reference whose body fits with a handle or spout turned away (a basin ICP
+// cannot leave) still gets its true pose. Every distinct result per reference, best first (grid
+// fitness); centred_pose[r] becomes the best.
+std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
+                                                           const optim::RunResult& run,
+                                                           const std::vector<Candidate>& cands,
+                                                           std::vector<Pose>& centred_pose) {
+  const int n_refs = int(references_.size());
+  const int swarms = std::max(1, options_.swarms);
+  std::vector<std::vector<IcpResult>> alternatives(n_refs);
+  MultiStartOptions mo;
+  mo.exact = false;
+  // Without the view check the three best distinct results, as before it.
+  mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
+  const std::vector<Point> screen_target = Subsample(centred.points, 200);
+  std::unique_ptr<NearestIndex> view_index;  // the target, for the view score of coarse poses
+  if (options_.view_margin > 0) view_index = std::make_unique<NearestIndex>(centred.points);
+  ForEachReference(n_refs, options_.threads, [&](int r) {
+    if (Interrupted()) return;
+    Reference& ref = references_[r];
+    // Built on first use (after the search, where a signal is polled between references).
+    if (!ref.grid)
+      ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, ref.diameter / 50.0,
+                                                          0.15 * ref.diameter);
+    const Pose base = GridIcp(*ref.grid, ref.points, centred.points, centred_pose[r]).pose;
+    std::vector<Pose> starts = {base};
+    for (int s = 0; s < swarms; ++s)
+      starts.push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
+    const std::vector<Pose> turned =
+        RotatedStarts(base, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
+    starts.insert(starts.end(), turned.begin(), turned.end());
+    if (!covering_.empty()) {
+      const std::vector<Pose> cover =
+          CoveringStarts(Subsample(ref.points, 300), screen_target, covering_);
+      const std::vector<Pose> kept =
+          ScreenStarts(*ref.grid, ref.points, screen_target, cover, options_.covering_keep);
+      starts.insert(starts.end(), kept.begin(), kept.end());
+    }
+    MultiStartOptions ro = mo;
+    std::vector<Point> view_points;
+    if (view_index) {
+      view_points = Subsample(ref.points, 1000);
+      const double tau = std::max(kInlierDiameterFraction * ref.diameter,
+                                  2.0 * std::sqrt(std::max(0.0, cands[r].fitness)));
+      ro.view = [&, tau](const Pose& p) {
+        return UnexplainedFraction(*view_index, centred.points, view_points, p, tau);
+      };
+      ro.view_margin = 1.5 * options_.view_margin;
+    }
+    alternatives[r] =
+        MultiStartIcpAll(*ref.index, *ref.grid, ref.points, centred.points, starts, ro);
+    centred_pose[r] = alternatives[r].front().pose;
+  });
+  return alternatives;
+}
+
+// Exact ICP for the refine_candidates best references by exact fitness, then the view check
+// among them and their other multi-start results; the reference it chose, or -1.
+int Recognizer::RefineBest(const Cloud& centred,
+                           const std::vector<std::vector<IcpResult>>& alternatives,
+                           std::vector<Pose>& centred_pose, std::vector<Candidate>& cands) {
+  const int n_refs = int(references_.size());
+  std::vector<int> order(n_refs);
+  for (int i = 0; i < n_refs; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return cands[a].fitness < cands[b].fitness; });
+  const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
+  // Hypotheses of the k best references: the best pose, then the other multi-start results.
+  std::vector<std::vector<Hypothesis>> hyps(k);
+  ForEachReference(k, options_.threads, [&](int i) {
+    const int r = order[i];
+    const Reference& ref = references_[r];
+    const IcpResult icp = RefineIcp(*ref.index, ref.points, centred.points, centred_pose[r]);
+    centred_pose[r] = icp.pose;
+    cands[r].fitness = icp.fitness;
+    cands[r].refined = true;
+    hyps[i].push_back({r, icp.pose, icp.fitness, 0.0, true});
+    // The other multi-start results at their grid poses (exact fitness, no ICP yet: only a
+    // pose the view check picks gets the exact ICP).
+    if (options_.view_margin > 0)
+      for (size_t a = 1; a < alternatives[r].size(); ++a)
+        hyps[i].push_back(
+            {r, alternatives[r][a].pose,
+             TargetCentricFitness(*ref.index, centred.points, alternatives[r][a].pose), 0.0,
+             false});
+  });
+  double best_f = std::numeric_limits<double>::infinity();
+  for (const auto& h : hyps)
+    for (const Hypothesis& x : h)
+      if (x.refined) best_f = std::min(best_f, x.fitness);
+  std::vector<Hypothesis> close;
+  for (const auto& h : hyps)
+    for (const Hypothesis& x : h)
+      if (x.fitness <= best_f * (1.0 + options_.view_margin)) close.push_back(x);
+  if (options_.view_margin <= 0 || close.size() < 2) return -1;
+  return ViewCheck(centred, best_f, close, centred_pose, cands);
+}
+
+// The target-centric fitness cannot tell a partial view's pose from one that puts surface where
+// the view shows none: among the near-ties (`close`, within the margin of `best_f`), the posed
+// reference that leaves the least unexplained wins when it gains view_min_gain; the reference
+// it chose, or -1.
+int Recognizer::ViewCheck(const Cloud& centred, double best_f, std::vector<Hypothesis>& close,
+                          std::vector<Pose>& centred_pose, std::vector<Candidate>& cands) {
+  const NearestIndex target_index(centred.points);
+  auto unexplained = [&](const Hypothesis& x) {
+    const Reference& ref = references_[x.ref];
+    const double tau = std::max(kInlierDiameterFraction * ref.diameter, 2.0 * std::sqrt(best_f));
+    return UnexplainedFraction(target_index, centred.points, Subsample(ref.points, 1000), x.pose,
+                               tau);
+  };
+  ForEachReference(int(close.size()), options_.threads,
+                   [&](int i) { close[i].unexplained = unexplained(close[i]); });
+  // The lowest fitness, and the least unexplained (ties to the lower fitness).
+  size_t lowest_f = 0, lowest_u = 0;
+  while (!close[lowest_f].refined) ++lowest_f;  // the winner so far: a refined pose
+  for (size_t i = 1; i < close.size(); ++i) {
+    if (close[i].refined && close[i].fitness < close[lowest_f].fitness) lowest_f = i;
+    if (close[i].unexplained < close[lowest_u].unexplained ||
+        (close[i].unexplained == close[lowest_u].unexplained &&
+         close[i].fitness < close[lowest_u].fitness))
+      lowest_u = i;
+  }
+  cands[close[lowest_f].ref].unexplained = close[lowest_f].unexplained;
+  if (lowest_u == lowest_f ||
+      close[lowest_f].unexplained - close[lowest_u].unexplained < options_.view_min_gain)
+    return -1;
+  Hypothesis w = close[lowest_u];
+  if (!w.refined) {  // the exact ICP, then the same test again
+    const Reference& ref = references_[w.ref];
+    const IcpResult icp = RefineIcp(*ref.index, ref.points, centred.points, w.pose);
+    w.pose = icp.pose;
+    w.fitness = icp.fitness;
+    w.unexplained = unexplained(w);
+  }
+  if (w.fitness > best_f * (1.0 + options_.view_margin) ||
+      close[lowest_f].unexplained - w.unexplained < options_.view_min_gain)
+    return -1;
+  centred_pose[w.ref] = w.pose;
+  cands[w.ref].fitness = w.fitness;
+  cands[w.ref].unexplained = w.unexplained;
+  cands[w.ref].refined = true;
+  return w.ref;
 }
 
 }  // namespace evorec::recognize

@@ -20,6 +20,8 @@ class Engine;
 
 namespace evorec::recognize {
 
+struct IcpResult;  // recognize/icp.h
+
 struct RecognizerOptions {
   optim::Params search = optim::Params::Defaults(optim::Method::kPsoGlobal);
   int swarms = 1;                   ///< independent swarms (restarts run in parallel) per reference
@@ -33,8 +35,8 @@ struct RecognizerOptions {
   /// Target points farther than this (m) from the target's per-axis median are dropped as
   /// outliers with a warning; 0 = 10 x the largest model diameter, at least 1 m.
   double max_range = 0.0;
-  bool refine = true;               ///< ICP on the exact fitness after the search
-  int refine_candidates = 3;        ///< top references (by exact fitness) refined before ranking
+  bool refine = true;         ///< ICP on the exact fitness after the search
+  int refine_candidates = 3;  ///< top references (by exact fitness) refined before ranking
   /// Multi-start refinement (with `refine`) before the ICP: for every reference, ICP from each
   /// swarm's best pose and from the best one turned about the reference's principal axes by
   /// every multiple of this angle (degrees; 0 = off), short runs on grid pairs over a target
@@ -71,8 +73,8 @@ struct Candidate {
   std::string model;
   int model_index = 0;
   Pose pose;
-  double fitness = 0;  ///< mean squared nearest distance (m^2), lower is better
-  double rmse = 0;     ///< sqrt(fitness)
+  double fitness = 0;          ///< mean squared nearest distance (m^2), lower is better
+  double rmse = 0;             ///< sqrt(fitness)
   double inlier_fraction = 0;  ///< target points within 0.025 * diameter of the posed model
   double score = 0;            ///< in [0,1], higher is better: the inlier fraction
   bool refined = false;
@@ -114,14 +116,31 @@ class Recognizer {
     double diameter = 0;
     Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes of `points`
     std::shared_ptr<const NearestIndex> index;  ///< over `points`, for exact fitness and ICP
-    std::shared_ptr<const ClosestPointGrid> grid;  ///< approximate pairs for the multi-start ICP (lazy)
+    std::shared_ptr<const ClosestPointGrid>
+        grid;  ///< approximate pairs for the multi-start ICP (lazy)
   };
+  /// A pose of one reference that the view check weighs.
+  struct Hypothesis {
+    int ref = 0;
+    Pose pose;
+    double fitness = 0;
+    double unexplained = 0;
+    bool refined = false;  ///< after the exact ICP
+  };
+  std::vector<std::vector<IcpResult>> MultiStart(const Cloud& centred, const optim::RunResult& run,
+                                                 const std::vector<Candidate>& cands,
+                                                 std::vector<Pose>& centred_pose);
+  int RefineBest(const Cloud& centred, const std::vector<std::vector<IcpResult>>& alternatives,
+                 std::vector<Pose>& centred_pose, std::vector<Candidate>& cands);
+  int ViewCheck(const Cloud& centred, double best_f, std::vector<Hypothesis>& close,
+                std::vector<Pose>& centred_pose, std::vector<Candidate>& cands);
+
   const io::ModelDatabase& db_;
   fitness::Backend& backend_;
   RecognizerOptions options_;
   double max_range_ = 0.0;  ///< options_.max_range, or its default from the models
   std::vector<Reference> references_;
-  std::vector<Eigen::Matrix3d> covering_;  ///< SpreadRotations(options_.covering_rotations)
+  std::vector<Eigen::Matrix3d> covering_;     ///< SpreadRotations(options_.covering_rotations)
   std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
 };
 
