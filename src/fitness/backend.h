@@ -23,8 +23,8 @@ struct PoseQuery {
 
 /// Options of the reference-centric (scene) fitness.
 struct ReferenceCentricOptions {
-  float tau = 0.01f;         ///< robust truncation distance (m): rho(d2) = min(d2, tau^2)
-  bool visibility = false;   ///< count only reference points whose posed normal faces `viewpoint`
+  float tau = 0.01f;        ///< robust truncation distance (m): rho(d2) = min(d2, tau^2)
+  bool visibility = false;  ///< count only reference points whose posed normal faces `viewpoint`
   float viewpoint[3] = {0, 0, 0};
 };
 
@@ -62,6 +62,8 @@ class Backend {
   virtual std::string name() const = 0;    ///< "cpu", "opencl" or "cuda"
   virtual std::string device() const = 0;  ///< human-readable device name
   virtual Strategy strategy() const = 0;
+  /// Runs on a GPU, where brute-force batches (EvaluateTargetCentricExact) are cheap.
+  virtual bool on_gpu() const { return false; }
 
   /// Uploads a reference cloud (normals needed only for visibility); returns its index.
   virtual int AddReference(const Cloud& reference) = 0;
@@ -79,7 +81,8 @@ class Backend {
   /// exact values a field-based search's winners are ranked by, fast on a GPU. With
   /// `inlier_distance` (one per query), also the number of target points within it of the posed
   /// reference in `inliers`.
-  virtual void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness,
+  virtual void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries,
+                                          std::vector<float>& fitness,
                                           const std::vector<float>* inlier_distance = nullptr,
                                           std::vector<uint32_t>* inliers = nullptr) = 0;
   /// F = (1/N_R) sum_{q in R'} rho(min_{p in S} ||q - p||^2) and per query the number of posed

@@ -95,6 +95,7 @@ class CudaBackend final : public BackendBase {
     if (stream_) cudaStreamDestroy(stream_);
   }
   std::string name() const override { return "cuda"; }
+  bool on_gpu() const override { return true; }
   std::string device() const override { return name_; }
   size_t DeviceBytes() const override { return static_buf_.bytes() + tex_bytes_; }
 

@@ -160,6 +160,7 @@ class OpenClBackend final : public BackendBase {
     if (ctx_) clReleaseContext(ctx_);
   }
   std::string name() const override { return "opencl"; }
+  bool on_gpu() const override { return gpu_; }
   std::string device() const override { return name_ + " (" + dev_.platform_name + ")"; }
   size_t DeviceBytes() const override { return static_buf_.bytes(); }
 

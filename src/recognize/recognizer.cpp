@@ -169,7 +169,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   search_target.points = Subsample(centred.points, options_.search_target_points);
   // On a GPU the exact ranking is one brute-force batch on the backend (the CPU's exact nearest
   // queries for ten references took ~70 ms on the H100's host); it needs the whole target there.
-  const bool rank_on_device = backend_.name() == "cuda";
+  const bool rank_on_device = backend_.on_gpu();
   if (engine_) {
 #ifdef EVOREC_HAVE_RESIDENT
     engine_->SetTarget(search_target);

@@ -22,9 +22,12 @@ struct Param {
 };
 
 std::string ParamName(const ::testing::TestParamInfo<Param>& info) {
-  const char* k = info.param.kind == BackendKind::kCpu ? "cpu" : info.param.kind == BackendKind::kOpenCL ? "opencl" : "cuda";
+  const char* k = info.param.kind == BackendKind::kCpu      ? "cpu"
+                  : info.param.kind == BackendKind::kOpenCL ? "opencl"
+                                                            : "cuda";
   return std::string(k) + (info.param.strategy == Strategy::kExact ? "_exact" : "_field") +
-         (info.param.build == FieldBuild::kDevice ? "_devicebuilt" : "") + (info.param.texture ? "_texture" : "");
+         (info.param.build == FieldBuild::kDevice ? "_devicebuilt" : "") +
+         (info.param.texture ? "_texture" : "");
 }
 
 class FitnessTest : public ::testing::TestWithParam<Param> {
@@ -42,7 +45,8 @@ class FitnessTest : public ::testing::TestWithParam<Param> {
     }
     seed_ = std::random_device{}();
     rng_.seed(seed_);
-    std::cout << "[ seed     ] " << seed_ << " on " << backend_->name() << " / " << backend_->device() << "\n";
+    std::cout << "[ seed     ] " << seed_ << " on " << backend_->name() << " / "
+              << backend_->device() << "\n";
   }
   bool field() const { return GetParam().strategy == Strategy::kField; }
 
@@ -62,7 +66,8 @@ class FitnessTest : public ::testing::TestWithParam<Param> {
       target_.points.push_back(p);
     }
     for (int i = 0; i < clutter; ++i) {
-      target_.points.push_back((truth_.t + Eigen::Vector3d(box(rng_), box(rng_), box(rng_))).cast<float>());
+      target_.points.push_back(
+          (truth_.t + Eigen::Vector3d(box(rng_), box(rng_), box(rng_))).cast<float>());
     }
     ASSERT_EQ(backend_->AddReference(reference_), 0);
     ASSERT_EQ(backend_->AddReference(other_), 1);
@@ -126,9 +131,11 @@ TEST_P(FitnessTest, ExactTargetCentricMatchesOracleWhateverTheStrategy) {
   MakeScene(700, 500, 40);
   std::vector<PoseQuery> queries = MakeQueries(12);
   std::vector<float> fitness;
-  backend_->EvaluateTargetCentric(queries, fitness);  // a field call first: fields built, textures made
+  backend_->EvaluateTargetCentric(queries,
+                                  fitness);  // a field call first: fields built, textures made
   std::vector<float> distance(queries.size());
-  for (size_t j = 0; j < queries.size(); ++j) distance[j] = queries[j].reference == 0 ? 0.004f : 0.01f;
+  for (size_t j = 0; j < queries.size(); ++j)
+    distance[j] = queries[j].reference == 0 ? 0.004f : 0.01f;
   std::vector<uint32_t> inliers;
   backend_->EvaluateTargetCentricExact(queries, fitness, &distance, &inliers);
   ASSERT_EQ(fitness.size(), queries.size());
@@ -142,7 +149,8 @@ TEST_P(FitnessTest, ExactTargetCentricMatchesOracleWhateverTheStrategy) {
     const std::vector<Eigen::Vector3d> ref = Widen(Ref(queries[j].reference));
     int count = 0;
     for (const auto& p : target_.points) {
-      count += NearestD2(m.R.transpose() * (p.cast<double>() - m.t), ref) <= double(distance[j]) * distance[j];
+      count += NearestD2(m.R.transpose() * (p.cast<double>() - m.t), ref) <=
+               double(distance[j]) * distance[j];
     }
     EXPECT_NEAR(double(inliers[j]), count, 1.0) << "query " << j;
   }
@@ -156,7 +164,8 @@ TEST_P(FitnessTest, ReferenceCentricMatchesOracleWithInliersAndVisibility) {
     o.tau = 0.004f;
     o.visibility = visibility;
     // A viewpoint 1 m from the object, so about half of each posed reference faces it.
-    for (int i = 0; i < 3; ++i) o.viewpoint[i] = static_cast<float>(truth_.t[i] + (i == 2 ? 1.0 : 0.0));
+    for (int i = 0; i < 3; ++i)
+      o.viewpoint[i] = static_cast<float>(truth_.t[i] + (i == 2 ? 1.0 : 0.0));
     std::vector<float> fitness;
     std::vector<uint32_t> inliers;
     backend_->EvaluateReferenceCentric(queries, o, fitness, inliers);
@@ -169,7 +178,8 @@ TEST_P(FitnessTest, ReferenceCentricMatchesOracleWithInliersAndVisibility) {
       if (!field()) {
         if (want.ambiguous) continue;  // a point on the visibility or tau edge
         ++compared;
-        EXPECT_NEAR(fitness[j], want.fitness, 1e-5 * want.fitness) << "query " << j << " vis " << visibility;
+        EXPECT_NEAR(fitness[j], want.fitness, 1e-5 * want.fitness)
+            << "query " << j << " vis " << visibility;
         EXPECT_EQ(inliers[j], want.inliers) << "query " << j << " vis " << visibility;
         continue;
       }
@@ -256,7 +266,8 @@ TEST_P(FitnessTest, MinimumAtTruePoseAndGrowsWithPoseError) {
   for (int i = 0; i < 80; ++i) {
     Rigid p = Compose(truth_, RandomRigid(rng_, 0.6, 0.05));
     double e = 0;
-    for (const auto& q : reference_.points) e += (p.R * q.cast<double>() + p.t - (truth_.R * q.cast<double>() + truth_.t)).norm();
+    for (const auto& q : reference_.points)
+      e += (p.R * q.cast<double>() + p.t - (truth_.R * q.cast<double>() + truth_.t)).norm();
     add.push_back(e / reference_.size());
     queries.push_back(ToQuery(p, 0));
   }
@@ -265,7 +276,8 @@ TEST_P(FitnessTest, MinimumAtTruePoseAndGrowsWithPoseError) {
   std::vector<double> f(fitness.begin() + 1, fitness.end());
   for (size_t i = 0; i < f.size(); ++i) {
     if (add[i] > 0.005) {
-      EXPECT_LT(fitness[0], f[i]) << "perturbation " << i << " (ADD " << add[i] << " m) beats the true pose";
+      EXPECT_LT(fitness[0], f[i]) << "perturbation " << i << " (ADD " << add[i]
+                                  << " m) beats the true pose";
     }
   }
   double r = Pearson(f, add);
@@ -296,7 +308,8 @@ TEST_P(FitnessTest, EdgeCases) {
       EXPECT_NEAR(fitness[0], want, 1e-5 * want + 1e-12);
       return;
     }
-    Slack s = FieldSlack(t.points[0].cast<double>(), Widen(one), backend_->ReferenceField(0), GetParam().texture);
+    Slack s = FieldSlack(t.points[0].cast<double>(), Widen(one), backend_->ReferenceField(0),
+                         GetParam().texture);
     EXPECT_GE(fitness[0], s.exact + s.lower);
     EXPECT_LE(fitness[0], s.exact + s.upper);
   };
@@ -332,6 +345,13 @@ std::vector<Param> AllParams() {
   return p;
 }
 
+// The recognizer ranks on the card only where on_gpu() says so.
+TEST_P(FitnessTest, SaysWhetherItRunsOnAGpu) {
+  if (GetParam().kind == BackendKind::kOpenCL)
+    GTEST_SKIP() << "OpenCL: the driver's device type decides";
+  EXPECT_EQ(backend_->on_gpu(), GetParam().kind == BackendKind::kCuda);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, FitnessTest, ::testing::ValuesIn(AllParams()), ParamName);
 
 TEST(FitnessFactory, AutoPicksAndSaysWhich) {
@@ -355,7 +375,8 @@ TEST(FitnessFactory, AutoPicksAndSaysWhich) {
   auto devices = ListDevices(&pick);
   EXPECT_FALSE(devices.empty());
   EXPECT_NE(pick.find(b->name()), std::string::npos) << pick;
-  for (const auto& d : devices) std::cout << "[ device   ] " << d.backend << ": " << d.name << " — " << d.detail << "\n";
+  for (const auto& d : devices)
+    std::cout << "[ device   ] " << d.backend << ": " << d.name << " — " << d.detail << "\n";
 }
 
 }  // namespace
@@ -371,10 +392,12 @@ TEST(FitnessField, CpuSimdLookupsEqualThePortableLoop) {
   Cloud ref = RandomObject(rng, 1500, 0.2), target;
   const Rigid truth = RandomRigid(rng, 3.0, 0.1);
   for (const auto& p : Transform(ref, truth).points)
-    if (target.size() < 997) target.points.push_back(p);  // not a multiple of 8: a partial last group
+    if (target.size() < 997)
+      target.points.push_back(p);  // not a multiple of 8: a partial last group
   std::vector<PoseQuery> queries;
   for (int i = 0; i < 40; ++i) {  // near the truth, and far off (outside the field's box)
-    queries.push_back(ToQuery(Compose(RandomRigid(rng, i < 30 ? 0.3 : 3.0, i < 30 ? 0.02 : 0.5), truth), 0));
+    queries.push_back(
+        ToQuery(Compose(RandomRigid(rng, i < 30 ? 0.3 : 3.0, i < 30 ? 0.02 : 0.5), truth), 0));
   }
   std::vector<float> f[2], g[2];
   std::vector<uint32_t> in[2];
@@ -407,19 +430,20 @@ TEST(FitnessField, MemoryTargetsOfTheIssue) {
   auto b = CreateBackend(o);
   b->AddReference(ref);
   FieldInfo r = b->ReferenceField(0);
-  std::cout << "[ field    ] reference " << r.dims[0] << "x" << r.dims[1] << "x" << r.dims[2] << " voxel "
-            << r.voxel * 1e3 << " mm: " << r.bytes / 1048576.0 << " MiB\n";
+  std::cout << "[ field    ] reference " << r.dims[0] << "x" << r.dims[1] << "x" << r.dims[2]
+            << " voxel " << r.voxel * 1e3 << " mm: " << r.bytes / 1048576.0 << " MiB\n";
   EXPECT_LE(r.bytes, size_t(8) << 20);
   // A scene filling 1 m^3 at 2 mm (with the margin): <= 1 GiB. Geometry only; building it is a
   // minute of CPU, which the benchmark, not the test, pays.
   o.field_voxel = 0.002f;
   auto s = CreateBackend(o);
   Cloud scene;
-  for (int i = 0; i < 8; ++i) scene.points.emplace_back(float(i & 1), float((i >> 1) & 1), float(i >> 2));
+  for (int i = 0; i < 8; ++i)
+    scene.points.emplace_back(float(i & 1), float((i >> 1) & 1), float(i >> 2));
   s->SetTarget(scene);
   FieldInfo t = s->TargetField();
-  std::cout << "[ field    ] scene " << t.dims[0] << "x" << t.dims[1] << "x" << t.dims[2] << ": " << t.bytes / 1048576.0
-            << " MiB\n";
+  std::cout << "[ field    ] scene " << t.dims[0] << "x" << t.dims[1] << "x" << t.dims[2] << ": "
+            << t.bytes / 1048576.0 << " MiB\n";
   EXPECT_LE(t.bytes, size_t(1) << 30);
 }
 
