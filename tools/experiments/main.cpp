@@ -1,14 +1,13 @@
 // evorec-experiments: reproduces the paper's experiments (Figs. 3, 4, 5, 7 and the §5.2 timing)
 // on the built-in models and writes one CSV per experiment plus meta.json for report.py.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -36,12 +35,13 @@ struct Plan {
   int swarms = 4;           ///< evorec configuration: swarms per reference
   int fpfh_reps = 0;        ///< recognition repetitions for FPFH (0 = reps); it costs ~10x more
   size_t recognition_points = 1000;  ///< recognition: target subsampled to this for the search
-  double field_voxel = 0;   ///< 0 = default; quick: coarse fields build in a fraction of the time
-  int first_rep = 0;        ///< recognition: first repetition (to extend an earlier run's seeds)
-  double minutes = 0;       ///< time box of the whole run (0 = none), shared by the experiments
+  double field_voxel = 0;  ///< 0 = default; quick: coarse fields build in a fraction of the time
+  int first_rep = 0;       ///< recognition: first repetition (to extend an earlier run's seeds)
+  double minutes = 0;      ///< time box of the whole run (0 = none), shared by the experiments
   std::set<std::string> configs = {"paper", "evorec"};  ///< recognition: configurations to run
   std::set<std::string> conditions;  ///< recognition: condition labels to run (empty = all)
   fitness::BackendKind backend = fitness::BackendKind::kCpu;  ///< of the evolutionary methods
+  bool device_loop = false;                                   ///< with cuda: the search on the card
 };
 
 /// Share of the time box per experiment: recognition among ten references costs the most.
@@ -75,6 +75,7 @@ Job Base(const Plan& p, const std::string& experiment, const std::string& method
   j.target_seed = 1000 + uint64_t(run);
   j.search_seed = 1 + uint64_t(run);
   j.backend = p.backend;
+  j.device_loop = p.device_loop;
   return j;
 }
 
@@ -88,10 +89,12 @@ std::vector<Job> Fig3(const Plan& p) {
 std::vector<Job> Fig4(const Plan& p) {
   // The paper's 0.7, 1.3, 2.3, 3.2 s on its GPU are ~20, 37, 65, 90 of its 35 ms generations;
   // 1, 3 and 10 generations are the budgets below them.
-  const std::vector<int> gens = p.quick ? std::vector<int>{1, 5} : std::vector<int>{1, 3, 10, 20, 37, 65, 90};
+  const std::vector<int> gens =
+      p.quick ? std::vector<int>{1, 5} : std::vector<int>{1, 3, 10, 20, 37, 65, 90};
   const std::vector<std::pair<int, int>> fpfh =  // (hypotheses, ICP iterations)
-      p.quick ? std::vector<std::pair<int, int>>{{10, 0}, {50, 10}}
-              : std::vector<std::pair<int, int>>{{10, 0}, {30, 5}, {100, 10}, {300, 20}, {1000, 50}};
+      p.quick
+          ? std::vector<std::pair<int, int>>{{10, 0}, {50, 10}}
+          : std::vector<std::pair<int, int>>{{10, 0}, {30, 5}, {100, 10}, {300, 20}, {1000, 50}};
   std::vector<Job> jobs;
   for (int r = 0; r < p.sizes.runs; ++r) {
     for (const auto& m : p.methods) {
@@ -121,7 +124,9 @@ std::vector<Job> Fig4(const Plan& p) {
 void Degrade(Job& j, double noise, double occlusion) {
   j.noise = noise;
   j.occlusion = occlusion;
-  j.condition = noise > 0 ? Label("noise", noise) : occlusion > 0 ? Label("occlusion", occlusion) : "clean";
+  j.condition = noise > 0       ? Label("noise", noise)
+                : occlusion > 0 ? Label("occlusion", occlusion)
+                                : "clean";
 }
 
 std::vector<Job> Fig5(const Plan& p) {
@@ -155,8 +160,8 @@ std::vector<Job> Recognition(const Plan& p, int n_models) {
   std::vector<Job> jobs;
   const int fpfh_reps = p.fpfh_reps > 0 ? std::min(p.fpfh_reps, p.sizes.reps) : p.sizes.reps;
   const int n = std::min(n_models, p.models);
-  auto add = [&](int r, int model, const std::string& method, const std::string& config, double noise,
-                 double occlusion) {
+  auto add = [&](int r, int model, const std::string& method, const std::string& config,
+                 double noise, double occlusion) {
     Job j = Base(p, "recognition", method, r);
     j.model = model;
     j.all_references = true;
@@ -171,7 +176,8 @@ std::vector<Job> Recognition(const Plan& p, int n_models) {
       j.search_target_points = p.recognition_points;
     }
     Degrade(j, noise, occlusion);
-    if (!p.configs.count(config) || (!p.conditions.empty() && !p.conditions.count(j.condition))) return;
+    if (!p.configs.count(config) || (!p.conditions.empty() && !p.conditions.count(j.condition)))
+      return;
     jobs.push_back(j);
   };
   // Per repetition: the evolutionary runs of every object first, then the (10x dearer) FPFH
@@ -203,7 +209,8 @@ void WriteCsv(const std::string& path, const std::vector<Row>& rows) {
 }
 
 int Main(int argc, char** argv) {
-  CLI::App app{"evorec-experiments: the paper's experiments on the built-in models (CSV + meta.json)"};
+  CLI::App app{
+      "evorec-experiments: the paper's experiments on the built-in models (CSV + meta.json)"};
   std::string out = "experiments-out";
   bool quick = false;
   Plan plan;
@@ -212,37 +219,51 @@ int Main(int argc, char** argv) {
   int workers = 0;
   app.add_option("--out", out, "output folder (created)")->capture_default_str();
   app.add_flag("--quick", quick, "every experiment at a tiny size (the test-suite run)");
-  app.add_option("--runs", plan.sizes.runs, "runs per cell of fig3/fig4/fig5")->capture_default_str();
-  app.add_option("--reps", plan.sizes.reps, "recognition repetitions per object")->capture_default_str();
+  app.add_option("--runs", plan.sizes.runs, "runs per cell of fig3/fig4/fig5")
+      ->capture_default_str();
+  app.add_option("--reps", plan.sizes.reps, "recognition repetitions per object")
+      ->capture_default_str();
   app.add_option("--fpfh-reps", plan.fpfh_reps, "recognition repetitions for FPFH (0 = --reps)")
       ->capture_default_str();
   app.add_option("--recognition-points", plan.recognition_points,
-                 "recognition: target points the search uses (subsampled)")->capture_default_str();
+                 "recognition: target points the search uses (subsampled)")
+      ->capture_default_str();
   app.add_option("--minutes", plan.minutes,
-                 "time box (0 = none): each experiment stops starting runs once the run passes its cumulative "
-                 "share (fig3 8 %, fig4 8 %, fig5 16 %, recognition 64 %, timing 4 %; timing itself is not boxed); runs not started are "
+                 "time box (0 = none): each experiment stops starting runs once the run passes its "
+                 "cumulative "
+                 "share (fig3 8 %, fig4 8 %, fig5 16 %, recognition 64 %, timing 4 %; timing "
+                 "itself is not boxed); runs not started are "
                  "left out")
       ->capture_default_str();
   app.add_option("--first-rep", plan.first_rep,
                  "recognition: first repetition index (extends an earlier run with new seeds)")
       ->capture_default_str();
   std::string configs = "paper,evorec", conditions;
-  app.add_option("--configs", configs, "recognition: configurations to run (paper = 1 swarm, no ICP; evorec = the "
-                 "recognize defaults)")->capture_default_str();
+  app.add_option("--configs", configs,
+                 "recognition: configurations to run (paper = 1 swarm, no ICP; evorec = the "
+                 "recognize defaults)")
+      ->capture_default_str();
   app.add_option("--conditions", conditions,
-                 "recognition: comma-separated condition labels to run, e.g. clean,noise0.01,occlusion0.6 (empty = all)");
+                 "recognition: comma-separated condition labels to run, e.g. "
+                 "clean,noise0.01,occlusion0.6 (empty = all)");
   app.add_option("--only", only, "comma-separated experiments to run")->capture_default_str();
   app.add_option("--methods", methods, "comma-separated methods (fpfh-prerejective is extra)")
       ->capture_default_str();
   app.add_option("--workers", workers, "parallel runs (0 = all cores)")->capture_default_str();
   std::string backend = "cpu";
-  app.add_option("--backend", backend,
-                 "fitness backend of the evolutionary methods: cpu or cuda (times are then the GPU's, not "
-                 "comparable with the paper's CPU rows)")
+  app.add_option(
+         "--backend", backend,
+         "fitness backend of the evolutionary methods: cpu or cuda (times are then the GPU's, not "
+         "comparable with the paper's CPU rows)")
       ->check(CLI::IsMember({"cpu", "cuda"}))
       ->capture_default_str();
+  app.add_flag("--device-loop", plan.device_loop,
+               "with --backend cuda: the whole search of the evolutionary methods on the card (the "
+               "resident loop), as evorec recognize --device-loop");
   CLI11_PARSE(app, argc, argv);
   plan.backend = backend == "cuda" ? fitness::BackendKind::kCuda : fitness::BackendKind::kCpu;
+  if (plan.device_loop && plan.backend != fitness::BackendKind::kCuda)
+    Fail(ExitCode::kUsage, "--device-loop needs --backend cuda");
 
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
@@ -256,13 +277,17 @@ int Main(int argc, char** argv) {
     plan.field_voxel = 0.008;
   }
   if (plan.sizes.runs < 1 || plan.sizes.reps < 1)
-    Fail(ExitCode::kUsage, "--runs and --reps must be >= 1 (got " + std::to_string(plan.sizes.runs) + ", " +
+    Fail(ExitCode::kUsage, "--runs and --reps must be >= 1 (got " +
+                               std::to_string(plan.sizes.runs) + ", " +
                                std::to_string(plan.sizes.reps) + ")");
-  const std::set<std::string> known_methods = {"pso-global", "pso-ring", "de", "fpfh", "fpfh-prerejective"};
+  const std::set<std::string> known_methods = {"pso-global", "pso-ring", "de", "fpfh",
+                                               "fpfh-prerejective"};
   std::stringstream ms(methods);
   for (std::string m; std::getline(ms, m, ',');) {
     if (!known_methods.count(m))
-      Fail(ExitCode::kUsage, "--methods: '" + m + "' is unknown; expected pso-global, pso-ring, de, fpfh or fpfh-prerejective");
+      Fail(ExitCode::kUsage,
+           "--methods: '" + m +
+               "' is unknown; expected pso-global, pso-ring, de, fpfh or fpfh-prerejective");
 #ifndef EVOREC_HAVE_PCL
     if (IsFpfh(m)) {
       std::cerr << "note: " << m << " skipped: this build has no PCL baseline\n";
@@ -280,19 +305,23 @@ int Main(int argc, char** argv) {
   };
   plan.configs = split(configs);
   for (const auto& c : plan.configs)
-    if (c != "paper" && c != "evorec") Fail(ExitCode::kUsage, "--configs: '" + c + "' is unknown; expected paper or evorec");
+    if (c != "paper" && c != "evorec")
+      Fail(ExitCode::kUsage, "--configs: '" + c + "' is unknown; expected paper or evorec");
   plan.conditions = split(conditions);
   std::set<std::string> selected;
   std::stringstream os(only);
   for (std::string e; std::getline(os, e, ',');) {
     if (e != "fig3" && e != "fig4" && e != "fig5" && e != "recognition" && e != "timing")
-      Fail(ExitCode::kUsage, "--only: '" + e + "' is unknown; expected fig3, fig4, fig5, recognition or timing");
+      Fail(ExitCode::kUsage,
+           "--only: '" + e + "' is unknown; expected fig3, fig4, fig5, recognition or timing");
     selected.insert(e);
   }
   if (workers <= 0) workers = int(std::max(1u, std::thread::hardware_concurrency()));
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  if (ec) Fail(ExitCode::kCantCreate, "--out " + out + ": cannot create the folder (" + ec.message() + ")");
+  if (ec)
+    Fail(ExitCode::kCantCreate,
+         "--out " + out + ": cannot create the folder (" + ec.message() + ")");
 
   const ModelSet models = MakeModelSet(4000);
   nlohmann::ordered_json meta;
@@ -301,7 +330,8 @@ int Main(int argc, char** argv) {
   meta["runs"] = plan.sizes.runs;
   meta["reps"] = plan.sizes.reps;
   meta["workers"] = workers;
-  meta["fpfh_reps"] = plan.fpfh_reps > 0 ? std::min(plan.fpfh_reps, plan.sizes.reps) : plan.sizes.reps;
+  meta["fpfh_reps"] =
+      plan.fpfh_reps > 0 ? std::min(plan.fpfh_reps, plan.sizes.reps) : plan.sizes.reps;
   meta["generations"] = plan.generations;
   meta["fpfh_hypotheses"] = plan.fpfh_hypotheses;
   meta["recognition_models"] = plan.models;
@@ -317,6 +347,7 @@ int Main(int argc, char** argv) {
   meta["configs"] = plan.configs;
   meta["conditions"] = plan.conditions;
   meta["backend"] = backend;
+  meta["device_loop"] = plan.device_loop;
   const auto run_start = std::chrono::steady_clock::now();
   double total_share = 0, cumulative_share = 0;
   for (const auto& e : selected) total_share += Share(e);
@@ -328,18 +359,23 @@ int Main(int argc, char** argv) {
     cumulative_share += Share(name) / total_share;
     auto deadline = std::chrono::steady_clock::time_point::max();
     if (plan.minutes > 0)
-      deadline = run_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                 std::chrono::duration<double>(plan.minutes * 60.0 * cumulative_share));
+      deadline =
+          run_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(plan.minutes * 60.0 * cumulative_share));
     size_t last_pct = 0;
-    const std::vector<Row> rows = RunJobs(models, jobs, workers, [&](size_t done, size_t total) {
-      const size_t pct = done * 100 / total;
-      if (pct >= last_pct + 10 || done == total) {
-        last_pct = pct;
-        std::cerr << name << ": " << done << "/" << total << " runs\n";
-      }
-    }, deadline);
+    const std::vector<Row> rows = RunJobs(
+        models, jobs, workers,
+        [&](size_t done, size_t total) {
+          const size_t pct = done * 100 / total;
+          if (pct >= last_pct + 10 || done == total) {
+            last_pct = pct;
+            std::cerr << name << ": " << done << "/" << total << " runs\n";
+          }
+        },
+        deadline);
     WriteCsv(out + "/" + name + ".csv", rows);
-    meta["wall_s"][name] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    meta["wall_s"][name] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     meta["counts"][name] = rows.size();
     meta["planned"][name] = jobs.size();
   };
@@ -352,7 +388,8 @@ int Main(int argc, char** argv) {
     std::string text = TimingCsvHeader() + "\n";
     for (const TimingRow& r : RunTiming(models, quick)) text += TimingCsvLine(r) + "\n";
     io::WriteFileAtomic(out + "/timing.csv", text);
-    meta["wall_s"]["timing"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    meta["wall_s"]["timing"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   io::WriteFileAtomic(out + "/meta.json", meta.dump(2) + "\n");
   std::cerr << "wrote " << out << "/\n";

@@ -104,7 +104,8 @@ std::string EngineKey(const Job& j) {
          std::to_string(j.max_target_points) + "|" + std::to_string(j.search_target_points) + "|" +
          std::to_string(j.field_voxel) + "|" + std::to_string(j.generations) + "|" +
          std::to_string(j.particles) + "|" + std::to_string(j.swarms) + "|" +
-         (j.refine ? "icp" : "none") + "|" + std::to_string(int(j.backend));
+         (j.refine ? "icp" : "none") + "|" + std::to_string(int(j.backend)) +
+         (j.device_loop ? "|device" : "");
 }
 
 class Worker {
@@ -205,6 +206,7 @@ class Worker {
     ro.search.seed = job.search_seed;
     ro.swarms = job.swarms;
     ro.refine = job.refine;
+    ro.device_loop = job.device_loop;
     ro.threads = 1;  // parallelism comes from the worker pool
     ro.max_target_points = job.max_target_points;
     ro.search_target_points =

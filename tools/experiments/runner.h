@@ -40,6 +40,8 @@ struct Job {
   /// Fitness backend of the evolutionary methods: cpu (one thread per worker), or cuda (every
   /// worker's backend on the one GPU), which makes the recognition experiment affordable.
   fitness::BackendKind backend = fitness::BackendKind::kCpu;
+  /// With cuda: the whole search on the card (RecognizerOptions::device_loop).
+  bool device_loop = false;
 };
 
 /// One CSV row.
