@@ -194,7 +194,7 @@ def fig3(rows, out):
     return text
 
 
-def fig4(rows, out):
+def fig4(rows, out, time_label="one CPU thread"):
     methods = present(rows)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
     lines = []
@@ -218,7 +218,7 @@ def fig4(rows, out):
         ax.set_xscale("log")
         ax.set_yscale("symlog", linthresh=1)
         ax.set_ylim(bottom=0)
-        ax.set_xlabel("time per run, median (ms, one CPU thread)", fontsize=8)
+        ax.set_xlabel(f"time per run, median (ms, {time_label})", fontsize=8)
         ax.set_ylabel(name, fontsize=8)
         ax.tick_params(labelsize=7)
     axes[1].legend(fontsize=6, ncol=2)
@@ -228,7 +228,7 @@ def fig4(rows, out):
     text = ("## Fig. 4 — error against the time budget\n\n"
             "The budget is set by generations (evolutionary methods) or by consensus hypotheses with "
             "ICP iterations (FPFH: 10/0, 30/5, 100/10, 300/20, 1000/50; 1000 is the baseline default), so runs are repeatable; "
-            "the x axis is the measured median time per run on one thread. The paper's 0.7, 1.3, 2.3 and "
+            f"the x axis is the measured median time per run ({time_label}). The paper's 0.7, 1.3, 2.3 and "
             "3.2 s budgets are 20, 37, 65 and 90 of its GPU generations (3.2 s / 90).\n\n"
             "![fig4](fig4.png)\n\n"
             + table(["method", "budget", "runs", "time median (ms)", "TE mean (mm)", "TE median (mm)",
@@ -449,6 +449,9 @@ def main():
     ap.add_argument("--gpu-timing-source", default="A run of `evorec-experiments --only timing` on a GPU machine",
                     help="where --gpu-timing comes from (machine, commit, command)")
     ap.add_argument("--commit", default=None, help="commit the CSVs were made at (default: HEAD)")
+    ap.add_argument("--machine", default=None,
+                    help="the machine line for CSVs made elsewhere (default: this machine, worker count, CPU backend)")
+    ap.add_argument("--command", default=None, help="the command line for CSVs made elsewhere (default: meta.json's)")
     ap.add_argument("--note", action="append", default=[], help="extra line for the header (repeatable)")
     ap.add_argument("--findings", default=None, help="Markdown file inserted after the header (a summary)")
     a = ap.parse_args()
@@ -466,10 +469,11 @@ def main():
     started = meta.get("started_utc")
     when = datetime.datetime.fromtimestamp(started, datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC") if started else "?"
     parts = ["# evorec: the paper's experiments reproduced\n\n",
+             f"- Machine: {a.machine}.\n" if a.machine else
              f"- Machine: {machine()}; runs on {meta.get('workers', '?')} worker threads, one CPU thread "
              "each, CPU backend, field strategy (timing table: every backend).\n",
              f"- Commit: {a.commit or commit()}; run started {when}.\n",
-             f"- Command: `{meta.get('command', '?')}`, then "
+             f"- Command: `{a.command or meta.get('command', '?')}`, then "
              f"`/usr/bin/python3 tools/experiments/report.py --csv {a.csv} --out {a.out}`.\n",
              f"- Planned sizes (before the time box): {meta.get('runs', '?')} runs per cell (Figs. 3–5), {meta.get('reps', '?')} repetitions "
              f"per object (recognition); rows: {meta.get('counts', {})}; wall time (s): "
@@ -491,7 +495,8 @@ def main():
     if f3:
         parts.append(fig3(f3, a.out))
     if f4:
-        parts.append(fig4(f4, a.out))
+        on_gpu = meta.get("backend") == "cuda"
+        parts.append(fig4(f4, a.out, "one call on the GPU" if on_gpu else "one CPU thread"))
     if f5:
         parts.append(fig5(f5, f3, a.out))
     if rec:
