@@ -42,9 +42,12 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 std::string StatusName(optim::Status s) {
   switch (s) {
-    case optim::Status::kTimeout: return "timeout";
-    case optim::Status::kInterrupted: return "interrupted";
-    default: return "ok";
+    case optim::Status::kTimeout:
+      return "timeout";
+    case optim::Status::kInterrupted:
+      return "interrupted";
+    default:
+      return "ok";
   }
 }
 
@@ -145,7 +148,8 @@ int Run(const RecognizeArgs& a) {
   ParseBackend(a.backend);
   ParseStrategy(a.strategy);
 #ifndef EVOREC_HAVE_BASELINE
-  if (fpfh) Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
+  if (fpfh)
+    Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
 #endif
 
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
@@ -158,10 +162,13 @@ int Run(const RecognizeArgs& a) {
   const Outcome o = RunEvolutionary(a, db, target);
 #endif
   const recognize::RecognizeResult& r = o.result;
-  if (r.candidates.empty()) Fail(ExitCode::kDataErr, "no model could be aligned to '" + a.target + "'");
+  if (r.candidates.empty())
+    Fail(ExitCode::kDataErr, "no model could be aligned to '" + a.target + "'");
 
   nlohmann::ordered_json out = ResultSkeleton("recognize", StatusName(r.status), a.seed);
-  out["backend"] = {{"name", o.backend}, {"device", o.device}, {"strategy", a.strategy},
+  out["backend"] = {{"name", o.backend},
+                    {"device", o.device},
+                    {"strategy", a.strategy},
                     {"device_loop", r.device_loop}};
   out["method"] = o.method;
   out["timing_ms"] = {{"load", load_ms},
@@ -169,13 +176,21 @@ int Run(const RecognizeArgs& a) {
                       {"search", r.timing.search},
                       {"refine", r.timing.refine},
                       {"total", MsSince(t_start)}};
-  out["input"] = {{"points", target.size()},
-                  {"dropped_nan", r.dropped.nan},
-                  {"dropped_inf", r.dropped.inf}};
-  out["search"] = {{"particles", a.particles}, {"generations", r.generations},
-                   {"swarms", a.swarms}, {"evaluations", r.evaluations}};
+  out["input"] = {
+      {"points", target.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
+  out["search"] = {{"particles", a.particles},
+                   {"generations", r.generations},
+                   {"swarms", a.swarms},
+                   {"evaluations", r.evaluations}};
   for (const auto& w : db.warnings) out["warnings"].push_back(w);
   for (const auto& w : r.warnings) out["warnings"].push_back(w);
+  if (!r.ambiguous.empty())
+    out["warnings"].push_back(
+        "pose ambiguous: " + std::to_string(r.ambiguous.size()) + " other pose(s) of " +
+        r.candidates.front().model +
+        " explain the view as well as the one returned (what is visible cannot tell them "
+        "apart, e.g. a handle or knob out of view); they are listed in "
+        "detections[0].alternatives");
   if (r.dropped.nan + r.dropped.inf > 0)
     out["warnings"].push_back("dropped " + std::to_string(r.dropped.nan) + " NaN and " +
                               std::to_string(r.dropped.inf) + " Inf target points");
@@ -192,6 +207,13 @@ int Run(const RecognizeArgs& a) {
       nlohmann::ordered_json d = j;
       d["margin"] = r.margin();
       if (r.candidates.size() > 1) d["runner_up"] = r.candidates[1].model;
+      d["ambiguous"] = !r.ambiguous.empty();
+      d["alternatives"] = nlohmann::ordered_json::array();
+      for (const recognize::AlternativePose& alt : r.ambiguous) {
+        nlohmann::ordered_json a = {{"fitness", alt.fitness}, {"unexplained", alt.unexplained}};
+        a.update(PoseJson(alt.pose));
+        d["alternatives"].push_back(a);
+      }
       out["detections"].push_back(d);
     }
     out["candidates"].push_back(j);
@@ -233,13 +255,15 @@ Command AddRecognizeCommand(CLI::App& root) {
   auto args = std::make_shared<RecognizeArgs>();
   CLI::App* app = root.add_subcommand("recognize", "Recognize a single object and its pose");
   app->add_option("--models", args->models, "Model database folder")->required();
-  app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)")->required();
+  app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)")
+      ->required();
   app->add_option("--method", args->method, "pso | pso-ring | de | fpfh")->capture_default_str();
   app->add_option("--backend", args->backend, "auto | cuda | opencl | cpu")->capture_default_str();
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
   app->add_option("--particles", args->particles, "Population size")->capture_default_str();
   app->add_option("--generations", args->generations, "Generations")->capture_default_str();
-  app->add_option("--swarms", args->swarms, "Independent swarms per reference (restarts; 1 = the paper)")
+  app->add_option("--swarms", args->swarms,
+                  "Independent swarms per reference (restarts; 1 = the paper)")
       ->capture_default_str();
   app->add_option("--time-budget-ms", args->time_budget_ms, "Wall-clock budget (0 = none)");
   app->add_option("--translation-range", args->translation_range,
@@ -255,9 +279,10 @@ Command AddRecognizeCommand(CLI::App& root) {
                   "Drop target points this far (m) from its median (0 = 10 model diameters)");
   app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   app->add_option("--refine", args->refine, "icp | none")->capture_default_str();
-  app->add_option("--multistart-step", args->multistart_step,
-                  "With --refine icp: ICP every reference from its swarms' bests and from turns about "
-                  "its principal axes by multiples of this (degrees; 0 = off)")
+  app->add_option(
+         "--multistart-step", args->multistart_step,
+         "With --refine icp: ICP every reference from its swarms' bests and from turns about "
+         "its principal axes by multiples of this (degrees; 0 = off)")
       ->capture_default_str();
   app->add_option("--covering", args->covering,
                   "With the multi-start: also ICP from this many rotations spread over all "
@@ -268,8 +293,9 @@ Command AddRecognizeCommand(CLI::App& root) {
                   "prefer the one that leaves the least of the model unexplained where the view "
                   "shows the object (0 = off: the lowest fitness wins)")
       ->capture_default_str();
-  app->add_flag("--device-loop", args->device_loop,
-               "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");
+  app->add_flag(
+      "--device-loop", args->device_loop,
+      "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
   app->add_option("--save-aligned", args->save_aligned, "Write the posed winning model here");
   app->footer(

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/interrupt.h"
+#include "core/metrics.h"
 #include "optim/encoding.h"
 #include "recognize/icp.h"
 #ifdef EVOREC_HAVE_RESIDENT
@@ -257,8 +258,10 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
           TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
     });
   }
-  const int view_winner =
-      options_.refine && usable ? RefineBest(centred, alternatives, centred_pose, cands) : -1;
+  std::vector<Hypothesis> ambiguous;  // in centroid frames
+  const int view_winner = options_.refine && usable
+                              ? RefineBest(centred, alternatives, centred_pose, cands, ambiguous)
+                              : -1;
   result.timing.refine = MsSince(t0);
 
   std::vector<uint32_t> inliers;
@@ -292,6 +295,15 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     std::rotate(cands.begin(), it, it + 1);
   }
   result.candidates = std::move(cands);
+  for (const Hypothesis& h : ambiguous) {
+    const Reference& ref = references_[h.ref];
+    AlternativePose a;
+    a.pose.R = h.pose.R;
+    a.pose.t = h.pose.t + target_centroid - h.pose.R * ref.centroid;
+    a.fitness = h.fitness;
+    a.unexplained = h.unexplained;
+    result.ambiguous.push_back(a);
+  }
   return result;
 }
 
@@ -356,7 +368,8 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
 // among them and their other multi-start results; the reference it chose, or -1.
 int Recognizer::RefineBest(const Cloud& centred,
                            const std::vector<std::vector<IcpResult>>& alternatives,
-                           std::vector<Pose>& centred_pose, std::vector<Candidate>& cands) {
+                           std::vector<Pose>& centred_pose, std::vector<Candidate>& cands,
+                           std::vector<Hypothesis>& ambiguous) {
   const int n_refs = int(references_.size());
   std::vector<int> order(n_refs);
   for (int i = 0; i < n_refs; ++i) order[i] = i;
@@ -391,7 +404,51 @@ int Recognizer::RefineBest(const Cloud& centred,
     for (const Hypothesis& x : h)
       if (x.fitness <= best_f * (1.0 + options_.view_margin)) close.push_back(x);
   if (options_.view_margin <= 0 || close.size() < 2) return -1;
-  return ViewCheck(centred, best_f, close, centred_pose, cands);
+  const int view_winner = ViewCheck(centred, best_f, close, centred_pose, cands);
+  if (options_.ambiguity_margin > 0) {
+    int winner = view_winner;
+    if (winner < 0)
+      for (const Hypothesis& x : close)
+        if (x.refined && (winner < 0 || x.fitness < cands[winner].fitness)) winner = x.ref;
+    ambiguous = Ambiguous(winner, close, centred_pose, cands);
+  }
+  return view_winner;
+}
+
+// Distinct poses of the winner among the near-ties that explain the view about as well: what the
+// kept part of an object cannot decide (a handle, knob or spout cut away; a symmetric remnant).
+std::vector<Recognizer::Hypothesis> Recognizer::Ambiguous(
+    int winner, const std::vector<Hypothesis>& close, const std::vector<Pose>& centred_pose,
+    const std::vector<Candidate>& cands) const {
+  const Reference& ref = references_[winner];
+  const bool symmetric = db_.models[winner].symmetric;
+  const std::vector<Point> probe = Subsample(ref.points, 500);
+  auto distinct = [&](const Pose& a, const Pose& b) {
+    if (!symmetric) return RotationErrorDeg(a, b) > 5.0 || (a.t - b.t).norm() > 0.005;
+    // ADD-S of a against b over the reference (poses map the centred reference).
+    const Pose back = b.Inverse() * a;
+    double sum = 0.0;
+    for (const Point& p : probe) {
+      double d2 = 0.0;
+      ref.index->Nearest(back * p.cast<double>(), &d2);
+      sum += std::sqrt(d2);
+    }
+    return sum / double(probe.size()) > 0.1 * ref.diameter;
+  };
+  const double f = cands[winner].fitness, u = std::max(0.0, cands[winner].unexplained);
+  std::vector<Hypothesis> out;
+  std::vector<Hypothesis> sorted = close;
+  std::sort(sorted.begin(), sorted.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.fitness < b.fitness; });
+  for (const Hypothesis& x : sorted) {
+    if (x.ref != winner || x.fitness > f * (1.0 + options_.ambiguity_margin) ||
+        x.unexplained > u + options_.view_min_gain || !distinct(x.pose, centred_pose[winner]))
+      continue;
+    if (std::all_of(out.begin(), out.end(),
+                    [&](const Hypothesis& o) { return distinct(x.pose, o.pose); }))
+      out.push_back(x);
+  }
+  return out;
 }
 
 // The target-centric fitness cannot tell a partial view's pose from one that puts surface where

@@ -60,6 +60,10 @@ struct RecognizerOptions {
   /// A pose other than the lowest-fitness one wins only when it leaves at least this fraction
   /// of the reference's points less unexplained.
   double view_min_gain = 0.02;
+  /// With the view check: other poses of the winner within this relative fitness margin of it
+  /// and within view_min_gain of its unexplained fraction, yet distinct from it, are reported
+  /// in RecognizeResult::ambiguous (the view cannot tell them apart); 0 = off.
+  double ambiguity_margin = 0.1;
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
   /// the field strategy and the search has no polish or time budget; else the host loop.
   bool device_loop = false;
@@ -82,6 +86,13 @@ struct Candidate {
   double unexplained = -1;
 };
 
+/// A pose of the winning reference that explains the view as well as the returned one.
+struct AlternativePose {
+  Pose pose;  ///< model-file coordinates to target coordinates, like Candidate::pose
+  double fitness = 0;
+  double unexplained = 0;
+};
+
 struct TimingMs {
   double prepare = 0, search = 0, refine = 0;
 };
@@ -95,6 +106,11 @@ struct RecognizeResult {
   TimingMs timing;
   DropCounts dropped;
   std::vector<std::string> warnings;
+  /// Poses of candidates[0]'s model that the view cannot tell from candidates[0].pose (fitness
+  /// within ambiguity_margin, unexplained within view_min_gain) although they differ by more
+  /// than 5 degrees or 5 mm (ADD-S over 10 % of the diameter for a symmetric model), best
+  /// first; empty when the view decides the pose.
+  std::vector<AlternativePose> ambiguous;
   double margin() const {  ///< runner-up fitness minus winner fitness (m^2)
     return candidates.size() < 2 ? 0.0 : candidates[1].fitness - candidates[0].fitness;
   }
@@ -131,9 +147,13 @@ class Recognizer {
                                                  const std::vector<Candidate>& cands,
                                                  std::vector<Pose>& centred_pose);
   int RefineBest(const Cloud& centred, const std::vector<std::vector<IcpResult>>& alternatives,
-                 std::vector<Pose>& centred_pose, std::vector<Candidate>& cands);
+                 std::vector<Pose>& centred_pose, std::vector<Candidate>& cands,
+                 std::vector<Hypothesis>& ambiguous);
   int ViewCheck(const Cloud& centred, double best_f, std::vector<Hypothesis>& close,
                 std::vector<Pose>& centred_pose, std::vector<Candidate>& cands);
+  std::vector<Hypothesis> Ambiguous(int winner, const std::vector<Hypothesis>& close,
+                                    const std::vector<Pose>& centred_pose,
+                                    const std::vector<Candidate>& cands) const;
 
   const io::ModelDatabase& db_;
   fitness::Backend& backend_;

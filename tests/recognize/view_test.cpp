@@ -12,10 +12,10 @@
 #include "core/metrics.h"
 #include "core/nearest.h"
 #include "fitness/backend.h"
+#include "mug_like.h"
 #include "recognize/closest_grid.h"
 #include "recognize/icp.h"
 #include "recognize/recognizer.h"
-#include "mug_like.h"
 
 namespace evorec::recognize {
 namespace {
@@ -108,7 +108,8 @@ TEST(SpreadRotations, DeterministicAndCoverTheRotations) {
 TEST(CoveringStarts, PutsTheVisibleSlabOnTheTarget) {
   const std::vector<Point> ref = MugLike(2000, 3);
   Pose truth = LyingHandleUp();
-  truth.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix() * truth.R;
+  truth.R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix() * truth.R;
   const std::vector<Point> target = CutTop(Transformed(MugLike(2000, 4), truth), 0.4);
   const std::vector<Pose> starts = CoveringStarts(ref, target, {truth.R});
   ASSERT_EQ(starts.size(), 3u) << "the centroid and, the cut axis being z, both ends of z";
@@ -122,12 +123,12 @@ TEST(CoveringStarts, PutsTheVisibleSlabOnTheTarget) {
   EXPECT_GT((starts[0].t - truth.t).norm(), 0.01) << "the centroid start alone is off";
 }
 
-io::ModelDatabase MugDb() {
+io::ModelDatabase MugDb(const test::MugShape& shape = {}) {
   io::ModelDatabase db;
   db.folder = "synthetic";
   io::Model m;
   m.name = "mug";
-  m.cloud.points = MugLike(4000, 11);
+  m.cloud.points = MugLike(4000, 11, shape);
   m.centroid = Centroid(m.cloud.points);
   m.diameter = Diameter(m.cloud.points);
   db.models.push_back(m);
@@ -137,8 +138,27 @@ io::ModelDatabase MugDb() {
 // Where a posed mug's handle points and how far its axis is from the truth's (degrees).
 double HandleUp(const Pose& p) { return (p.R * Eigen::Vector3d::UnitX()).z(); }
 double AxisErrorDeg(const Pose& p, const Pose& truth) {
-  const double c = std::abs((p.R * Eigen::Vector3d::UnitZ()).dot(truth.R * Eigen::Vector3d::UnitZ()));
+  const double c =
+      std::abs((p.R * Eigen::Vector3d::UnitZ()).dot(truth.R * Eigen::Vector3d::UnitZ()));
   return std::acos(std::min(1.0, c)) * 180.0 / M_PI;
+}
+
+// A seeded recognition of `target` among `db` on the CPU backend.
+RecognizeResult Recognize(const io::ModelDatabase& db, const Cloud& target, double view_margin,
+                          int covering) {
+  fitness::BackendOptions bopt;
+  bopt.kind = fitness::BackendKind::kCpu;
+  bopt.threads = 1;
+  auto backend = fitness::CreateBackend(bopt);
+  RecognizerOptions opt;
+  opt.swarms = 2;
+  opt.search.generations = 40;
+  opt.search.seed = 3;
+  opt.threads = 1;
+  opt.view_margin = view_margin;
+  opt.covering_rotations = covering;
+  Recognizer recognizer(db, *backend, opt);
+  return recognizer.Recognize(target);
 }
 
 // A seeded recognition of the occluded, lying mug. Any turn about its axis that keeps the handle
@@ -151,21 +171,10 @@ TEST(Recognizer, TheViewCheckPicksAPoseThatExplainsTheOccludedView) {
   Cloud target;
   target.points = CutTop(Transformed(MugLike(4000, 12), truth), 0.4);
   auto run = [&](double margin, int covering) {
-    fitness::BackendOptions bopt;
-    bopt.kind = fitness::BackendKind::kCpu;
-    bopt.threads = 1;
-    auto backend = fitness::CreateBackend(bopt);
-    RecognizerOptions opt;
-    opt.swarms = 2;
-    opt.search.generations = 40;
-    opt.search.seed = 3;
-    opt.threads = 1;
-    opt.view_margin = margin;
-    opt.covering_rotations = covering;
-    Recognizer recognizer(db, *backend, opt);
-    return recognizer.Recognize(target).candidates.at(0);
+    return Recognize(db, target, margin, covering).candidates.at(0);
   };
-  const Candidate with_view = run(RecognizerOptions().view_margin, RecognizerOptions().covering_rotations);
+  const Candidate with_view =
+      run(RecognizerOptions().view_margin, RecognizerOptions().covering_rotations);
   EXPECT_LT(AxisErrorDeg(with_view.pose, truth), 5.0);
   EXPECT_GT(HandleUp(with_view.pose), 0.5);
   EXPECT_GE(with_view.unexplained, 0.0);
@@ -177,11 +186,50 @@ TEST(Recognizer, TheViewCheckPicksAPoseThatExplainsTheOccludedView) {
   // Its handle lies where the view shows nothing (poses in model-file coordinates: the database
   // model's centroid is its own, so the same points are posed).
   const NearestIndex target_index(target.points);
-  EXPECT_GT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points, before.pose, 0.005), 0.05);
-  EXPECT_LT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points, with_view.pose, 0.005), 0.02);
+  EXPECT_GT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points, before.pose,
+                                0.005),
+            0.05);
+  EXPECT_LT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points,
+                                with_view.pose, 0.005),
+            0.02);
   // Same seeds, same answer.
-  const Candidate again = run(RecognizerOptions().view_margin, RecognizerOptions().covering_rotations);
+  const Candidate again =
+      run(RecognizerOptions().view_margin, RecognizerOptions().covering_rotations);
   EXPECT_TRUE(again.pose.Matrix() == with_view.pose.Matrix());
+}
+
+// With the handle cut away the kept body cannot tell the turns about the axis that keep the
+// handle above the cut: the result says so, and lists such turns. A whole view of a mug whose
+// handle sits off centre (no symmetry) decides the pose; of the centred one, it cannot tell the
+// half turn that maps the shape onto itself.
+TEST(Recognizer, ReportsPosesTheOccludedViewCannotTellApart) {
+  const io::ModelDatabase db = MugDb();
+  const Pose truth = LyingHandleUp();
+  Cloud occluded;
+  occluded.points = CutTop(Transformed(MugLike(4000, 12), truth), 0.4);
+  const RecognizeResult r = Recognize(db, occluded, RecognizerOptions().view_margin,
+                                      RecognizerOptions().covering_rotations);
+  ASSERT_FALSE(r.ambiguous.empty());
+  const Candidate& best = r.candidates.at(0);
+  for (const AlternativePose& a : r.ambiguous) {
+    EXPECT_GT(RotationErrorDeg(a.pose, best.pose), 5.0) << "distinct from the returned pose";
+    EXPECT_LT(AxisErrorDeg(a.pose, truth), 10.0) << "a turn about the mug's axis";
+    EXPECT_LE(a.fitness, best.fitness * 1.1);
+    EXPECT_LE(a.unexplained, best.unexplained + 0.02);
+  }
+  const double margin = RecognizerOptions().view_margin;
+  const int covering = RecognizerOptions().covering_rotations;
+  test::MugShape off_centre;
+  off_centre.handle_z = 0.025;
+  Cloud whole;
+  whole.points = Transformed(MugLike(4000, 12, off_centre), truth);
+  const RecognizeResult w = Recognize(MugDb(off_centre), whole, margin, covering);
+  EXPECT_LT(RotationErrorDeg(w.candidates.at(0).pose, truth), 5.0);
+  EXPECT_TRUE(w.ambiguous.empty()) << w.ambiguous.size() << " alternatives for a whole view";
+  whole.points = Transformed(MugLike(4000, 12), truth);
+  const RecognizeResult s = Recognize(db, whole, margin, covering);
+  ASSERT_EQ(s.ambiguous.size(), 1u) << "the half turn";
+  EXPECT_NEAR(RotationErrorDeg(s.ambiguous[0].pose, s.candidates.at(0).pose), 180.0, 5.0);
 }
 
 }  // namespace

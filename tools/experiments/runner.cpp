@@ -178,6 +178,7 @@ class Worker {
     const recognize::Candidate& best = r.candidates.at(0);
     row.recognized = best.model;
     row.fitness = best.fitness;
+    row.ambiguous = r.ambiguous.size();
     for (const auto& c : r.candidates)
       if (c.model == models_.db.models[size_t(job.model)].name) true_pose = c.pose;
   }
@@ -337,7 +338,7 @@ std::string CsvHeader() {
          "model,"
          "recognized,correct,re_deg,re_raw_deg,te_m,add_m,adds_m,diameter_m,symmetric,pose_ok,"
          "fitness,time_ms,"
-         "generations,status,truth_fitness,unexplained,truth_unexplained";
+         "generations,status,truth_fitness,unexplained,truth_unexplained,ambiguous";
 }
 
 std::string CsvLine(const Row& r) {
@@ -349,7 +350,8 @@ std::string CsvLine(const Row& r) {
          Num(r.te_m) + "," + Num(r.add_m) + "," + Num(r.adds_m) + "," + Num(r.diameter_m) + "," +
          (r.symmetric ? "1" : "0") + "," + (r.pose_ok ? "1" : "0") + "," + Num(r.fitness) + "," +
          Num(r.time_ms) + "," + std::to_string(r.generations) + "," + r.status + "," +
-         Num(r.truth_fitness) + "," + Num(r.unexplained) + "," + Num(r.truth_unexplained);
+         Num(r.truth_fitness) + "," + Num(r.unexplained) + "," + Num(r.truth_unexplained) + "," +
+         std::to_string(r.ambiguous);
 }
 
 }  // namespace evorec::experiments

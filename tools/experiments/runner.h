@@ -63,6 +63,8 @@ struct Row {
   /// truth's fitness) of the true model at the estimated and at the true pose: when the
   /// estimate is wrong yet beats the truth on both fitness and view, the data cannot tell them.
   double unexplained = 0, truth_unexplained = 0;
+  /// Poses the recognizer reported as equally good as its answer (RecognizeResult::ambiguous).
+  size_t ambiguous = 0;
   double time_ms = 0;  ///< the recognition call alone (target generation excluded)
   int generations = 0;
   std::string status = "ok";
