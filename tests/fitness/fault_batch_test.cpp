@@ -22,10 +22,10 @@ TEST(FitnessFault, OutOfMemoryRetriesInSmallerBatches) {
   ASSERT_TRUE(kFaultEnv);
   std::unique_ptr<Backend> b;
   std::string why;
+  BackendOptions o;
+  o.strategy = Strategy::kField;
   for (BackendKind k : {BackendKind::kCuda, BackendKind::kOpenCL}) {
-    BackendOptions o;
     o.kind = k;
-    o.strategy = Strategy::kField;
     try {
       b = CreateBackend(o);
       break;
@@ -46,16 +46,26 @@ TEST(FitnessFault, OutOfMemoryRetriesInSmallerBatches) {
   std::vector<float> f;
   b->EvaluateTargetCentric(q, f);
   ASSERT_EQ(f.size(), q.size());
-  // Compare with the CPU backend on the same field geometry (same defaults).
-  BackendOptions c;
+  // What the retried, smaller batches must reproduce: the same evaluation on a second backend of
+  // the same kind, the fault spent (a query's sum may be split into other chunks: float rounding).
+  auto again = CreateBackend(o);
+  again->AddReference(ref);
+  again->SetTarget(target);
+  std::vector<float> want;
+  again->EvaluateTargetCentric(q, want);
+  ASSERT_EQ(want.size(), q.size());
+  for (size_t i = 0; i < q.size(); ++i)
+    EXPECT_NEAR(f[i], want[i], 2e-6 * want[i] + 1e-12) << "query " << i;
+  // And the CPU backend on the same field geometry agrees within the two field paths' float
+  // differences (their bound against the exact fitness is fitness_test's).
+  BackendOptions c = o;
   c.kind = BackendKind::kCpu;
-  c.strategy = Strategy::kField;
   auto cpu = CreateBackend(c);
   cpu->AddReference(ref);
   cpu->SetTarget(target);
-  std::vector<float> want;
   cpu->EvaluateTargetCentric(q, want);
-  for (size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(f[i], want[i], 1e-5 * want[i] + 1e-9) << "query " << i;
+  for (size_t i = 0; i < q.size(); ++i)
+    EXPECT_NEAR(f[i], want[i], 1e-4 * want[i] + 1e-9) << "query " << i;
 }
 
 }  // namespace
