@@ -96,12 +96,13 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
 #ifdef EVOREC_HAVE_BASELINE
 Outcome RunFpfh(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& input) {
   baseline::FpfhOptions opt;
+  if (a.method == "fpfh-prerejective") opt.variant = baseline::FpfhVariant::kPrerejective;
   opt.seed = a.seed;
   opt.time_budget_ms = a.time_budget_ms;
   if (a.refine == "none") opt.icp_iterations = 0;
   std::vector<baseline::NamedCloud> models;
   for (const io::Model& m : db.models) models.push_back({m.name, m.cloud});
-  Outcome out{"cpu", "PCL", "fpfh", {}};
+  Outcome out{"cpu", "PCL", a.method, {}};
   recognize::RecognizeResult& r = out.result;
   Cloud target = input;
   r.dropped = DropNonFinite(target);
@@ -143,13 +144,18 @@ int Run(const RecognizeArgs& a) {
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
   if (a.refine != "icp" && a.refine != "none")
     Fail(ExitCode::kUsage, "--refine '" + a.refine + "' is unknown: expected icp or none");
-  const bool fpfh = a.method == "fpfh";
-  if (!fpfh) optim::ParseMethod(a.method);  // reject a bad --method before loading anything
+  const bool fpfh = a.method == "fpfh" || a.method == "fpfh-prerejective";
+  if (!fpfh && a.method != "pso" && a.method != "pso-global" && a.method != "pso-ring" &&
+      a.method != "de")
+    Fail(ExitCode::kUsage,
+         "--method '" + a.method +
+             "' is unknown: expected pso, pso-ring, de, fpfh or fpfh-prerejective");
   ParseBackend(a.backend);
   ParseStrategy(a.strategy);
 #ifndef EVOREC_HAVE_BASELINE
   if (fpfh)
-    Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
+    Fail(ExitCode::kUnavailable,
+         "--method " + a.method + " needs the PCL baseline, which this build lacks");
 #endif
 
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
@@ -257,7 +263,10 @@ Command AddRecognizeCommand(CLI::App& root) {
   app->add_option("--models", args->models, "Model database folder")->required();
   app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)")
       ->required();
-  app->add_option("--method", args->method, "pso | pso-ring | de | fpfh")->capture_default_str();
+  app->add_option("--method", args->method,
+                  "pso | pso-ring | de | fpfh (SAC-IA) | fpfh-prerejective (PCL's "
+                  "SampleConsensusPrerejective)")
+      ->capture_default_str();
   app->add_option("--backend", args->backend, "auto | cuda | opencl | cpu")->capture_default_str();
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
   app->add_option("--particles", args->particles, "Population size")->capture_default_str();

@@ -3,7 +3,6 @@
 #include <signal.h>
 
 #include <cstdio>
-
 #include <filesystem>
 
 #include "bad_files.h"
@@ -17,7 +16,8 @@ namespace fs = std::filesystem;
 
 class Recognize : public CliTest {
  protected:
-  Proc Rec(const std::string& target, const std::vector<std::string>& extra = {}, const RunOptions& o = {}) {
+  Proc Rec(const std::string& target, const std::vector<std::string>& extra = {},
+           const RunOptions& o = {}) {
     return Exec(RecognizeArgs(target, extra), o);
   }
   std::string Write(const std::string& name, const std::string& bytes) {
@@ -42,9 +42,7 @@ class Recognize : public CliTest {
 };
 
 // --- files (cases 1, 2, 3, 6, 7) ---
-TEST_F(Recognize, MissingTargetIs66) {
-  EXPECT_ONE_ERROR(Rec(tmp_ + "/nope.pcd"), 66, "nope.pcd");
-}
+TEST_F(Recognize, MissingTargetIs66) { EXPECT_ONE_ERROR(Rec(tmp_ + "/nope.pcd"), 66, "nope.pcd"); }
 TEST_F(Recognize, TargetDirectoryIs66) { EXPECT_ONE_ERROR(Rec(tmp_), 66, tmp_); }
 TEST_F(Recognize, MissingModelFolderIs66) {
   EXPECT_ONE_ERROR(Exec(RecognizeArgs(in_->target, {}, tmp_ + "/nodb")), 66, "nodb");
@@ -53,7 +51,8 @@ TEST_F(Recognize, ModelsJsonNumberBeyondDoubleIs65) {  // fuzz_models_json: was 
   const std::string db = tmp_ + "/db";
   std::filesystem::create_directories(db);
   std::filesystem::copy_file(in_->db + "/mug.ply", db + "/mug.ply");
-  WriteAll(db + "/models.json", R"({"models": [{"name": "mug", "file": "mug.ply", "points": 1e999999}]})");
+  WriteAll(db + "/models.json",
+           R"({"models": [{"name": "mug", "file": "mug.ply", "points": 1e999999}]})");
   EXPECT_ONE_ERROR(Exec(RecognizeArgs(in_->target, {}, db)), 65, "models.json");
 }
 TEST_F(Recognize, EmptyFileIs65) {
@@ -91,13 +90,17 @@ struct BadOption {
   const char* option;
 };
 TEST_F(Recognize, BadOptionsAre64NamingTheOption) {
-  const std::vector<BadOption> cases = {
-      {{"--field-voxel", "-0.01"}, "--field-voxel"}, {{"--field-voxel", "nan"}, "--field-voxel"},
-      {{"--particles", "0"}, "--particles"},         {{"--particles", "nan"}, "--particles"},
-      {{"--generations", "0"}, "--generations"},     {{"--time-budget-ms", "-5"}, "--time-budget-ms"},
-      {{"--time-budget-ms", "nan"}, "--time-budget-ms"}, {{"--backend", "gpu"}, "--backend"},
-      {{"--method", "annealing"}, "annealing"},      {{"--refine", "magic"}, "--refine"},
-      {{"--min-score", "2"}, "--min-score"}};
+  const std::vector<BadOption> cases = {{{"--field-voxel", "-0.01"}, "--field-voxel"},
+                                        {{"--field-voxel", "nan"}, "--field-voxel"},
+                                        {{"--particles", "0"}, "--particles"},
+                                        {{"--particles", "nan"}, "--particles"},
+                                        {{"--generations", "0"}, "--generations"},
+                                        {{"--time-budget-ms", "-5"}, "--time-budget-ms"},
+                                        {{"--time-budget-ms", "nan"}, "--time-budget-ms"},
+                                        {{"--backend", "gpu"}, "--backend"},
+                                        {{"--method", "annealing"}, "annealing"},
+                                        {{"--refine", "magic"}, "--refine"},
+                                        {{"--min-score", "2"}, "--min-score"}};
   for (const BadOption& c : cases) {
     SCOPED_TRACE(c.args[0] + " " + c.args[1]);
     EXPECT_ONE_ERROR(Rec(in_->target, c.args), 64, c.option);
@@ -143,6 +146,29 @@ TEST_F(Recognize, JsonFileGetsTheSameResultAsStdout) {
   const Pose12 a = FirstDetection(ReadAll(out)), b = Baseline();
   EXPECT_EQ(a.model, b.model);
   EXPECT_EQ(a.R, b.R);
+}
+
+// --- the PCL baseline, both consensus variants ---
+TEST_F(Recognize, FpfhMethodsFindTheHorseAndSayWhichMethodRan) {
+  const std::string target = tmp_ + "/horse.pcd", truth = tmp_ + "/horse.json";
+  const Proc g = Exec({SceneBin(), "-q", "target", "--models", in_->db, "--model", "horse",
+                       "--seed", "2", "--points", "1500", "--out", target, "--truth", truth});
+  ASSERT_EQ(g.code, 0) << g.err;
+  for (const char* method : {"fpfh", "fpfh-prerejective"}) {
+    const std::string result = tmp_ + "/" + method + ".json";
+    const Proc p = Rec(target, {"--method", method, "--json", result});
+    if (p.code == 69) GTEST_SKIP() << "this build has no PCL baseline: " << p.err;
+    ASSERT_EQ(p.code, 0) << method << ": " << p.err;
+    EXPECT_NE(ReadAll(result).find(std::string("\"method\": \"") + method + "\""),
+              std::string::npos);
+    EXPECT_EQ(FirstDetection(ReadAll(result)).model, "horse") << method;
+    const Proc e =
+        Exec({EvorecBin(), "eval", "--models", in_->db, "--truth", truth, "--result", result});
+    ASSERT_EQ(e.code, 0) << e.err;
+    EXPECT_NE(e.out.find("\"recall\": 1.0"), std::string::npos)
+        << method << ": pose off the truth\n"
+        << e.out;
+  }
 }
 
 // --- paths (case 26) ---
@@ -303,7 +329,8 @@ void ExpectStopsOn(int sig, const std::string& tmp) {
   o.signal = sig;
   o.signal_after_s = 1.5;
   const std::string out = tmp + "/r.json";
-  const Proc p = Exec(RecognizeArgs(SharedInputs().target, {"--generations", "10000000", "--json", out}), o);
+  const Proc p =
+      Exec(RecognizeArgs(SharedInputs().target, {"--generations", "10000000", "--json", out}), o);
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_GE(p.after_signal, 0.0);
   EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
@@ -323,14 +350,15 @@ void ExpectHugeSwarmStops(const std::string& tmp, const std::string& grace) {
   if (!grace.empty()) o.env = {{"EVOREC_INTERRUPT_GRACE_S", grace}};
   const std::string out = tmp + "/r.json", aligned = tmp + "/aligned.pcd";
   const Proc p = Exec(RecognizeArgs(SharedInputs().target,
-                                    {"--particles", "100000", "--swarms", "4", "--generations", "1000",
-                                     "--search-points", "1000", "--max-points", "1000", "--json", out,
-                                     "--save-aligned", aligned}),
+                                    {"--particles", "100000", "--swarms", "4", "--generations",
+                                     "1000", "--search-points", "1000", "--max-points", "1000",
+                                     "--json", out, "--save-aligned", aligned}),
                       o);
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_GE(p.after_signal, 0.0);
   EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
-  std::fprintf(stderr, "huge swarm, grace '%s': stopped %.3f s after SIGTERM\n", grace.c_str(), p.after_signal);
+  std::fprintf(stderr, "huge swarm, grace '%s': stopped %.3f s after SIGTERM\n", grace.c_str(),
+               p.after_signal);
   if (grace == "0") {
     EXPECT_EQ(p.err.find("without waiting"), std::string::npos) << p.err;
   }
@@ -339,8 +367,12 @@ void ExpectHugeSwarmStops(const std::string& tmp, const std::string& grace) {
   EXPECT_TRUE(FilesContaining(tmp, "r.json").empty());
   EXPECT_TRUE(FilesContaining(tmp, "aligned").empty());
 }
-TEST_F(Recognize, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) { ExpectHugeSwarmStops(tmp_, "0"); }
-TEST_F(Recognize, SigtermDuringAHugeSwarmStopsWithin1sWithTheWatchdog) { ExpectHugeSwarmStops(tmp_, ""); }
+TEST_F(Recognize, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) {
+  ExpectHugeSwarmStops(tmp_, "0");
+}
+TEST_F(Recognize, SigtermDuringAHugeSwarmStopsWithin1sWithTheWatchdog) {
+  ExpectHugeSwarmStops(tmp_, "");
+}
 
 }  // namespace
 }  // namespace evorec::clitest
