@@ -64,6 +64,10 @@ size_t DropFarPoints(Cloud& cloud, double range) {
 
 }  // namespace
 
+double ViewTolerance(double diameter, double fitness) {
+  return std::max(kInlierDiameterFraction * diameter, 2.0 * std::sqrt(std::max(0.0, fitness)));
+}
+
 std::vector<Point> Subsample(const std::vector<Point>& points, size_t max_points) {
   if (max_points == 0 || points.size() <= max_points) return points;
   std::vector<Point> out;
@@ -90,6 +94,7 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     ref.points = Subsample(centred.points, options_.max_reference_points);
     ref.index = std::make_shared<const NearestIndex>(ref.points);
     ref.axes = PrincipalAxes(ref.points);
+    ref.view_points = Subsample(ref.points, 1000);
     Cloud upload;
     upload.points = ref.points;
     backend_.AddReference(upload);
@@ -239,9 +244,12 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   // Multi-start refinement of every reference on grid pairs (cheap), then the exact ranking.
   t0 = std::chrono::steady_clock::now();
   const bool usable = result.status != optim::Status::kInterrupted;
+  std::unique_ptr<NearestIndex> seen;  // the target, for the view check's scores
+  if (options_.refine && options_.view_margin > 0 && usable)
+    seen = std::make_unique<NearestIndex>(centred.points);
   std::vector<std::vector<IcpResult>> alternatives(n_refs);
   if (options_.refine && options_.multistart_step_deg > 0 && usable)
-    alternatives = MultiStart(centred, run, cands, centred_pose);
+    alternatives = MultiStart(centred, seen.get(), run, cands, centred_pose);
 
   // Rank on the exact fitness (the search may have used the field's approximation), then ICP
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
@@ -259,9 +267,9 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     });
   }
   std::vector<Hypothesis> ambiguous;  // in centroid frames
-  const int view_winner = options_.refine && usable
-                              ? RefineBest(centred, alternatives, centred_pose, cands, ambiguous)
-                              : -1;
+  const int view_winner = options_.refine && usable ? RefineBest(centred, seen.get(), alternatives,
+                                                                 centred_pose, cands, ambiguous)
+                                                    : -1;
   result.timing.refine = MsSince(t0);
 
   std::vector<uint32_t> inliers;
@@ -312,6 +320,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
 // cannot leave) still gets its true pose. Every distinct result per reference, best first (grid
 // fitness); centred_pose[r] becomes the best.
 std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
+                                                           const NearestIndex* seen,
                                                            const optim::RunResult& run,
                                                            const std::vector<Candidate>& cands,
                                                            std::vector<Pose>& centred_pose) {
@@ -323,8 +332,6 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
   // Without the view check the three best distinct results, as before it.
   mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
   const std::vector<Point> screen_target = Subsample(centred.points, 200);
-  std::unique_ptr<NearestIndex> view_index;  // the target, for the view score of coarse poses
-  if (options_.view_margin > 0) view_index = std::make_unique<NearestIndex>(centred.points);
   ForEachReference(n_refs, options_.threads, [&](int r) {
     if (Interrupted()) return;
     Reference& ref = references_[r];
@@ -347,13 +354,10 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
       starts.insert(starts.end(), kept.begin(), kept.end());
     }
     MultiStartOptions ro = mo;
-    std::vector<Point> view_points;
-    if (view_index) {
-      view_points = Subsample(ref.points, 1000);
-      const double tau = std::max(kInlierDiameterFraction * ref.diameter,
-                                  2.0 * std::sqrt(std::max(0.0, cands[r].fitness)));
+    if (seen) {
+      const double tau = ViewTolerance(ref.diameter, cands[r].fitness);
       ro.view = [&, tau](const Pose& p) {
-        return UnexplainedFraction(*view_index, centred.points, view_points, p, tau);
+        return UnexplainedFraction(*seen, centred.points, ref.view_points, p, tau);
       };
       ro.view_margin = 1.5 * options_.view_margin;
     }
@@ -366,7 +370,7 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
 
 // Exact ICP for the refine_candidates best references by exact fitness, then the view check
 // among them and their other multi-start results; the reference it chose, or -1.
-int Recognizer::RefineBest(const Cloud& centred,
+int Recognizer::RefineBest(const Cloud& centred, const NearestIndex* seen,
                            const std::vector<std::vector<IcpResult>>& alternatives,
                            std::vector<Pose>& centred_pose, std::vector<Candidate>& cands,
                            std::vector<Hypothesis>& ambiguous) {
@@ -403,8 +407,8 @@ int Recognizer::RefineBest(const Cloud& centred,
   for (const auto& h : hyps)
     for (const Hypothesis& x : h)
       if (x.fitness <= best_f * (1.0 + options_.view_margin)) close.push_back(x);
-  if (options_.view_margin <= 0 || close.size() < 2) return -1;
-  const int view_winner = ViewCheck(centred, best_f, close, centred_pose, cands);
+  if (!seen || close.size() < 2) return -1;
+  const int view_winner = ViewCheck(centred, *seen, best_f, close, centred_pose, cands);
   if (options_.ambiguity_margin > 0) {
     int winner = view_winner;
     if (winner < 0)
@@ -455,14 +459,13 @@ std::vector<Recognizer::Hypothesis> Recognizer::Ambiguous(
 // the view shows none: among the near-ties (`close`, within the margin of `best_f`), the posed
 // reference that leaves the least unexplained wins when it gains view_min_gain; the reference
 // it chose, or -1.
-int Recognizer::ViewCheck(const Cloud& centred, double best_f, std::vector<Hypothesis>& close,
-                          std::vector<Pose>& centred_pose, std::vector<Candidate>& cands) {
-  const NearestIndex target_index(centred.points);
+int Recognizer::ViewCheck(const Cloud& centred, const NearestIndex& seen, double best_f,
+                          std::vector<Hypothesis>& close, std::vector<Pose>& centred_pose,
+                          std::vector<Candidate>& cands) {
   auto unexplained = [&](const Hypothesis& x) {
     const Reference& ref = references_[x.ref];
-    const double tau = std::max(kInlierDiameterFraction * ref.diameter, 2.0 * std::sqrt(best_f));
-    return UnexplainedFraction(target_index, centred.points, Subsample(ref.points, 1000), x.pose,
-                               tau);
+    return UnexplainedFraction(seen, centred.points, ref.view_points, x.pose,
+                               ViewTolerance(ref.diameter, best_f));
   };
   ForEachReference(int(close.size()), options_.threads,
                    [&](int i) { close[i].unexplained = unexplained(close[i]); });

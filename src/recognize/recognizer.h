@@ -131,6 +131,7 @@ class Recognizer {
     Eigen::Vector3d centroid;
     double diameter = 0;
     Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes of `points`
+    std::vector<Point> view_points;             ///< <= 1000 of `points`, scored by the view check
     std::shared_ptr<const NearestIndex> index;  ///< over `points`, for exact fitness and ICP
     std::shared_ptr<const ClosestPointGrid>
         grid;  ///< approximate pairs for the multi-start ICP (lazy)
@@ -143,14 +144,18 @@ class Recognizer {
     double unexplained = 0;
     bool refined = false;  ///< after the exact ICP
   };
-  std::vector<std::vector<IcpResult>> MultiStart(const Cloud& centred, const optim::RunResult& run,
+  // `seen` indexes `centred` (null without the view check).
+  std::vector<std::vector<IcpResult>> MultiStart(const Cloud& centred, const NearestIndex* seen,
+                                                 const optim::RunResult& run,
                                                  const std::vector<Candidate>& cands,
                                                  std::vector<Pose>& centred_pose);
-  int RefineBest(const Cloud& centred, const std::vector<std::vector<IcpResult>>& alternatives,
+  int RefineBest(const Cloud& centred, const NearestIndex* seen,
+                 const std::vector<std::vector<IcpResult>>& alternatives,
                  std::vector<Pose>& centred_pose, std::vector<Candidate>& cands,
                  std::vector<Hypothesis>& ambiguous);
-  int ViewCheck(const Cloud& centred, double best_f, std::vector<Hypothesis>& close,
-                std::vector<Pose>& centred_pose, std::vector<Candidate>& cands);
+  int ViewCheck(const Cloud& centred, const NearestIndex& seen, double best_f,
+                std::vector<Hypothesis>& close, std::vector<Pose>& centred_pose,
+                std::vector<Candidate>& cands);
   std::vector<Hypothesis> Ambiguous(int winner, const std::vector<Hypothesis>& close,
                                     const std::vector<Pose>& centred_pose,
                                     const std::vector<Candidate>& cands) const;
@@ -163,6 +168,10 @@ class Recognizer {
   std::vector<Eigen::Matrix3d> covering_;     ///< SpreadRotations(options_.covering_rotations)
   std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
 };
+
+/// The distance within which the view check (UnexplainedFraction) counts a posed reference
+/// point as seen: 2.5 % of the model's diameter, or twice the fit's rmse where that is larger.
+double ViewTolerance(double diameter, double fitness);
 
 /// Deterministic subsample of at most `max_points` points (a fixed stride walk).
 std::vector<Point> Subsample(const std::vector<Point>& points, size_t max_points);

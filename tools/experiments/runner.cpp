@@ -157,8 +157,7 @@ class Worker {
     row.truth_fitness = recognize::TargetCentricFitness(index, seen, truth);
     const NearestIndex seen_index(seen);
     const std::vector<Point> view_points = recognize::Subsample(m.cloud.points, 1000);
-    const double tau =
-        std::max(0.025 * m.diameter, 2.0 * std::sqrt(std::max(0.0, row.truth_fitness)));
+    const double tau = recognize::ViewTolerance(m.diameter, row.truth_fitness);
     row.unexplained =
         recognize::UnexplainedFraction(seen_index, seen, view_points, true_model_pose, tau);
     row.truth_unexplained =
