@@ -145,11 +145,15 @@ int Run(const RecognizeArgs& a) {
   if (a.refine != "icp" && a.refine != "none")
     Fail(ExitCode::kUsage, "--refine '" + a.refine + "' is unknown: expected icp or none");
   const bool fpfh = a.method == "fpfh" || a.method == "fpfh-prerejective";
-  if (!fpfh && a.method != "pso" && a.method != "pso-global" && a.method != "pso-ring" &&
-      a.method != "de")
-    Fail(ExitCode::kUsage,
-         "--method '" + a.method +
-             "' is unknown: expected pso, pso-ring, de, fpfh or fpfh-prerejective");
+  if (!fpfh) {  // reject a bad --method before loading anything, naming every method
+    try {
+      optim::ParseMethod(a.method);
+    } catch (const Error&) {
+      Fail(ExitCode::kUsage,
+           "--method '" + a.method +
+               "' is unknown: expected pso, pso-ring, de, fpfh or fpfh-prerejective");
+    }
+  }
   ParseBackend(a.backend);
   ParseStrategy(a.strategy);
 #ifndef EVOREC_HAVE_BASELINE
