@@ -7,17 +7,14 @@
 #include <time.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <map>
-#include <mutex>
-#include <thread>
 
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/log.h"
+#include "core/parallel.h"
 #include "detect/grid_index.h"
 #include "detect/icp.h"
 #include "detect/preprocess.h"
@@ -37,37 +34,6 @@ double CpuMs() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
-}
-
-/// fn(i) for i in [0, n) on up to `threads` threads (0 = all cores), like the recognizer's
-/// ForEachReference: each i runs on one thread and writes only its own result, so the results
-/// do not depend on the thread count. The first exception is rethrown after all threads end.
-template <typename Fn>
-void ForEachIndex(size_t n, int threads, const Fn& fn) {
-  const size_t t = std::min(n, size_t(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))));
-  if (t <= 1) {
-    for (size_t i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (size_t i; (i = next++) < n;) {
-      try {
-        fn(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = n;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t k = 1; k < t; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
 }
 
 // A model prepared for the search: clouds centred on the model's centroid (double precision).
@@ -549,7 +515,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       }
     }
     // Stage 1: coarse ICP, the sparse screen, verification, and the turns to try.
-    ForEachIndex(items.size(), threads, [&](size_t i) {
+    ParallelFor(items.size(), threads, [&](size_t i) {
       Item& it = items[i];
       // Best swarms first, so a budget cut still refines the most promising (about one per
       // cluster) hypotheses.
@@ -620,7 +586,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     }
     if (!queries.empty()) backend.EvaluateReferenceCentric(queries, rco, fit, inl);
     // Stage 3: the best turns refined and judged by the verification score, then the thresholds.
-    ForEachIndex(items.size(), threads, [&](size_t i) {
+    ParallelFor(items.size(), threads, [&](size_t i) {
       Item& it = items[i];
       if (it.screened) return;
       const Slot& slot = slots[size_t(it.slot)];

@@ -1,15 +1,14 @@
 #include "recognize/recognizer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <thread>
 
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/metrics.h"
+#include "core/parallel.h"
 #include "optim/encoding.h"
 #include "recognize/icp.h"
 #ifdef EVOREC_HAVE_RESIDENT
@@ -130,30 +129,6 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
 #endif
 }
 
-namespace {
-
-/// fn(r) for r in [0, n) on up to `threads` threads (0 = all cores); each r runs on one thread,
-/// so results do not depend on the thread count.
-template <typename Fn>
-void ForEachReference(int n, int threads, const Fn& fn) {
-  const int t =
-      std::min(n, threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())));
-  if (t <= 1) {
-    for (int r = 0; r < n; ++r) fn(r);
-    return;
-  }
-  std::atomic<int> next{0};
-  auto work = [&] {
-    for (int r; (r = next++) < n;) fn(r);
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < t; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
-}
-
-}  // namespace
-
 RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress& progress) {
   RecognizeResult result;
   auto t0 = std::chrono::steady_clock::now();
@@ -261,7 +236,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     backend_.EvaluateTargetCentricExact(queries, values);
     for (int r = 0; r < n_refs; ++r) cands[r].fitness = values[r];
   } else {
-    ForEachReference(n_refs, options_.threads, [&](int r) {
+    ParallelFor(n_refs, options_.threads, [&](int r) {
       cands[r].fitness =
           TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
     });
@@ -282,7 +257,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     }
     backend_.EvaluateTargetCentricExact(queries, values, &distance, &inliers);
   }
-  ForEachReference(n_refs, options_.threads, [&](int r) {
+  ParallelFor(n_refs, options_.threads, [&](int r) {
     // Undo the centroid frames: p_target = R (p_model - c_R) + t + c_T.
     const Pose& m = centred_pose[r];
     Candidate& c = cands[r];
@@ -332,7 +307,7 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
   // Without the view check the three best distinct results, as before it.
   mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
   const std::vector<Point> screen_target = Subsample(centred.points, 200);
-  ForEachReference(n_refs, options_.threads, [&](int r) {
+  ParallelFor(n_refs, options_.threads, [&](int r) {
     if (Interrupted()) return;
     Reference& ref = references_[r];
     // Built on first use (after the search, where a signal is polled between references).
@@ -382,7 +357,7 @@ int Recognizer::RefineBest(const Cloud& centred, const NearestIndex* seen,
   const int k = std::min(n_refs, std::max(1, options_.refine_candidates));
   // Hypotheses of the k best references: the best pose, then the other multi-start results.
   std::vector<std::vector<Hypothesis>> hyps(k);
-  ForEachReference(k, options_.threads, [&](int i) {
+  ParallelFor(k, options_.threads, [&](int i) {
     const int r = order[i];
     const Reference& ref = references_[r];
     const IcpResult icp = RefineIcp(*ref.index, ref.points, centred.points, centred_pose[r]);
@@ -467,8 +442,8 @@ int Recognizer::ViewCheck(const Cloud& centred, const NearestIndex& seen, double
     return UnexplainedFraction(seen, centred.points, ref.view_points, x.pose,
                                ViewTolerance(ref.diameter, best_f));
   };
-  ForEachReference(int(close.size()), options_.threads,
-                   [&](int i) { close[i].unexplained = unexplained(close[i]); });
+  ParallelFor(int(close.size()), options_.threads,
+              [&](int i) { close[i].unexplained = unexplained(close[i]); });
   // The lowest fitness, and the least unexplained (ties to the lower fitness).
   size_t lowest_f = 0, lowest_u = 0;
   while (!close[lowest_f].refined) ++lowest_f;  // the winner so far: a refined pose
