@@ -138,15 +138,6 @@ bool Conflicts(const Hypothesis& h, const std::vector<Hypothesis>& accepted, dou
   return false;
 }
 
-void ToQuery(const optim::Vec& x, int reference, fitness::PoseQuery& q) {
-  const Pose p = optim::DecodeRigid(x);
-  q.reference = reference;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(p.R(r, c));
-    q.t[r] = float(x[3 + r]);
-  }
-}
-
 bool SamePose(const Pose& a, const Pose& b, double radius) {
   if (!((a.t - b.t).norm() < 0.1 * radius)) return false;  // the cheap test first
   const double angle = Eigen::AngleAxisd(a.R.transpose() * b.R).angle();
@@ -404,7 +395,8 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     const optim::SwarmBatchFitness batch = [&](const std::vector<optim::Vec>& x,
                                                const std::vector<int>& swarm, std::vector<double>& f) {
       queries.resize(x.size());
-      for (size_t k = 0; k < x.size(); ++k) ToQuery(x[k], slots[box_slot[swarm[k]]].reference, queries[k]);
+      for (size_t k = 0; k < x.size(); ++k)
+        queries[k] = fitness::QueryFor(slots[box_slot[swarm[k]]].reference, optim::DecodeRigid(x[k]));
       backend.EvaluateReferenceCentric(queries, rco, fit, inl);
       f.resize(x.size());
       // Mean truncated distance of the visible points, minus the share of the model that lies
@@ -574,15 +566,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
       if (!it.spin) continue;
       it.first_query = queries.size();
       const int reference = slots[size_t(it.slot)].reference;
-      for (const Pose& t : it.turns) {
-        fitness::PoseQuery q;
-        q.reference = reference;
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(t.R(r, c));
-          q.t[r] = float(t.t[r]);
-        }
-        queries.push_back(q);
-      }
+      for (const Pose& t : it.turns) queries.push_back(fitness::QueryFor(reference, t));
     }
     if (!queries.empty()) backend.EvaluateReferenceCentric(queries, rco, fit, inl);
     // Stage 3: the best turns refined and judged by the verification score, then the thresholds.

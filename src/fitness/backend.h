@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/cloud.h"
+#include "core/pose.h"
 
 namespace evorec::fitness {
 
@@ -20,6 +21,17 @@ struct PoseQuery {
   float R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   float t[3] = {0, 0, 0};
 };
+
+/// The query posing `reference` by `pose` (row-major R, rounded to float).
+inline PoseQuery QueryFor(int reference, const Pose& pose) {
+  PoseQuery q;
+  q.reference = reference;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(pose.R(r, c));
+    q.t[r] = float(pose.t[r]);
+  }
+  return q;
+}
 
 /// Options of the reference-centric (scene) fitness.
 struct ReferenceCentricOptions {

@@ -26,16 +26,6 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-fitness::PoseQuery ToQuery(int reference, const Pose& pose) {
-  fitness::PoseQuery q;
-  q.reference = reference;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) q.R[3 * r + c] = float(pose.R(r, c));
-    q.t[r] = float(pose.t[r]);
-  }
-  return q;
-}
-
 // Drops points farther than `range` from the per-axis median, which one wild point cannot move
 // (the mean, used for centring, can: a point at 1e30 would drag it there).
 size_t DropFarPoints(Cloud& cloud, double range) {
@@ -172,7 +162,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   auto batch = [&](const std::vector<optim::Vec>& x, std::vector<double>& f) {
     queries.resize(x.size());
     for (size_t i = 0; i < x.size(); ++i)
-      queries[i] = ToQuery(int(i / size_t(pop)) / swarms, optim::DecodeRigid(x[i]));
+      queries[i] = fitness::QueryFor(int(i / size_t(pop)) / swarms, optim::DecodeRigid(x[i]));
     backend_.EvaluateTargetCentric(queries, values);
     f.assign(values.begin(), values.end());
   };
@@ -232,7 +222,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   if (rank_on_device) {
     if (!engine_) backend_.SetTarget(centred);
     queries.resize(n_refs);
-    for (int r = 0; r < n_refs; ++r) queries[r] = ToQuery(r, centred_pose[r]);
+    for (int r = 0; r < n_refs; ++r) queries[r] = fitness::QueryFor(r, centred_pose[r]);
     backend_.EvaluateTargetCentricExact(queries, values);
     for (int r = 0; r < n_refs; ++r) cands[r].fitness = values[r];
   } else {
@@ -252,7 +242,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     std::vector<float> distance(n_refs);
     queries.resize(n_refs);
     for (int r = 0; r < n_refs; ++r) {
-      queries[r] = ToQuery(r, centred_pose[r]);
+      queries[r] = fitness::QueryFor(r, centred_pose[r]);
       distance[r] = float(kInlierDiameterFraction * references_[r].diameter);
     }
     backend_.EvaluateTargetCentricExact(queries, values, &distance, &inliers);
