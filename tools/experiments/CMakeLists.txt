@@ -1,5 +1,9 @@
 # evorec-experiments (the paper's experiments as CSV) and its --quick run as a test that also
 # renders the report through report.py.
+# It needs the recognizer and the scene generator (as evorec-bench's tables check for theirs).
+if(NOT (TARGET evorec_recognize AND TARGET evorec_scene))
+  return()
+endif()
 add_executable(evorec-experiments main.cpp runner.cpp timing.cpp)
 target_link_libraries(evorec-experiments PRIVATE evorec_recognize evorec_scene evorec_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
