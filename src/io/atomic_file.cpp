@@ -28,11 +28,6 @@ std::string DirName(const std::string& path) {
   return path.substr(0, slash);
 }
 
-std::string BaseName(const std::string& path) {
-  const size_t slash = path.rfind('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
 // Reads everything from fd; `expected` is a size hint (0 when unknown, e.g. a pipe).
 bool ReadAll(int fd, size_t expected, std::string* out) {
   out->clear();
@@ -76,6 +71,28 @@ std::string ResolveTarget(const std::string& path) {
   return path;
 }
 
+// Devices, FIFOs, sockets and /dev/stdout (a link to a pipe or a terminal) are written through,
+// never renamed over: a rename would replace the node itself (e.g. the machine's /dev/null).
+// O_NONBLOCK so a FIFO nobody reads is refused instead of hanging the run.
+void WriteThrough(const std::string& path, const std::string& content) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
+    const int err = errno;
+    Fail(ExitCode::kCantCreate,
+         path + ": cannot open for writing: " + ErrnoText(err) +
+             (err == ENXIO ? "; hint: a FIFO needs a reader before the run starts" : ""));
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  const bool fault = FaultHit("file_write");
+  const bool ok = !fault && WriteAll(fd, content.data(), content.size());
+  const int err = errno;
+  if (::close(fd) != 0 && ok) Fail(ExitCode::kIoErr, path + ": write failed: " + ErrnoText(errno));
+  if (!ok)
+    Fail(ExitCode::kIoErr, path + ": write failed: " +
+                               (fault ? std::string("injected fault file_write") : ErrnoText(err)));
+}
+
 }  // namespace
 
 std::string ReadFile(const std::string& path) {
@@ -91,12 +108,11 @@ std::string ReadFile(const std::string& path) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) {
     const int err = errno;
-    Fail(ExitCode::kNoInput, path + ": cannot open: " + ErrnoText(err) +
-                                 (err == ENOENT ? "; hint: check the path and the working folder"
-                                                : ""));
+    Fail(ExitCode::kNoInput,
+         path + ": cannot open: " + ErrnoText(err) +
+             (err == ENOENT ? "; hint: check the path and the working folder" : ""));
   }
-  if (S_ISDIR(st.st_mode))
-    Fail(ExitCode::kNoInput, path + ": is a directory, expected a file");
+  if (S_ISDIR(st.st_mode)) Fail(ExitCode::kNoInput, path + ": is a directory, expected a file");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     const int err = errno;
@@ -132,21 +148,30 @@ void WriteFileAtomic(const std::string& path, const std::string& content, bool o
     if (input == path || SameFile(input, path))
       Fail(ExitCode::kCantCreate, path + ": output is the same file as input " + input +
                                       "; hint: choose another output name");
-  const std::string target = ResolveTarget(path);
   struct stat st;
-  const bool exists = ::stat(target.c_str(), &st) == 0;
+  bool exists = ::stat(path.c_str(), &st) == 0;
+  if (exists && !S_ISDIR(st.st_mode) && !S_ISREG(st.st_mode)) return WriteThrough(path, content);
+  struct stat link;
+  if (!exists && ::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode))
+    Fail(ExitCode::kCantCreate, path +
+                                    ": is a symbolic link to a missing file; hint: remove the "
+                                    "link or give its target's path");
+  const std::string target = ResolveTarget(path);
+  exists = ::stat(target.c_str(), &st) == 0;
   if (exists && S_ISDIR(st.st_mode))
     Fail(ExitCode::kCantCreate, path + ": is a directory, expected a file name");
   if (exists && !overwrite)
     Fail(ExitCode::kCantCreate, path + ": exists; hint: pass --force or choose another name");
 
   const std::string folder = DirName(target);
-  std::string temp = folder + "/." + BaseName(target) + ".tmp.XXXXXX";
+  // A short temporary name, so an output name near NAME_MAX (255 bytes) still fits.
+  std::string temp = folder + "/.evorec.XXXXXX";
   const int fd = ::mkstemp(temp.data());
   if (fd < 0) {
     const int err = errno;
     Fail(ExitCode::kCantCreate, path + ": cannot create a file in folder " + folder + ": " +
-                                    ErrnoText(err) + "; hint: check that it exists and is writable");
+                                    ErrnoText(err) +
+                                    "; hint: check that it exists and is writable");
   }
   // Should the interrupt watchdog force an exit midway, it removes this file first.
   struct Registered {
