@@ -1,0 +1,40 @@
+// A dense grid of approximate closest reference points: one lookup per query instead of a hash
+// grid search, for the many short ICP runs of the multi-start refinement. Exact answers still
+// come from a NeighbourSearch (the final ICP and every reported fitness).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/cloud.h"
+
+namespace evorec::geometry {
+
+class ClosestPointGrid {
+ public:
+  ClosestPointGrid() = default;
+  /// Cells of `cell` metres over the points' bounding box grown by `pad` on every side; every
+  /// cell holds the reference point nearest to its centre (propagated from the occupied cells,
+  /// near-exact). A query outside the box uses the nearest cell of the box.
+  ClosestPointGrid(const std::vector<Point>& points, double cell, double pad);
+  /// Index of (approximately) the point nearest to `q`; -1 for an empty set.
+  int Nearest(const Eigen::Vector3d& q) const {
+    if (index_.empty()) return -1;
+    const Eigen::Vector3d g = (q - origin_) * inv_cell_;
+    const int x = Clamp(g.x(), dims_[0]), y = Clamp(g.y(), dims_[1]), z = Clamp(g.z(), dims_[2]);
+    return index_[(size_t(z) * size_t(dims_[1]) + size_t(y)) * size_t(dims_[0]) + size_t(x)];
+  }
+  bool empty() const { return index_.empty(); }
+  size_t cells() const { return index_.size(); }
+
+ private:
+  static int Clamp(double v, int n) {
+    if (!(v > 0)) return 0;
+    return v >= double(n - 1) ? n - 1 : int(v);
+  }
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double inv_cell_ = 1.0;
+  int dims_[3] = {0, 0, 0};
+  std::vector<int32_t> index_;
+};
+
+}  // namespace evorec::geometry

@@ -1,0 +1,204 @@
+// GridSearch: points sorted into cubic cells; a query grows Chebyshev rings of cells around its
+// own cell (clipped to the occupied box) until the ring's inner distance passes the answer.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "geometry/neighbours.h"
+
+namespace evorec::geometry {
+namespace {
+
+constexpr int64_t kAxisCells = int64_t(1) << 20;  // 21 bits per axis in a key
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+uint64_t Key(int64_t x, int64_t y, int64_t z) {
+  return uint64_t(x) | uint64_t(y) << 21 | uint64_t(z) << 42;
+}
+
+// Value at quantile q (0..1) of one coordinate, rounded outwards (small clouds: min and max).
+double Quantile(const std::vector<Eigen::Vector3d>& pts, int axis, double q) {
+  std::vector<double> v(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) v[i] = pts[i][axis];
+  const double pos = q * double(v.size() - 1);
+  const size_t k = std::min(v.size() - 1, size_t(q < 0.5 ? std::floor(pos) : std::ceil(pos)));
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  return v[k];
+}
+
+// A cell holding about `per_cell` points of a surface: the volume guess from the robust extent
+// (2nd..98th percentile), corrected from the occupancy (points per cell grow like h^2).
+double DensityCell(const std::vector<Eigen::Vector3d>& pts, double per_cell) {
+  Eigen::Vector3d lo, hi;
+  for (int a = 0; a < 3; ++a) lo[a] = Quantile(pts, a, 0.02), hi[a] = Quantile(pts, a, 0.98);
+  Eigen::Vector3d ext = (hi - lo).cwiseMax(1e-12);
+  ext = ext.cwiseMax(ext.maxCoeff() * 1e-3);  // flat or linear clouds
+  double cell = std::cbrt(ext.prod() / double(pts.size()) * per_cell);
+  std::vector<uint64_t> keys(pts.size());
+  for (int iter = 0; iter < 3; ++iter) {
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3d g = ((pts[i] - lo) / cell).array().floor();
+      const Eigen::Vector3d c = g.cwiseMax(0.0).cwiseMin(double(kAxisCells - 1));
+      keys[i] = Key(int64_t(c.x()), int64_t(c.y()), int64_t(c.z()));
+    }
+    std::sort(keys.begin(), keys.end());
+    const double occupied = double(std::unique(keys.begin(), keys.end()) - keys.begin());
+    const double avg = double(pts.size()) / occupied;
+    if (std::abs(avg - per_cell) < 0.3 * per_cell) break;
+    cell *= std::clamp(std::sqrt(per_cell / avg), 0.25, 4.0);
+  }
+  return cell;
+}
+
+}  // namespace
+
+GridSearch::GridSearch(const std::vector<Point>& points, double cell, double per_cell) {
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<int> ids;
+  for (size_t i = 0; i < points.size(); ++i)
+    if (points[i].allFinite()) pts.push_back(points[i].cast<double>()), ids.push_back(int(i));
+  if (pts.empty()) return;
+  Eigen::Vector3d lo = pts[0], hi = pts[0];
+  for (const Eigen::Vector3d& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  origin_ = lo;
+  cell_ = cell > 0 && std::isfinite(cell) ? cell : DensityCell(pts, per_cell);
+  // Keys must not overflow, and the occupied box stays within a few cells per point (a far
+  // outlier coarsens the grid rather than making queries walk empty space).
+  const double extent = (hi - lo).maxCoeff();
+  const double max_cells = std::max(4096.0, 64.0 * double(pts.size()));
+  cell_ = std::max({cell_, extent / double(kAxisCells - 2), 1e-300});
+  for (;;) {
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell_) + 1.0;
+    if (cells <= max_cells) break;
+    cell_ *= 1.26;
+  }
+  std::vector<std::pair<uint64_t, uint32_t>> by_key(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    int64_t c[3];
+    CellOf(pts[i], c);
+    for (int a = 0; a < 3; ++a) lo_[a] = i ? std::min(lo_[a], c[a]) : c[a];
+    for (int a = 0; a < 3; ++a) hi_[a] = i ? std::max(hi_[a], c[a]) : c[a];
+    by_key[i] = {Key(c[0], c[1], c[2]), uint32_t(i)};
+  }
+  std::sort(by_key.begin(), by_key.end());  // by cell, then by index
+  xyz_.resize(pts.size());
+  ids_.resize(pts.size());
+  for (size_t s = 0; s < by_key.size(); ++s) {
+    xyz_[s] = pts[by_key[s].second];
+    ids_[s] = ids[by_key[s].second];
+    if (s == 0 || by_key[s].first != by_key[s - 1].first)
+      cells_[by_key[s].first] = {uint32_t(s), uint32_t(s)};
+    cells_[by_key[s].first].second = uint32_t(s + 1);
+  }
+}
+
+void GridSearch::CellOf(const Eigen::Vector3d& q, int64_t c[3]) const {
+  for (int a = 0; a < 3; ++a) {
+    // Far outside the box: clamped far enough that rings still start beyond the box.
+    const double g = std::floor((q[a] - origin_[a]) / cell_);
+    c[a] = g < -4.0 * kAxisCells  ? -4 * kAxisCells
+           : g > 4.0 * kAxisCells ? 4 * kAxisCells
+                                  : int64_t(g);
+  }
+}
+
+template <typename Fn>
+void GridSearch::VisitCell(int64_t x, int64_t y, int64_t z, Fn&& fn) const {
+  const auto it = cells_.find(Key(x, y, z));
+  if (it == cells_.end()) return;
+  for (uint32_t s = it->second.first; s < it->second.second; ++s) fn(s);
+}
+
+template <typename Fn>
+void GridSearch::VisitRing(const int64_t c[3], int64_t r, Fn&& fn) const {
+  const int64_t x0 = std::max(lo_[0], c[0] - r), x1 = std::min(hi_[0], c[0] + r);
+  const int64_t y0 = std::max(lo_[1], c[1] - r), y1 = std::min(hi_[1], c[1] + r);
+  const int64_t z0 = std::max(lo_[2], c[2] - r), z1 = std::min(hi_[2], c[2] + r);
+  for (int64_t x = x0; x <= x1; ++x)
+    for (int64_t y = y0; y <= y1; ++y) {
+      if (std::abs(x - c[0]) == r || std::abs(y - c[1]) == r) {
+        for (int64_t z = z0; z <= z1; ++z) VisitCell(x, y, z, fn);
+      } else {  // inside the ring's x-y square only its two z faces
+        if (c[2] - r >= z0 && c[2] - r <= z1) VisitCell(x, y, c[2] - r, fn);
+        if (r > 0 && c[2] + r >= z0 && c[2] + r <= z1) VisitCell(x, y, c[2] + r, fn);
+      }
+    }
+}
+
+template <typename Fn, typename Done>
+void GridSearch::GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done) const {
+  if (xyz_.empty()) return;
+  int64_t c[3], first = 0, last = 0;
+  CellOf(q, c);
+  for (int a = 0; a < 3; ++a) {
+    first = std::max({first, lo_[a] - c[a], c[a] - hi_[a]});
+    last = std::max({last, hi_[a] - c[a], c[a] - lo_[a]});
+  }
+  for (int64_t r = first; r <= last; ++r) {
+    VisitRing(c, r, fn);
+    // q lies in its own cell: every point beyond ring r is at least r cells away (less a
+    // rounding slack for points on a cell's border).
+    if (done(double(r) * cell_ * (1.0 - 1e-9))) return;
+  }
+}
+
+int GridSearch::Nearest(const Eigen::Vector3d& q, double* dist2, double max_dist) const {
+  double best = max_dist < 1e150 ? max_dist * max_dist : kInf;
+  int arg = -1;
+  if (q.allFinite() && !(max_dist < 0))
+    GrowRings(
+        q,
+        [&](uint32_t s) {
+          const double d = SquaredDistance(q, xyz_[s]);
+          if (d < best || (d == best && arg < 0)) best = d, arg = int(s);
+        },
+        [&](double reach) { return reach > max_dist || (arg >= 0 && best <= reach * reach); });
+  if (dist2) *dist2 = arg >= 0 ? best : kInf;
+  return arg >= 0 ? ids_[size_t(arg)] : -1;
+}
+
+void GridSearch::KNearest(const Eigen::Vector3d& q, size_t k, std::vector<Neighbour>& out,
+                          double max_dist) const {
+  out.clear();
+  if (k == 0 || !q.allFinite() || max_dist < 0) return;
+  const double bound = max_dist < 1e150 ? max_dist * max_dist : kInf;
+  GrowRings(
+      q,
+      [&](uint32_t s) {
+        const Neighbour n{ids_[s], SquaredDistance(q, xyz_[s])};
+        if (n.dist2 > bound || (out.size() >= k && !(n < out.back()))) return;
+        out.insert(std::upper_bound(out.begin(), out.end(), n), n);
+        if (out.size() > k) out.pop_back();
+      },
+      [&](double reach) {
+        return reach > max_dist || (out.size() >= k && out.back().dist2 < reach * reach);
+      });
+}
+
+void GridSearch::Radius(const Eigen::Vector3d& q, double radius,
+                        std::vector<Neighbour>& out) const {
+  out.clear();
+  if (xyz_.empty() || !q.allFinite() || !(radius >= 0)) return;
+  if (radius > 1e150) {  // everything (the cell box of q +- radius would overflow)
+    for (size_t s = 0; s < xyz_.size(); ++s) out.push_back({ids_[s], SquaredDistance(q, xyz_[s])});
+    std::sort(out.begin(), out.end());
+    return;
+  }
+  const double r2 = radius * radius;
+  int64_t lo[3], hi[3];
+  CellOf(q - Eigen::Vector3d::Constant(radius), lo);
+  CellOf(q + Eigen::Vector3d::Constant(radius), hi);
+  for (int a = 0; a < 3; ++a) lo[a] = std::max(lo[a], lo_[a]), hi[a] = std::min(hi[a], hi_[a]);
+  for (int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (int64_t z = lo[2]; z <= hi[2]; ++z)
+        VisitCell(x, y, z, [&](uint32_t s) {
+          const double d = SquaredDistance(q, xyz_[s]);
+          if (d <= r2) out.push_back({ids_[s], d});
+        });
+  std::sort(out.begin(), out.end());
+}
+
+}  // namespace evorec::geometry
