@@ -84,34 +84,34 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   // --method fpfh: FPFH + geometric consistency grouping make the hypotheses instead of the
   // swarms; ICP, verification and selection are the same.
   const bool fpfh = a.method == "fpfh";
-  opt.search.method = fpfh ? optim::Method::kPsoGlobal : optim::ParseMethod(a.method);
+  opt.propose.search.method = fpfh ? optim::Method::kPsoGlobal : optim::ParseMethod(a.method);
   if (fpfh) {
 #ifdef EVOREC_HAVE_FPFH_DETECT
-    opt.generator = baseline::MakeFpfhGcGenerator();
-    opt.generator_name = "fpfh-gc";
+    opt.propose.generator = baseline::MakeFpfhGcGenerator();
+    opt.propose.generator_name = "fpfh-gc";
 #else
     Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
 #endif
   }
-  opt.search = optim::Params::Defaults(opt.search.method);
-  const optim::Params base = detect::DetectOptions::DefaultSearch();
-  opt.search.population = base.population;
-  opt.search.generations = base.generations;
-  opt.search.stagnation_generations = base.stagnation_generations;
-  if (app.count("--particles")) opt.search.population = a.particles;
-  if (app.count("--generations")) opt.search.generations = a.generations;
-  if (app.count("--swarms")) opt.swarms_per_seed = a.swarms;
-  if (app.count("--rounds")) opt.max_rounds = a.rounds;
-  if (app.count("--min-score")) opt.min_score = a.min_score;
+  opt.propose.search = optim::Params::Defaults(opt.propose.search.method);
+  const optim::Params base = detect::ProposeOptions::DefaultSearch();
+  opt.propose.search.population = base.population;
+  opt.propose.search.generations = base.generations;
+  opt.propose.search.stagnation_generations = base.stagnation_generations;
+  if (app.count("--particles")) opt.propose.search.population = a.particles;
+  if (app.count("--generations")) opt.propose.search.generations = a.generations;
+  if (app.count("--swarms")) opt.propose.swarms_per_seed = a.swarms;
+  if (app.count("--rounds")) opt.select.max_rounds = a.rounds;
+  if (app.count("--min-score")) opt.verify.min_score = a.min_score;
   if (app.count("--voxel")) {
     if (!(a.voxel > 0) || !std::isfinite(a.voxel))
       Fail(ExitCode::kUsage, "--voxel " + std::to_string(a.voxel) + " is invalid: expected metres > 0");
-    opt.voxel = a.voxel;
+    opt.scene.voxel = a.voxel;
   }
   if (app.count("--max-range")) {
     if (!(a.max_range > 0) || !std::isfinite(a.max_range))
       Fail(ExitCode::kUsage, "--max-range " + std::to_string(a.max_range) + " is invalid: expected metres > 0");
-    opt.max_range = a.max_range;
+    opt.scene.max_range = a.max_range;
   }
   if (app.count("--tau")) {
     if (!(a.tau > 0) || !std::isfinite(a.tau))
@@ -122,10 +122,10 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   RequireRange("--time-budget-ms", a.time_budget_ms, 0.0, 1e10);
   if (a.max_instances < 0)
     Fail(ExitCode::kUsage, "--max-instances " + std::to_string(a.max_instances) + " is invalid: expected >= 0 (0 = no limit)");
-  opt.max_instances = a.max_instances;
+  opt.select.max_instances = a.max_instances;
   opt.time_budget_ms = a.time_budget_ms;
-  opt.remove_plane = a.remove_plane;
-  opt.sor = a.sor;
+  opt.scene.remove_plane = a.remove_plane;
+  opt.scene.sor = a.sor;
   opt.seed = a.seed;
   if (!a.crop.empty()) {
     const auto v = Numbers("--crop", a.crop, 6);
@@ -134,11 +134,11 @@ int Run(const DetectArgs& a, const CLI::App& app) {
     b.max = {v[3], v[4], v[5]};
     if ((b.min.array() > b.max.array()).any())
       Fail(ExitCode::kUsage, "--crop '" + a.crop + "': expected xmin ymin zmin xmax ymax zmax with min <= max");
-    opt.crop = b;
+    opt.scene.crop = b;
   }
   if (!a.viewpoint.empty()) {
     const auto v = Numbers("--viewpoint", a.viewpoint, 3);
-    opt.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
+    opt.scene.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
   }
   detect::ValidateOptions(opt);
   fitness::BackendOptions bopt;
@@ -175,12 +175,12 @@ int Run(const DetectArgs& a, const CLI::App& app) {
 
   nlohmann::json out = ResultSkeleton("detect", StatusName(r.status), a.seed);
   out["backend"] = {{"name", backend->name()}, {"device", backend->device()}, {"strategy", a.strategy}};
-  out["method"] = fpfh ? opt.generator_name : optim::MethodName(opt.search.method);
+  out["method"] = fpfh ? opt.propose.generator_name : optim::MethodName(opt.propose.search.method);
   out["timing_ms"] = {{"load", load_ms},          {"prepare", r.timing.prepare},
                       {"search", r.timing.search}, {"refine", r.timing.refine},
                       {"total", MsSince(t_start)}};
   out["input"] = {{"points", scene.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
-  out["search"] = {{"particles", opt.search.population}, {"generations", opt.search.generations},
+  out["search"] = {{"particles", opt.propose.search.population}, {"generations", opt.propose.search.generations},
                    {"swarms", r.swarms}, {"rounds", r.rounds}, {"evaluations", r.evaluations},
                    {"tau", r.tau}, {"sensor_known", r.sensor_known}, {"scene_points", r.scene.size()}};
   auto detection_json = [](const detect::Detection& d) {

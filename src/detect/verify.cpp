@@ -1,9 +1,12 @@
-// The expected set is "visible minus occluded": points hidden behind other observed surface
-// say nothing either way, so mutual occlusion does not lower a correct hypothesis' score.
+// Stage "verify": the evidence for a posed model and the acceptance thresholds. The expected
+// set is "visible minus occluded": points hidden behind other observed surface say nothing
+// either way, so mutual occlusion does not lower a correct hypothesis' score.
 #include "detect/verify.h"
 
 #include <algorithm>
 #include <cmath>
+
+#include "detect/stages.h"
 
 namespace evorec::detect {
 namespace {
@@ -118,3 +121,16 @@ size_t Overlap(const std::vector<int>& a, const std::vector<int>& b) {
 }
 
 }  // namespace evorec::detect
+
+namespace evorec::detect::stages {
+
+void Judge(Hypothesis& h, const VerifyOptions& o) {
+  const Evidence& e = h.evidence;
+  const size_t expected = e.visible - e.occluded;
+  h.passes = e.score >= o.min_score && e.inlier_fraction >= o.min_inlier_fraction &&
+             e.clutter_fraction <= o.max_clutter_fraction && e.inliers >= o.min_inliers &&
+             double(expected) >= o.min_expected_fraction * double(e.visible);
+  if (!h.passes) h.why = "thresholds";
+}
+
+}  // namespace evorec::detect::stages

@@ -21,10 +21,10 @@ TEST(FpfhDetect, FindsInstancesInASmallClutterScene) {
   const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
   const auto& db = detect::testing::BuiltinDatabase();
   detect::DetectOptions o;
-  o.remove_plane = true;
+  o.scene.remove_plane = true;
   int calls = 0;
   const detect::HypothesisGenerator fpfh = MakeFpfhGcGenerator();
-  o.generator = [&](const detect::GeneratorInput& in) {
+  o.propose.generator = [&](const detect::GeneratorInput& in) {
     ++calls;
     const auto h = fpfh(in);
     if (in.round == 0) {

@@ -123,32 +123,32 @@ int main(int argc, char** argv) {
       const std::string& method = methods[mi];
       auto backend = fitness::CreateBackend(bo);
       detect::DetectOptions o;
-      o.remove_plane = true;
+      o.scene.remove_plane = true;
       o.seed = 1;
       o.keep_rejected = diag;
-      if (std::getenv("POP")) o.search.population = std::atoi(std::getenv("POP"));
-      if (std::getenv("GEN")) o.search.generations = std::atoi(std::getenv("GEN"));
-      if (std::getenv("SWARMS")) o.swarms_per_seed = std::atoi(std::getenv("SWARMS"));
-      if (std::getenv("SEARCHPTS")) o.search_points = size_t(std::atoi(std::getenv("SEARCHPTS")));
-      o.clutter_weight = Env("CLUTTERW", o.clutter_weight);
-      o.min_score = Env("MINSCORE", o.min_score);
-      o.max_clutter_fraction = Env("MAXCLUTTER", o.max_clutter_fraction);
-      o.min_inlier_fraction = Env("MININL", o.min_inlier_fraction);
-      o.search_tau_factor = Env("STAU", o.search_tau_factor);
-      o.max_overlap = Env("OVERLAP", o.max_overlap);
-      if (std::getenv("ROUNDS")) o.max_rounds = std::atoi(std::getenv("ROUNDS"));
-      if (std::getenv("SPINK")) o.spin_candidates = std::atoi(std::getenv("SPINK"));
-      if (std::getenv("SPIN")) o.spin_steps = std::atoi(std::getenv("SPIN"));
-      if (std::getenv("AXES")) o.axis_proposals = std::atoi(std::getenv("AXES")) != 0;
-      if (std::getenv("SLIDE")) o.slide_steps = std::atoi(std::getenv("SLIDE"));
-      o.spin_margin = Env("SPINM", o.spin_margin);
-      if (std::getenv("POLISH")) o.polish = std::atoi(std::getenv("POLISH")) != 0;
-      if (std::getenv("STAG")) o.search.stagnation_generations = std::atoi(std::getenv("STAG"));
-      if (std::getenv("METHOD")) o.search.method = optim::ParseMethod(std::getenv("METHOD"));
+      if (std::getenv("POP")) o.propose.search.population = std::atoi(std::getenv("POP"));
+      if (std::getenv("GEN")) o.propose.search.generations = std::atoi(std::getenv("GEN"));
+      if (std::getenv("SWARMS")) o.propose.swarms_per_seed = std::atoi(std::getenv("SWARMS"));
+      if (std::getenv("SEARCHPTS")) o.models.search_points = size_t(std::atoi(std::getenv("SEARCHPTS")));
+      o.verify.clutter_weight = Env("CLUTTERW", o.verify.clutter_weight);
+      o.verify.min_score = Env("MINSCORE", o.verify.min_score);
+      o.verify.max_clutter_fraction = Env("MAXCLUTTER", o.verify.max_clutter_fraction);
+      o.verify.min_inlier_fraction = Env("MININL", o.verify.min_inlier_fraction);
+      o.propose.search_tau_factor = Env("STAU", o.propose.search_tau_factor);
+      o.select.max_overlap = Env("OVERLAP", o.select.max_overlap);
+      if (std::getenv("ROUNDS")) o.select.max_rounds = std::atoi(std::getenv("ROUNDS"));
+      if (std::getenv("SPINK")) o.refine.spin_candidates = std::atoi(std::getenv("SPINK"));
+      if (std::getenv("SPIN")) o.refine.spin_steps = std::atoi(std::getenv("SPIN"));
+      if (std::getenv("AXES")) o.propose.axis_proposals = std::atoi(std::getenv("AXES")) != 0;
+      if (std::getenv("SLIDE")) o.refine.slide_steps = std::atoi(std::getenv("SLIDE"));
+      o.refine.spin_margin = Env("SPINM", o.refine.spin_margin);
+      if (std::getenv("POLISH")) o.refine.polish = std::atoi(std::getenv("POLISH")) != 0;
+      if (std::getenv("STAG")) o.propose.search.stagnation_generations = std::atoi(std::getenv("STAG"));
+      if (std::getenv("METHOD")) o.propose.search.method = optim::ParseMethod(std::getenv("METHOD"));
       if (std::getenv("THREADS")) o.threads = std::atoi(std::getenv("THREADS"));
       if (method == "oracle") {
         // The truth poses as the only hypotheses: what verification makes of the right answer.
-        o.generator = [&truth, &db](const detect::GeneratorInput& in) {
+        o.propose.generator = [&truth, &db](const detect::GeneratorInput& in) {
           std::vector<detect::PoseHypothesis> out;
           if (in.round > 0) return out;
           for (const auto& to : truth) {
@@ -165,8 +165,8 @@ int main(int argc, char** argv) {
       }
       if (method == "fpfh") {
 #ifdef EVOREC_HAVE_FPFH_DETECT
-        o.generator = baseline::MakeFpfhGcGenerator();
-        o.generator_name = "fpfh-gc";
+        o.propose.generator = baseline::MakeFpfhGcGenerator();
+        o.propose.generator_name = "fpfh-gc";
 #else
         std::fprintf(stderr, "fpfh: this build has no PCL baseline\n");
         return 1;

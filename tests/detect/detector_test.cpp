@@ -28,7 +28,7 @@ scene::Scene Clutter(uint64_t seed, size_t objects, const std::vector<std::strin
 
 DetectOptions Options() {
   DetectOptions o;
-  o.remove_plane = true;
+  o.scene.remove_plane = true;
   return o;
 }
 
@@ -99,7 +99,7 @@ TEST(Detector, BadOptionsAreUsageErrors) {
   Cloud c;
   c.points.emplace_back(0.0f, 0.0f, 0.0f);
   DetectOptions o;
-  o.min_score = 2;
+  o.verify.min_score = 2;
   try {
     Detect(testing::BuiltinDatabase(), c, o, *backend);
     FAIL() << "expected an error";
@@ -108,7 +108,7 @@ TEST(Detector, BadOptionsAreUsageErrors) {
     EXPECT_NE(std::string(e.what()).find("--min-score"), std::string::npos);
   }
   o = DetectOptions();
-  o.voxel = std::nan("");
+  o.scene.voxel = std::nan("");
   EXPECT_THROW(Detect(testing::BuiltinDatabase(), c, o, *backend), Error);
 }
 
@@ -128,7 +128,7 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
   DetectOptions o = Options();
   o.keep_rejected = true;
   int calls = 0;
-  o.generator = [&](const GeneratorInput& in) {
+  o.propose.generator = [&](const GeneratorInput& in) {
     ++calls;
     EXPECT_NE(in.rest, nullptr);
     EXPECT_EQ(in.models.size(), db.models.size());
@@ -162,7 +162,7 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
   }
   for (const Detection& d : r.detections) EXPECT_TRUE(d.rejected.empty());
 
-  o.generator = [](const GeneratorInput&) { return std::vector<PoseHypothesis>{}; };
+  o.propose.generator = [](const GeneratorInput&) { return std::vector<PoseHypothesis>{}; };
   auto backend2 = Cpu();
   EXPECT_TRUE(Detect(db, sc.cloud, o, *backend2).detections.empty());
 }
@@ -206,13 +206,13 @@ TEST(Detector, SameDetectionsForAnyThreadCount) {
 
 TEST(Detector, NewOptionsAreValidated) {
   DetectOptions o;
-  o.max_clutter_fraction = -1;
+  o.verify.max_clutter_fraction = -1;
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
-  o.spin_candidates = -1;
+  o.refine.spin_candidates = -1;
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
-  o.slide_steps = 1000;
+  o.refine.slide_steps = 1000;
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
   o.threads = -1;

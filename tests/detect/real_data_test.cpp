@@ -33,9 +33,9 @@ TEST(DetectorRealData, FindsTheMilkCartonInTheKinectScan) {
 
   const Cloud scene = io::ReadCloud(dir + "/milk_cartoon_all_small_clorox.pcd");
   DetectOptions o;
-  o.voxel = 0.005;
-  o.remove_plane = true;
-  o.max_range = 2.5;
+  o.scene.voxel = 0.005;
+  o.scene.remove_plane = true;
+  o.scene.max_range = 2.5;
   fitness::BackendOptions bo;
   bo.kind = fitness::BackendKind::kCpu;
   auto backend = fitness::CreateBackend(bo);

@@ -108,10 +108,10 @@ int RunRow(const std::string& spec) {
   }
   const auto truth = detect::testing::TruthObjects(sc.truth);
   detect::DetectOptions o;
-  o.remove_plane = true;
+  o.scene.remove_plane = true;
   o.seed = 1;
   o.threads = row.threads;
-  if (row.generations >= 0) o.search.generations = row.generations;
+  if (row.generations >= 0) o.propose.search.generations = row.generations;
   // The detector's own peak: the setup (the built-in database is written and loaded whole)
   // peaks higher than a small detect, so the high-water mark is reset here (Linux >= 4.0)
   // after handing freed heap back; the row then reports the peak during the detect calls.

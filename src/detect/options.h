@@ -1,0 +1,137 @@
+// The detector's options, one struct per pipeline stage (prepare scene, prepare models,
+// propose, refine, verify, select); lengths in metres.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cloud.h"
+#include "core/pose.h"
+#include "optim/optimizer.h"
+
+namespace evorec::detect {
+
+/// What an external hypothesis generator sees each round, in the detector's working frame (the
+/// scene centred on its centroid): the scene points no accepted detection explains yet, the
+/// sensor position, and every model centred on its centroid (verification sample, with normals).
+struct GeneratorInput {
+  const std::vector<Point>* rest = nullptr;
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  std::vector<const Cloud*> models;  ///< index = model index in the database: verification sample
+  std::vector<const Cloud*> full;    ///< the same models, every point, centred (with normals)
+  std::vector<double> diameters;
+  double tau = 0.0;      ///< verification truncation (m)
+  double spacing = 0.0;  ///< median scene point spacing (m)
+  Eigen::Vector3d offset =
+      Eigen::Vector3d::Zero();             ///< the working frame's origin in the scene's frame
+  std::vector<Eigen::Vector3d> centroids;  ///< each model's centroid in its file frame
+  int round = 0;
+};
+/// One pose hypothesis: centred model `model` -> working-frame scene.
+struct PoseHypothesis {
+  int model = 0;
+  Pose pose;
+};
+/// Replaces the swarms (the FPFH baseline): hypotheses best first; the detector refines,
+/// verifies and selects them exactly as it does the swarms' best poses.
+using HypothesisGenerator = std::function<std::vector<PoseHypothesis>(const GeneratorInput&)>;
+
+/// Prepare scene: filters, the support plane, the sensor.
+struct SceneOptions {
+  double max_range = 0.0;  ///< drop points farther than this from the viewpoint (m); 0 = 1 km from
+                           ///< the scene's median point
+  std::optional<Bounds> crop;    ///< keep only points inside this box
+  double voxel = 0.0;            ///< voxel-grid downsampling edge (m); 0 = off
+  bool remove_plane = false;     ///< remove the dominant (support) plane by RANSAC
+  double plane_threshold = 0.0;  ///< RANSAC inlier distance (m); 0 = from tau and the point spacing
+  bool sor = false;              ///< statistical outlier removal
+  std::optional<Eigen::Vector3d>
+      viewpoint;           ///< sensor position; default the cloud's, else the origin
+  bool free_space = true;  ///< use occlusion and free-space reasoning when the sensor is known
+};
+
+/// Prepare models: the samples the stages evaluate.
+struct ModelOptions {
+  size_t search_points = 200;   ///< model points the swarms evaluate
+  size_t verify_points = 1500;  ///< model points verification and ICP use
+};
+
+/// Propose: where the pose hypotheses come from.
+struct ProposeOptions {
+  optim::Params search = DefaultSearch();  ///< per-swarm optimizer parameters (seed is overridden)
+  int swarms_per_seed = 3;                 ///< independent swarms per (model, seed position)
+  int max_seeds_per_cluster =
+      32;  ///< grid seeds per (model, cluster) for clusters larger than the model
+  double search_tau_factor = 2.5;  ///< the swarms' truncation is this times tau (wider basins)
+  double min_cluster_fraction =
+      0.35;  ///< a model is not seeded on clusters smaller than this fraction of its diameter
+  bool axis_proposals =
+      false;  ///< also propose each model with its principal axes along a model-sized cluster's
+  HypothesisGenerator generator;  ///< when set, replaces the swarm search (see HypothesisGenerator)
+  std::string generator_name;     ///< reported as the method, e.g. "fpfh-gc"
+
+  static optim::Params DefaultSearch();
+};
+
+/// Refine: ICP and the local moves tried around each proposal.
+struct RefineOptions {
+  bool icp = true;  ///< refine hypotheses with point-to-point ICP
+  int spin_steps =
+      11;  ///< turns tried about each principal axis of a well-placed hypothesis (0 = off)
+  int spin_candidates = 3;  ///< best turns (by the search objective) refined by ICP and verified
+  double spin_margin =
+      0.05;  ///< a turn is a candidate when its objective is at most this worse than the pose's
+  int slide_steps = 6;  ///< shifts tried each way along each principal axis, up to 0.75 x the model
+                        ///< radius (0 = off)
+  bool polish =
+      false;  ///< fine ICP with the verification model before the thresholds (near misses)
+};
+
+/// Verify: the evidence terms and the acceptance thresholds.
+struct VerifyOptions {
+  double min_score = 0.7;              ///< score threshold in [0, 1]
+  double min_inlier_fraction = 0.55;   ///< inliers / expected visible points
+  double min_expected_fraction = 0.2;  ///< expected (visible, unoccluded) / visible points
+  size_t min_inliers = 25;             ///< absolute evidence floor
+  double clutter_radius_tau = 2.5;     ///< clutter probe radius, in units of tau (0 = off)
+  double clutter_weight =
+      1.0;  ///< score penalty per unexplained nearby scene point, relative to explained ones
+  /// Unexplained nearby points / explained ones above which a hypothesis is rejected (a small
+  /// box on a face or the head of a larger object). 0.12: chosen on the even scenes of
+  /// detect_experiment, checked on the odd ones (docs/results/detect.md).
+  double max_clutter_fraction = 0.12;
+};
+
+/// Select: conflicts between hypotheses, explain-away rounds, the instance limit.
+struct SelectOptions {
+  double max_overlap =
+      0.3;  ///< shared scene points / the smaller set above which two hypotheses conflict
+  int max_instances = 0;  ///< 0 = no limit
+  int max_rounds = 2;     ///< explain-away rounds
+};
+
+struct DetectOptions {
+  SceneOptions scene;
+  ModelOptions models;
+  ProposeOptions propose;
+  RefineOptions refine;
+  VerifyOptions verify;
+  SelectOptions select;
+  double tau = 0.0;  ///< robust truncation (m); 0 = 5 % of the median model diameter, >= 2.5 x the
+                     ///< scene spacing
+  double time_budget_ms = 0.0;  ///< 0 = none
+  uint64_t seed = 1;
+  bool keep_rejected =
+      false;  ///< fill DetectResult::rejected with every refined hypothesis (diagnostics)
+  /// CPU threads for the per-hypothesis refinement (ICP, verification, turns); 0 = all cores.
+  /// The detections do not depend on it: each hypothesis is refined on its own and the
+  /// results are merged in a fixed order (the selection and explain-away stay sequential).
+  int threads = 0;
+};
+
+/// Checks option values; throws Error(kUsage) naming the option and value.
+void ValidateOptions(const DetectOptions& options);
+
+}  // namespace evorec::detect

@@ -1,0 +1,43 @@
+// Stage "prepare models": every model centred on its centroid, with normals, sampled for the
+// search (uploaded to the fitness backend once) and for verification, and its principal axes.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
+#include "detect/preprocess.h"
+#include "detect/stages.h"
+
+namespace evorec::detect::stages {
+
+std::vector<double> ModelDiameters(const io::ModelDatabase& db) {
+  std::vector<double> diameters;
+  for (const io::Model& m : db.models)
+    diameters.push_back(m.diameter > 0 ? m.diameter : Diameter(m.cloud.points));
+  return diameters;
+}
+
+std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<double>& diameters,
+                                const DetectOptions& o, fitness::Backend& backend) {
+  std::vector<Slot> slots;
+  for (size_t m = 0; m < db.models.size(); ++m) {
+    Cloud mc = db.models[m].cloud;
+    if (!mc.has_normals()) EstimateNormals(mc, 12, mc.sensor_origin);
+    Slot slot;
+    slot.model = int(m);
+    slot.centroid = db.models[m].centroid;
+    const Cloud centred = Translated(mc, slot.centroid);
+    slot.search = DownsampleTo(centred, o.models.search_points);
+    slot.verify = DownsampleTo(centred, o.models.verify_points);
+    if (o.propose.generator) slot.full = centred;
+    for (const Point& p : centred.points) slot.radius = std::max(slot.radius, double(p.norm()));
+    slot.diameter = diameters[m];
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Point& p : slot.verify.points)
+      cov += p.cast<double>() * p.cast<double>().transpose();
+    slot.axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+    slot.reference = backend.AddReference(slot.search);
+    slots.push_back(std::move(slot));
+  }
+  return slots;
+}
+
+}  // namespace evorec::detect::stages

@@ -1,0 +1,222 @@
+// Stage "propose": pose hypotheses for one round, best first. The default is many swarms per
+// model, seeded at the scene's clusters and run in lockstep (one batched reference-centric
+// fitness call per generation); optionally principal-axis proposals; or an external
+// generator (the FPFH baseline) instead.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <map>
+
+#include "core/interrupt.h"
+#include "detect/stages.h"
+#include "optim/encoding.h"
+
+namespace evorec::detect::stages {
+namespace {
+
+optim::Box PaddedBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double pad) {
+  optim::Box box = optim::RigidBox(1.0);
+  for (int a = 0; a < 3; ++a) box.lower[3 + a] = lo[a] - pad, box.upper[3 + a] = hi[a] + pad;
+  return box;
+}
+
+// A cluster larger than the model (several objects, or a big one): one seed per occupied
+// cell of a grid of the model's radius, the best-filled cells first.
+std::vector<optim::Box> GridBoxes(const std::vector<Point>& pts, const std::vector<int>& cluster,
+                                  const Bounds& b, const Slot& slot, size_t min_points,
+                                  int max_seeds, double pad) {
+  const double cell = slot.radius;
+  std::map<std::array<int64_t, 3>, std::pair<Bounds, size_t>> cells;
+  for (int i : cluster) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    std::array<int64_t, 3> k;
+    for (int a = 0; a < 3; ++a) k[a] = int64_t(std::floor((p[a] - b.min[a]) / cell));
+    auto [it, fresh] = cells.try_emplace(k, Bounds{p, p}, 0);
+    it->second.first.min = it->second.first.min.cwiseMin(p);
+    it->second.first.max = it->second.first.max.cwiseMax(p);
+    ++it->second.second;
+  }
+  std::vector<std::pair<size_t, Bounds>> ranked;
+  for (const auto& [k, v] : cells)
+    if (v.second >= min_points) ranked.emplace_back(v.second, v.first);
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& x, const auto& y) { return x.first > y.first; });
+  if (int(ranked.size()) > max_seeds) ranked.resize(size_t(max_seeds));
+  std::vector<optim::Box> boxes;
+  for (const auto& [count, cb] : ranked) boxes.push_back(PaddedBox(cb.min, cb.max, pad));
+  return boxes;
+}
+
+std::vector<optim::Box> SeedBoxes(const std::vector<Point>& pts, const std::vector<int>& cluster,
+                                  const Slot& slot, size_t min_points, int max_seeds,
+                                  double min_fraction) {
+  Bounds b;
+  b.min = b.max = pts[cluster[0]].cast<double>();
+  for (int i : cluster) {
+    b.min = b.min.cwiseMin(pts[i].cast<double>());
+    b.max = b.max.cwiseMax(pts[i].cast<double>());
+  }
+  // A cluster much smaller than the model cannot be most of a visible instance of it.
+  if (b.Extent().norm() < min_fraction * slot.diameter) return {};
+  const double pad = 0.5 * slot.radius;
+  if (b.Extent().maxCoeff() > 1.5 * slot.diameter)
+    return GridBoxes(pts, cluster, b, slot, min_points, max_seeds, pad);
+  // The centroid of an instance lies within the model radius of each of its points: the
+  // box shrinks to where that holds for the cluster's extremes (with a margin for noise).
+  const double reach = 1.1 * slot.radius;
+  Eigen::Vector3d lo = b.min, hi = b.max;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(b.min[a] - pad, b.max[a] - reach) + pad;
+    hi[a] = std::min(b.max[a] + pad, b.min[a] + reach) - pad;
+    if (lo[a] > hi[a]) lo[a] = hi[a] = 0.5 * (b.min[a] + b.max[a]);
+  }
+  return {PaddedBox(lo, hi, pad)};
+}
+
+// The external generator's hypotheses for this round.
+bool GeneratorProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
+                        Run& run, std::vector<Proposal>& out) {
+  GeneratorInput gi;
+  gi.rest = &round.rest.points;
+  gi.viewpoint = ws.viewpoint;
+  for (const Slot& slot : slots) {
+    gi.models.push_back(&slot.verify);
+    gi.full.push_back(&slot.full);
+    gi.diameters.push_back(slot.diameter);
+    gi.centroids.push_back(slot.centroid);
+  }
+  gi.offset = ws.offset;
+  gi.tau = ws.tau;
+  gi.spacing = ws.spacing;
+  gi.round = round.index;
+  for (const PoseHypothesis& h : run.o.propose.generator(gi))
+    if (h.model >= 0 && h.model < int(slots.size())) out.push_back({h.model, h.pose});
+  run.res.rounds = round.index + 1;
+  run.res.timing.search += MsSince(round.started);
+  if (Interrupted()) {
+    run.res.status = optim::Status::kInterrupted;
+    return false;
+  }
+  return !out.empty();
+}
+
+// Every swarm of every model in one lockstep optimization; their best poses, best first.
+bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
+                    Run& run, std::vector<Proposal>& out) {
+  const DetectOptions& o = run.o;
+  std::vector<optim::Box> boxes;
+  std::vector<int> box_slot;
+  for (size_t k = 0; k < slots.size(); ++k)
+    for (const auto& cluster : round.clusters)
+      for (const optim::Box& b :
+           SeedBoxes(round.rest.points, cluster, slots[k], o.verify.min_inliers,
+                     o.propose.max_seeds_per_cluster, o.propose.min_cluster_fraction))
+        for (int r = 0; r < o.propose.swarms_per_seed; ++r)
+          boxes.push_back(b), box_slot.push_back(int(k));
+  if (boxes.empty()) return false;
+  DetectResult& res = run.res;
+  res.swarms += int(boxes.size());
+
+  optim::Params params = o.propose.search;
+  params.seed = o.seed + 0x9E3779B97F4A7C15ULL * uint64_t(round.index);
+  params.time_budget_ms = o.time_budget_ms > 0 ? round.left_ms : 0.0;
+  std::vector<fitness::PoseQuery> queries;
+  std::vector<float> fit;
+  std::vector<uint32_t> inl;
+  const double search_tau2 = ws.search_tau * ws.search_tau;
+  const optim::SwarmBatchFitness batch = [&](const std::vector<optim::Vec>& x,
+                                             const std::vector<int>& swarm,
+                                             std::vector<double>& f) {
+    queries.resize(x.size());
+    for (size_t k = 0; k < x.size(); ++k)
+      queries[k] = fitness::QueryFor(slots[box_slot[swarm[k]]].reference, optim::DecodeRigid(x[k]));
+    run.backend.EvaluateReferenceCentric(queries, ws.search, fit, inl);
+    f.resize(x.size());
+    // Mean truncated distance of the visible points, minus the share of the model that lies
+    // on the scene: a pose showing only a sliver of the model must not win by fitting it.
+    for (size_t k = 0; k < x.size(); ++k) {
+      const double n = double(slots[box_slot[swarm[k]]].search.size());
+      f[k] = double(fit[k]) / search_tau2 - double(inl[k]) / n;
+    }
+  };
+  const optim::RunResult result = optim::Optimize(params, boxes, batch, [&](int g, double best) {
+    if (run.progress) run.progress(round.index, g, best);
+  });
+  res.evaluations += result.evaluations;
+  res.generations += result.generations;
+  res.rounds = round.index + 1;
+  res.timing.search += MsSince(round.started);
+  if (result.status == optim::Status::kInterrupted || Interrupted()) {
+    res.status = optim::Status::kInterrupted;
+    return false;
+  }
+  if (result.status == optim::Status::kTimeout) res.status = optim::Status::kTimeout;
+  std::vector<size_t> order(boxes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return result.swarms[a].best_f < result.swarms[b].best_f;
+  });
+  for (size_t s_i : order) {
+    const optim::Vec& x = result.swarms[s_i].best_x;
+    Pose pose = optim::DecodeRigid(x);
+    pose.t = Eigen::Vector3d(x[3], x[4], x[5]);
+    out.push_back({box_slot[s_i], pose});
+  }
+  return true;
+}
+
+// A cluster about the size of a model, with the model's axes laid along the cluster's (every
+// sign, the two longest either way). An upright mallet whose swarms settle on its head with
+// the handle astray is caught this way.
+void AxisProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
+                   const ProposeOptions& o, std::vector<Proposal>& out) {
+  const std::vector<Point>& pts = round.rest.points;
+  for (const auto& cluster : round.clusters) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int i : cluster) c += pts[size_t(i)].cast<double>();
+    c /= double(cluster.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    Bounds b{c, c};
+    for (int i : cluster) {
+      const Eigen::Vector3d d = pts[size_t(i)].cast<double>() - c;
+      cov += d * d.transpose();
+      b.min = b.min.cwiseMin(c + d), b.max = b.max.cwiseMax(c + d);
+    }
+    const Eigen::Matrix3d A = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+    for (size_t k = 0; k < slots.size(); ++k) {
+      const Slot& slot = slots[k];
+      if (b.Extent().norm() < o.min_cluster_fraction * slot.diameter ||
+          b.Extent().maxCoeff() > 1.5 * slot.diameter)
+        continue;
+      for (int swap = 0; swap < 2; ++swap) {
+        Eigen::Matrix3d As = A;
+        if (swap) As.col(1).swap(As.col(2));
+        for (int sign = 0; sign < 4; ++sign) {
+          Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+          D(1, 1) = (sign & 1) ? -1 : 1;
+          D(2, 2) = (sign & 2) ? -1 : 1;
+          Pose p;
+          p.R = As * D * slot.axes.transpose();
+          if (p.R.determinant() < 0)
+            p.R = As * D * Eigen::Vector3d(-1, 1, 1).asDiagonal() * slot.axes.transpose();
+          // The visible half lies towards the sensor: the centroid sits a bit behind.
+          const Eigen::Vector3d away = (c - ws.viewpoint).normalized();
+          p.t = c + 0.3 * slot.radius * away;
+          out.push_back({int(k), p});
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+bool Propose(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
+             std::vector<Proposal>& out) {
+  if (run.o.propose.generator) return GeneratorProposals(round, slots, ws, run, out);
+  if (!SwarmProposals(round, slots, ws, run, out)) return false;
+  if (run.o.propose.axis_proposals) AxisProposals(round, slots, ws, run.o.propose, out);
+  return true;
+}
+
+}  // namespace evorec::detect::stages

@@ -1,0 +1,192 @@
+// Stage "refine": each proposal pulled in by a coarse ICP, screened with the sparse model,
+// verified, and, when well placed, turned about and shifted along its principal axes (all the
+// turns of all hypotheses in one batched fitness call), the best turns refined and judged by
+// the verification score. Each proposal is refined on its own (on `threads` threads) and the
+// results are kept in the proposals' order, so they do not depend on the thread count.
+#include <algorithm>
+#include <cmath>
+
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "detect/icp.h"
+#include "detect/stages.h"
+
+namespace evorec::detect::stages {
+namespace {
+
+struct Item {
+  int slot = 0;
+  Pose proposed;
+  Hypothesis h;
+  bool skipped = false, screened = false, spin = false;
+  std::vector<Pose> turns;  ///< the turned and shifted poses, then the pose itself
+  size_t first_query = 0;   ///< of `turns` in the batched call
+};
+
+// The proposals without repeats of a pose already kept.
+std::vector<Item> Distinct(const std::vector<Proposal>& proposals, const std::vector<Slot>& slots) {
+  std::vector<Item> items;
+  for (const Proposal& p : proposals) {
+    bool repeat = false;
+    for (const Item& seen : items)
+      if (seen.slot == p.slot && SamePose(seen.proposed, p.pose, slots[size_t(p.slot)].radius)) {
+        repeat = true;
+        break;
+      }
+    if (repeat) continue;
+    Item it;
+    it.slot = p.slot;
+    it.proposed = p.pose;
+    items.push_back(std::move(it));
+  }
+  return items;
+}
+
+// Right place, wrong turn (a handle or spout on the far side): the pose turned about each
+// principal axis. Right turn, wrong place along an axis (a mallet's head slides along its own
+// axis and the thin handle barely moves the fitness): shifts along each principal axis.
+void AddTurns(Item& it, const Slot& slot, const RefineOptions& o) {
+  const Pose& pose = it.h.pose;
+  it.spin = true;
+  for (int a = 0; a < 3; ++a)
+    for (int step = 1; step <= o.spin_steps; ++step) {
+      const double angle = 2.0 * M_PI * step / (o.spin_steps + 1);
+      Pose t = pose;
+      t.R = pose.R * Eigen::AngleAxisd(angle, slot.axes.col(a)).toRotationMatrix();
+      it.turns.push_back(t);
+    }
+  for (int a = 0; a < 3; ++a)
+    for (int step = -o.slide_steps; step <= o.slide_steps; ++step) {
+      if (step == 0) continue;
+      Pose t = pose;
+      t.t = pose.t + pose.R * slot.axes.col(a) * (0.75 * slot.radius * step / o.slide_steps);
+      it.turns.push_back(t);
+    }
+  it.turns.push_back(pose);
+}
+
+// The search objective only ranks the turns: a handle seen edge-on moves it little, so the
+// best few turns are refined and judged by the verification score.
+void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
+              const std::vector<uint32_t>& inl, const std::vector<Point>& rest,
+              const GridIndex& rest_grid, const IcpOptions& icp, const WorkingScene& ws,
+              const RefineOptions& o) {
+  Hypothesis& h = it.h;
+  const size_t n = it.turns.size();
+  const double search_tau2 = ws.search_tau * ws.search_tau;
+  auto objective = [&](size_t q) {
+    const size_t j = it.first_query + q;
+    return double(fit[j]) / search_tau2 - double(inl[j]) / double(slot.search.size());
+  };
+  std::vector<size_t> rank;
+  for (size_t q = 0; q + 1 < n; ++q)
+    if (objective(q) < objective(n - 1) + o.spin_margin) rank.push_back(q);
+  std::stable_sort(rank.begin(), rank.end(),
+                   [&](size_t a, size_t b) { return objective(a) < objective(b); });
+  if (rank.size() > size_t(o.spin_candidates)) rank.resize(size_t(o.spin_candidates));
+  const Pose start = h.pose;
+  for (size_t q : rank) {
+    const Pose turned =
+        o.icp ? RefineIcp(slot.search, it.turns[q], rest, rest_grid, icp).pose : it.turns[q];
+    if (SamePose(turned, start, slot.radius)) continue;
+    Evidence e = Verify(slot.verify, turned, ws.ctx, &slot.search);
+    if (e.score > h.evidence.score) h.pose = turned, h.evidence = std::move(e);
+  }
+  it.turns.clear();
+  it.turns.shrink_to_fit();
+}
+
+// A near miss (a thin handle, a cylinder that slides along its axis) pulled in with the
+// denser model before the thresholds judge it.
+void Polish(Hypothesis& h, const Slot& slot, const std::vector<Point>& rest,
+            const GridIndex& rest_grid, IcpOptions fine, const WorkingScene& ws) {
+  fine.max_dist_start = 2.0 * ws.tau;
+  fine.max_dist_end = 0.4 * ws.tau;
+  fine.iterations = 30;
+  const Pose refined = RefineIcp(slot.verify, h.pose, rest, rest_grid, fine).pose;
+  Evidence e = Verify(slot.verify, refined, ws.ctx, &slot.search);
+  if (e.score > h.evidence.score) h.pose = refined, h.evidence = std::move(e);
+}
+
+}  // namespace
+
+bool SamePose(const Pose& a, const Pose& b, double radius) {
+  if (!((a.t - b.t).norm() < 0.1 * radius)) return false;  // the cheap test first
+  const double angle = Eigen::AngleAxisd(a.R.transpose() * b.R).angle();
+  return angle < 10.0 * M_PI / 180.0;
+}
+
+std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& proposals,
+                               const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
+                               std::vector<Hypothesis>& screened) {
+  const DetectOptions& o = run.o;
+  const RefineOptions& ro = o.refine;
+  const std::vector<Point>& rest = round.rest.points;
+  // Cells of tau: a nearest query scans about (2 r + cell)^3 around q, so cells as small as
+  // the final correspondence radius cost far fewer distances than cells of max_dist_start.
+  const GridIndex rest_grid(rest, ws.tau);
+  IcpOptions icp;
+  icp.max_dist_start = std::max(2.0 * ws.tau, ws.search_tau);
+  icp.max_dist_end = 0.7 * ws.tau;
+  icp.viewpoint = ws.viewpoint;
+  icp.iterations = 12;  // a coarse pull-in for screening; accepted poses get a fine ICP later
+  std::vector<Item> items = Distinct(proposals, slots);
+  // Coarse ICP, the sparse screen, verification, and the turns to try.
+  ParallelFor(items.size(), o.threads, [&](size_t i) {
+    Item& it = items[i];
+    // Best swarms first, so a budget cut still refines the most promising (about one per
+    // cluster) hypotheses.
+    if ((i >= round.clusters.size() && run.OverBudget()) || Interrupted()) {
+      it.skipped = true;
+      return;
+    }
+    const Slot& slot = slots[size_t(it.slot)];
+    Hypothesis& h = it.h;
+    h.round = round.index;
+    h.slot = it.slot;
+    h.pose = ro.icp ? RefineIcp(slot.search, it.proposed, rest, rest_grid, icp).pose : it.proposed;
+    // Most swarms end on clutter: a cheap check with the sparse model screens them out.
+    h.evidence = Verify(slot.search, h.pose, ws.quick_ctx);
+    if (h.evidence.inlier_fraction < 0.4) {
+      h.why = "screen";
+      it.screened = true;
+      return;
+    }
+    h.evidence = Verify(slot.verify, h.pose, ws.ctx, &slot.search);
+    if (ro.spin_steps > 0 && h.evidence.inlier_fraction >= 0.5) AddTurns(it, slot, ro);
+  });
+  // A budget cut or an interrupt keeps the refined prefix, as a sequential loop would.
+  for (size_t i = 0; i < items.size(); ++i)
+    if (items[i].skipped) {
+      if (o.time_budget_ms > 0 && !Interrupted()) run.res.status = optim::Status::kTimeout;
+      items.resize(i);
+      break;
+    }
+  // Every hypothesis' turns and shifts in one call (the backend is not shared between
+  // threads; one large batch also suits a GPU better than one small call each).
+  std::vector<fitness::PoseQuery> queries;
+  std::vector<float> fit;
+  std::vector<uint32_t> inl;
+  for (Item& it : items) {
+    if (!it.spin) continue;
+    it.first_query = queries.size();
+    const int reference = slots[size_t(it.slot)].reference;
+    for (const Pose& t : it.turns) queries.push_back(fitness::QueryFor(reference, t));
+  }
+  if (!queries.empty()) run.backend.EvaluateReferenceCentric(queries, ws.search, fit, inl);
+  ParallelFor(items.size(), o.threads, [&](size_t i) {
+    Item& it = items[i];
+    if (it.screened) return;
+    const Slot& slot = slots[size_t(it.slot)];
+    if (it.spin) BestTurn(it, slot, fit, inl, rest, rest_grid, icp, ws, ro);
+    const Evidence& e = it.h.evidence;
+    if (ro.icp && ro.polish && e.inlier_fraction >= 0.75 && e.score >= 0.25 &&
+        e.score < o.verify.min_score)
+      Polish(it.h, slot, rest, rest_grid, icp, ws);
+  });
+  std::vector<Hypothesis> refined;
+  for (Item& it : items) (it.screened ? screened : refined).push_back(std::move(it.h));
+  return refined;
+}
+
+}  // namespace evorec::detect::stages
