@@ -1,6 +1,6 @@
 # evorec_detect: scene preprocessing and the multi-object, multi-instance detector.
-set(_detect_sources grid_index.cpp preprocess.cpp range_image.cpp icp.cpp)
-set(_detect_libs evorec_core)
+set(_detect_sources grid_index.cpp preprocess.cpp range_image.cpp)
+set(_detect_libs evorec_core evorec_geometry)
 # The detector needs the io, fitness and optim layers; until they exist only the
 # preprocessing part is built, so the tree keeps compiling while the layers land.
 if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim

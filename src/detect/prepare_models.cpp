@@ -1,10 +1,11 @@
 // Stage "prepare models": every model centred on its centroid, with normals, sampled for the
 // search (uploaded to the fitness backend once) and for verification, and its principal axes.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 
 #include "detect/preprocess.h"
 #include "detect/stages.h"
+#include "geometry/normals.h"
+#include "geometry/principal_axes.h"
 
 namespace evorec::detect::stages {
 
@@ -20,7 +21,13 @@ std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<d
   std::vector<Slot> slots;
   for (size_t m = 0; m < db.models.size(); ++m) {
     Cloud mc = db.models[m].cloud;
-    if (!mc.has_normals()) EstimateNormals(mc, 12, mc.sensor_origin);
+    if (!mc.has_normals()) {
+      geometry::NormalOptions no;
+      no.k = 12;
+      no.viewpoint = mc.sensor_origin;
+      no.away_from = Centroid(mc.points);
+      geometry::EstimateNormals(mc, no);
+    }
     Slot slot;
     slot.model = int(m);
     slot.centroid = db.models[m].centroid;
@@ -30,10 +37,7 @@ std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<d
     if (o.propose.generator) slot.full = centred;
     for (const Point& p : centred.points) slot.radius = std::max(slot.radius, double(p.norm()));
     slot.diameter = diameters[m];
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const Point& p : slot.verify.points)
-      cov += p.cast<double>() * p.cast<double>().transpose();
-    slot.axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+    slot.axes = geometry::PrincipalAxes(slot.verify.points);
     slot.reference = backend.AddReference(slot.search);
     slots.push_back(std::move(slot));
   }

@@ -7,6 +7,7 @@
 
 #include "detect/preprocess.h"
 #include "detect/stages.h"
+#include "geometry/voxel.h"
 
 namespace evorec::detect::stages {
 namespace {
@@ -85,7 +86,7 @@ bool FilterScene(const Cloud& input, const SceneOptions& o, DetectResult& res,
   if (o.crop) CropBox(s, *o.crop);
   if (o.voxel > 0 && !s.empty()) {
     std::string w;
-    s = VoxelDownsample(s, o.voxel, &w);
+    s = geometry::VoxelDownsample(s, o.voxel, &w);
     if (!w.empty()) warn(w);
   }
   if (o.sor && !s.empty()) StatisticalOutlierRemoval(s);
@@ -115,6 +116,7 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
   if (res.sensor_known && o.scene.free_space) ws.range.emplace(local.points, ws.viewpoint);
   RemoveSupport(local, o, res, ws);
   ws.grid.emplace(ws.objects.points, ws.tau);
+  ws.nearest.emplace(ws.objects.points, ws.tau);
   // Generous: a sparse surface split into fragments loses its seeds, while merged objects
   // only get grid seeds.
   ws.cluster_tolerance = std::max(3.0 * ws.spacing, ws.tau);

@@ -9,8 +9,9 @@
 #include <numeric>
 #include <unordered_map>
 
-#include "detect/grid_index.h"
 #include "core/random.h"
+#include "detect/grid_index.h"
+#include "geometry/voxel.h"
 
 namespace evorec::detect {
 
@@ -51,57 +52,6 @@ size_t CropBox(Cloud& cloud, const Bounds& box) {
   return dropped;
 }
 
-Cloud VoxelDownsample(const Cloud& cloud, double voxel, std::string* warning) {
-  Cloud out;
-  out.sensor_origin = cloud.sensor_origin;
-  out.origin = cloud.origin;
-  if (cloud.empty() || !(voxel > 0.0) || !std::isfinite(voxel)) return cloud;
-  const Bounds b = ComputeBounds(cloud.points);
-  const double extent = b.Extent().maxCoeff();
-  constexpr double kMaxCells = double(1 << 20);
-  if (extent / voxel > kMaxCells) {
-    const double grown = extent / kMaxCells;
-    if (warning)
-      *warning = "voxel " + std::to_string(voxel) + " m would need more than 2^20 voxels per axis "
-                 "over an extent of " + std::to_string(extent) + " m; using " +
-                 std::to_string(grown) + " m (drop far points with --max-range)";
-    voxel = grown;
-  }
-  struct Acc {
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    size_t count = 0;
-  };
-  const bool normals = cloud.has_normals();
-  std::unordered_map<uint64_t, size_t> slot;
-  std::vector<std::pair<uint64_t, Acc>> acc;
-  slot.reserve(cloud.size() / 2 + 1);
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d rel = cloud.points[i].cast<double>() - b.min;
-    uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double f = std::min(std::floor(rel[a] / voxel), kMaxCells);
-      key |= uint64_t(std::max(f, 0.0)) << (21 * a);
-    }
-    auto [it, fresh] = slot.emplace(key, acc.size());
-    if (fresh) acc.emplace_back(key, Acc{});
-    Acc& a = acc[it->second].second;
-    a.p += rel;
-    if (normals) a.n += cloud.normals[i].cast<double>();
-    ++a.count;
-  }
-  std::sort(acc.begin(), acc.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-  out.points.reserve(acc.size());
-  for (const auto& [key, a] : acc) {
-    out.points.push_back((b.min + a.p / double(a.count)).cast<float>());
-    if (normals) {
-      const double len = a.n.norm();
-      out.normals.push_back(len > 1e-12 ? Point((a.n / len).cast<float>()) : Point(0, 0, 1));
-    }
-  }
-  return out;
-}
-
 Cloud DownsampleTo(const Cloud& cloud, size_t max_points) {
   if (cloud.size() <= max_points || max_points == 0) return cloud;
   double voxel = std::max(MedianSpacing(cloud.points), 1e-6);
@@ -109,7 +59,7 @@ Cloud DownsampleTo(const Cloud& cloud, size_t max_points) {
   // Surface clouds: the point count falls roughly with the square of the voxel size.
   for (int i = 0; i < 30 && out.size() > max_points; ++i) {
     voxel *= std::max(1.05, std::sqrt(double(out.size()) / double(max_points)));
-    out = VoxelDownsample(cloud, voxel);
+    out = geometry::VoxelDownsample(cloud, voxel);
   }
   return out;
 }
@@ -136,7 +86,8 @@ Plane FitPlane(const Cloud& cloud, const std::vector<int>& idx, const Eigen::Vec
 std::vector<int> PlaneInliers(const Cloud& cloud, const Plane& plane, double threshold) {
   std::vector<int> idx;
   for (size_t i = 0; i < cloud.size(); ++i)
-    if (std::abs(plane.Distance(cloud.points[i].cast<double>())) <= threshold) idx.push_back(int(i));
+    if (std::abs(plane.Distance(cloud.points[i].cast<double>())) <= threshold)
+      idx.push_back(int(i));
   return idx;
 }
 
@@ -220,40 +171,6 @@ size_t StatisticalOutlierRemoval(Cloud& cloud, int k, double std_mul) {
   }
   if (removed) cloud = Select(cloud, keep);
   return removed;
-}
-
-void EstimateNormals(Cloud& cloud, int k, const std::optional<Eigen::Vector3d>& viewpoint) {
-  const size_t n = cloud.size();
-  cloud.normals.assign(n, Point(0, 0, 1));
-  if (n == 0) return;
-  const Eigen::Vector3d centroid = Centroid(cloud.points);
-  const double spacing = std::max(MedianSpacing(cloud.points), 1e-9);
-  GridIndex grid(cloud.points, spacing * std::sqrt(double(k)));
-  std::vector<std::pair<double, int>> nn;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = cloud.points[i].cast<double>();
-    grid.Knn(p, k, nn, 3);
-    Eigen::Vector3d normal(0, 0, 1);
-    if (nn.size() >= 3) {
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& e : nn) mean += cloud.points[e.second].cast<double>() - p;
-      mean /= double(nn.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& e : nn) {
-        const Eigen::Vector3d d = cloud.points[e.second].cast<double>() - p - mean;
-        cov += d * d.transpose();
-      }
-      if (cov.trace() > 1e-24) {
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-        const Eigen::Vector3d v = eig.eigenvectors().col(0);
-        if (v.allFinite() && v.norm() > 0.5) normal = v.normalized();
-      }
-    }
-    const Eigen::Vector3d towards =
-        viewpoint ? Eigen::Vector3d(*viewpoint - cloud.origin - p) : Eigen::Vector3d(p - centroid);
-    if (normal.dot(towards) < 0) normal = -normal;
-    cloud.normals[i] = normal.cast<float>();
-  }
 }
 
 std::vector<std::vector<int>> EuclideanClusters(const std::vector<Point>& points, double tolerance,

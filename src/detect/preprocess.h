@@ -1,5 +1,6 @@
-// Scene preprocessing in plain C++ (no PCL): range and crop filters, voxel-grid downsampling,
-// dominant-plane removal by seeded RANSAC, statistical outlier removal, normals, clustering.
+// Scene preprocessing in plain C++ (no PCL): range and crop filters, a point-count cap,
+// dominant-plane removal by seeded RANSAC, statistical outlier removal, clustering (voxel grids
+// and normals are src/geometry's).
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -18,10 +19,6 @@ size_t DropBeyondRange(Cloud& cloud, const Eigen::Vector3d& origin, double max_r
 /// Keeps points inside the axis-aligned box [min, max] (caller's frame).
 size_t CropBox(Cloud& cloud, const Bounds& box);
 
-/// One point per occupied voxel (the centroid of its points; normals averaged and normalised).
-/// The voxel grows, with a note in `warning`, when the cloud's extent would need more than
-/// 2^20 voxels per axis (an outlier far away must not overflow the grid).
-Cloud VoxelDownsample(const Cloud& cloud, double voxel, std::string* warning = nullptr);
 /// Voxel-downsamples with a voxel chosen so that at most about `max_points` remain.
 Cloud DownsampleTo(const Cloud& cloud, size_t max_points);
 
@@ -46,11 +43,6 @@ std::optional<Plane> RemoveDominantPlane(Cloud& cloud, const PlaneOptions& optio
 /// Removes points whose mean distance to their k neighbours exceeds mean + std_mul * stddev
 /// (over all points); returns how many were removed.
 size_t StatisticalOutlierRemoval(Cloud& cloud, int k = 16, double std_mul = 1.0);
-
-/// Normals by PCA over k neighbours, oriented towards `viewpoint` when given, else away from
-/// the centroid. Degenerate neighbourhoods (duplicates) get a finite fallback normal.
-void EstimateNormals(Cloud& cloud, int k = 12,
-                     const std::optional<Eigen::Vector3d>& viewpoint = std::nullopt);
 
 /// Connected components of points closer than `tolerance`; clusters with fewer than
 /// `min_points` are dropped. Largest first; each lists point indices.

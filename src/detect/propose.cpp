@@ -2,13 +2,13 @@
 // model, seeded at the scene's clusters and run in lockstep (one batched reference-centric
 // fitness call per generation); optionally principal-axis proposals; or an external
 // generator (the FPFH baseline) instead.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <map>
 
 #include "core/interrupt.h"
 #include "detect/stages.h"
+#include "geometry/principal_axes.h"
 #include "optim/encoding.h"
 
 namespace evorec::detect::stages {
@@ -172,17 +172,12 @@ void AxisProposals(const Round& round, const std::vector<Slot>& slots, const Wor
                    const ProposeOptions& o, std::vector<Proposal>& out) {
   const std::vector<Point>& pts = round.rest.points;
   for (const auto& cluster : round.clusters) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int i : cluster) c += pts[size_t(i)].cast<double>();
-    c /= double(cluster.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    Bounds b{c, c};
-    for (int i : cluster) {
-      const Eigen::Vector3d d = pts[size_t(i)].cast<double>() - c;
-      cov += d * d.transpose();
-      b.min = b.min.cwiseMin(c + d), b.max = b.max.cwiseMax(c + d);
-    }
-    const Eigen::Matrix3d A = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+    std::vector<Point> members;
+    for (int i : cluster) members.push_back(pts[size_t(i)]);
+    const geometry::PrincipalFrame frame = geometry::PrincipalAxesOf(members);
+    const Eigen::Vector3d& c = frame.centroid;
+    const Eigen::Matrix3d& A = frame.axes;
+    const Bounds b = ComputeBounds(members);
     for (size_t k = 0; k < slots.size(); ++k) {
       const Slot& slot = slots[k];
       if (b.Extent().norm() < o.min_cluster_fraction * slot.diameter ||

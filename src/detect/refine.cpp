@@ -8,8 +8,9 @@
 
 #include "core/interrupt.h"
 #include "core/parallel.h"
-#include "detect/icp.h"
 #include "detect/stages.h"
+#include "geometry/icp.h"
+#include "geometry/pose_compare.h"
 
 namespace evorec::detect::stages {
 namespace {
@@ -69,8 +70,8 @@ void AddTurns(Item& it, const Slot& slot, const RefineOptions& o) {
 // best few turns are refined and judged by the verification score.
 void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
               const std::vector<uint32_t>& inl, const std::vector<Point>& rest,
-              const GridIndex& rest_grid, const IcpOptions& icp, const WorkingScene& ws,
-              const RefineOptions& o) {
+              const geometry::NeighbourSearch& rest_grid, const IcpSchedule& icp,
+              const WorkingScene& ws, const RefineOptions& o) {
   Hypothesis& h = it.h;
   const size_t n = it.turns.size();
   const double search_tau2 = ws.search_tau * ws.search_tau;
@@ -87,7 +88,7 @@ void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
   const Pose start = h.pose;
   for (size_t q : rank) {
     const Pose turned =
-        o.icp ? RefineIcp(slot.search, it.turns[q], rest, rest_grid, icp).pose : it.turns[q];
+        o.icp ? FitIcp(slot.search, it.turns[q], rest, rest_grid, icp, ws.viewpoint) : it.turns[q];
     if (SamePose(turned, start, slot.radius)) continue;
     Evidence e = Verify(slot.verify, turned, ws.ctx, &slot.search);
     if (e.score > h.evidence.score) h.pose = turned, h.evidence = std::move(e);
@@ -99,11 +100,9 @@ void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
 // A near miss (a thin handle, a cylinder that slides along its axis) pulled in with the
 // denser model before the thresholds judge it.
 void Polish(Hypothesis& h, const Slot& slot, const std::vector<Point>& rest,
-            const GridIndex& rest_grid, IcpOptions fine, const WorkingScene& ws) {
-  fine.max_dist_start = 2.0 * ws.tau;
-  fine.max_dist_end = 0.4 * ws.tau;
-  fine.iterations = 30;
-  const Pose refined = RefineIcp(slot.verify, h.pose, rest, rest_grid, fine).pose;
+            const geometry::NeighbourSearch& rest_grid, const WorkingScene& ws) {
+  const IcpSchedule fine{2.0 * ws.tau, 0.4 * ws.tau, 30};
+  const Pose refined = FitIcp(slot.verify, h.pose, rest, rest_grid, fine, ws.viewpoint);
   Evidence e = Verify(slot.verify, refined, ws.ctx, &slot.search);
   if (e.score > h.evidence.score) h.pose = refined, h.evidence = std::move(e);
 }
@@ -111,9 +110,24 @@ void Polish(Hypothesis& h, const Slot& slot, const std::vector<Point>& rest,
 }  // namespace
 
 bool SamePose(const Pose& a, const Pose& b, double radius) {
-  if (!((a.t - b.t).norm() < 0.1 * radius)) return false;  // the cheap test first
-  const double angle = Eigen::AngleAxisd(a.R.transpose() * b.R).angle();
-  return angle < 10.0 * M_PI / 180.0;
+  return geometry::SamePose(a, b, geometry::PoseTolerance{10.0, 0.1 * radius});
+}
+
+Pose FitIcp(const Cloud& model, const Pose& init, const std::vector<Point>& target,
+            const geometry::NeighbourSearch& search, const IcpSchedule& schedule,
+            const Eigen::Vector3d& viewpoint) {
+  geometry::IcpOptions o;
+  o.pairing = geometry::Pairing::kModelToTarget;
+  o.max_iterations = schedule.iterations;
+  o.monotone = false;  // the shrinking radius makes the iterations' fitnesses incomparable
+  o.min_step = 1e-6;
+  o.radius_start = schedule.start;
+  o.radius_end = schedule.end;
+  o.min_pairs = 6;
+  if (model.has_normals()) o.viewpoint = viewpoint;
+  const geometry::IcpInput in{model.points, target, &search,
+                              model.has_normals() ? &model.normals : nullptr, nullptr};
+  return geometry::Icp(in, init, o).pose;
 }
 
 std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& proposals,
@@ -124,12 +138,9 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
   const std::vector<Point>& rest = round.rest.points;
   // Cells of tau: a nearest query scans about (2 r + cell)^3 around q, so cells as small as
   // the final correspondence radius cost far fewer distances than cells of max_dist_start.
-  const GridIndex rest_grid(rest, ws.tau);
-  IcpOptions icp;
-  icp.max_dist_start = std::max(2.0 * ws.tau, ws.search_tau);
-  icp.max_dist_end = 0.7 * ws.tau;
-  icp.viewpoint = ws.viewpoint;
-  icp.iterations = 12;  // a coarse pull-in for screening; accepted poses get a fine ICP later
+  const geometry::GridSearch rest_grid(rest, ws.tau);
+  // A coarse pull-in for screening; accepted poses get a fine ICP later.
+  const IcpSchedule icp{std::max(2.0 * ws.tau, ws.search_tau), 0.7 * ws.tau, 12};
   std::vector<Item> items = Distinct(proposals, slots);
   // Coarse ICP, the sparse screen, verification, and the turns to try.
   ParallelFor(items.size(), o.threads, [&](size_t i) {
@@ -144,7 +155,8 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
     Hypothesis& h = it.h;
     h.round = round.index;
     h.slot = it.slot;
-    h.pose = ro.icp ? RefineIcp(slot.search, it.proposed, rest, rest_grid, icp).pose : it.proposed;
+    h.pose =
+        ro.icp ? FitIcp(slot.search, it.proposed, rest, rest_grid, icp, ws.viewpoint) : it.proposed;
     // Most swarms end on clutter: a cheap check with the sparse model screens them out.
     h.evidence = Verify(slot.search, h.pose, ws.quick_ctx);
     if (h.evidence.inlier_fraction < 0.4) {
@@ -182,7 +194,7 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
     const Evidence& e = it.h.evidence;
     if (ro.icp && ro.polish && e.inlier_fraction >= 0.75 && e.score >= 0.25 &&
         e.score < o.verify.min_score)
-      Polish(it.h, slot, rest, rest_grid, icp, ws);
+      Polish(it.h, slot, rest, rest_grid, ws);
   });
   std::vector<Hypothesis> refined;
   for (Item& it : items) (it.screened ? screened : refined).push_back(std::move(it.h));

@@ -3,7 +3,6 @@
 // away), the final fine ICP of each winner, explain-away, and the final selection over rounds.
 #include <algorithm>
 
-#include "detect/icp.h"
 #include "detect/stages.h"
 
 namespace evorec::detect::stages {
@@ -29,12 +28,9 @@ size_t MaxInstances(const SelectOptions& o) {
 
 // Final fit with the denser model and a tighter correspondence radius.
 void FineFit(Hypothesis& h, const Slot& slot, const WorkingScene& ws) {
-  IcpOptions fine;
-  fine.viewpoint = ws.viewpoint;
-  fine.max_dist_start = ws.tau;
-  fine.max_dist_end = 0.4 * ws.tau;
-  fine.iterations = 30;
-  const Pose refined = RefineIcp(slot.verify, h.pose, ws.objects.points, *ws.grid, fine).pose;
+  const IcpSchedule fine{ws.tau, 0.4 * ws.tau, 30};
+  const Pose refined =
+      FitIcp(slot.verify, h.pose, ws.objects.points, *ws.nearest, fine, ws.viewpoint);
   Evidence e = Verify(slot.verify, refined, ws.ctx, &slot.search);
   if (e.score >= h.evidence.score) h.pose = refined, h.evidence = std::move(e);
 }

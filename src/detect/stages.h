@@ -18,6 +18,7 @@
 #include "detect/range_image.h"
 #include "detect/verify.h"
 #include "fitness/backend.h"
+#include "geometry/neighbours.h"
 
 namespace evorec::detect::stages {
 
@@ -58,10 +59,11 @@ struct WorkingScene {
   Cloud objects;                ///< the points hypotheses must explain
   std::vector<int> full_index;  ///< objects -> DetectResult::scene
   std::optional<RangeImage> range;
-  std::optional<GridIndex> grid;            ///< over objects, cells of tau
-  std::vector<int> labels;                  ///< connected component of each object point
-  VerifyContext ctx, quick_ctx;             ///< full verification; without the clutter probe
-  fitness::ReferenceCentricOptions search;  ///< the swarms' (and turns') fitness
+  std::optional<GridIndex> grid;  ///< over objects, cells of tau (verification, explain-away)
+  std::optional<geometry::GridSearch> nearest;  ///< over objects, cells of tau (ICP)
+  std::vector<int> labels;                      ///< connected component of each object point
+  VerifyContext ctx, quick_ctx;                 ///< full verification; without the clutter probe
+  fitness::ReferenceCentricOptions search;      ///< the swarms' (and turns') fitness
 };
 
 /// What one explain-away round works on.
@@ -114,6 +116,17 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
 
 /// Pose comparison for repeats: within 0.1 model radius and 10 degrees.
 bool SamePose(const Pose& a, const Pose& b, double radius);
+
+/// An ICP run: the pair radius shrinks linearly from `start` to `end` over `iterations`.
+struct IcpSchedule {
+  double start = 0, end = 0;
+  int iterations = 0;
+};
+/// Point-to-point ICP of `model`'s points facing `viewpoint` onto `target` (geometry::Icp,
+/// model-to-target pairs, every step taken, at least 6 pairs).
+Pose FitIcp(const Cloud& model, const Pose& init, const std::vector<Point>& target,
+            const geometry::NeighbourSearch& search, const IcpSchedule& schedule,
+            const Eigen::Vector3d& viewpoint);
 
 /// The thresholds of VerifyOptions: sets h.passes (and h.why = "thresholds" when it fails).
 void Judge(Hypothesis& h, const VerifyOptions& o);

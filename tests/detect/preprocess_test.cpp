@@ -56,24 +56,6 @@ TEST(Preprocess, NoPlaneInARandomBlob) {
   EXPECT_FALSE(FindDominantPlane(c, opt).has_value());
 }
 
-TEST(Preprocess, VoxelGridAveragesAndSurvivesAnOutlierAt1e30) {
-  Cloud c;
-  for (int i = 0; i < 10; ++i) c.points.emplace_back(0.001f * i, 0.0f, 0.0f);  // all in one 1 cm voxel
-  c.points.emplace_back(0.5f, 0.5f, 0.5f);
-  Cloud v = VoxelDownsample(c, 0.01);
-  ASSERT_EQ(v.size(), 2u);
-  EXPECT_NEAR(v.points[0].x(), 0.0045, 1e-6);
-  c.points.emplace_back(1e30f, 0.0f, 0.0f);
-  std::string warning;
-  Cloud w = VoxelDownsample(c, 0.01, &warning);
-  EXPECT_FALSE(warning.empty());
-  EXPECT_GE(w.size(), 1u);
-  for (const auto& p : w.points) EXPECT_TRUE(p.allFinite());
-  // Dropping beyond a range first gives the result without the outlier.
-  EXPECT_EQ(DropBeyondRange(c, Eigen::Vector3d::Zero(), 100.0), 1u);
-  EXPECT_EQ(VoxelDownsample(c, 0.01).size(), 2u);
-}
-
 TEST(Preprocess, DownsampleToCapsThePointCount) {
   Cloud c = TableWithCube();
   Cloud d = DownsampleTo(c, 5000);
@@ -100,22 +82,6 @@ TEST(Preprocess, StatisticalOutlierRemovalDropsIsolatedPoints) {
   EXPECT_GE(removed, 20u);
   EXPECT_LE(removed, 20u + before / 100);
   for (const auto& p : c.points) EXPECT_LT(p.y(), 1.5f);
-}
-
-TEST(Preprocess, NormalsOfAPlaneFaceTheViewpoint) {
-  Cloud c;
-  for (int i = 0; i < 30; ++i)
-    for (int j = 0; j < 30; ++j) c.points.emplace_back(0.01f * i, 0.01f * j, 1.0f);
-  EstimateNormals(c, 10, Eigen::Vector3d(0, 0, 0));
-  ASSERT_TRUE(c.has_normals());
-  for (const auto& n : c.normals) EXPECT_NEAR(n.z(), -1.0f, 1e-4);
-}
-
-TEST(Preprocess, NormalsOfDuplicatedPointsAreFinite) {
-  Cloud c;
-  for (int i = 0; i < 10000; ++i) c.points.emplace_back(0.3f, 0.2f, 0.1f);
-  EstimateNormals(c, 10);
-  for (const auto& n : c.normals) EXPECT_TRUE(n.allFinite());
 }
 
 TEST(Preprocess, ClustersSeparateTwoBlobs) {
