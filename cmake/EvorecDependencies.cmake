@@ -89,3 +89,11 @@ endif()
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h HINTS ${EVOREC_THIRD_PARTY_DIR} REQUIRED)
 add_library(Random123::Random123 INTERFACE IMPORTED)
 target_include_directories(Random123::Random123 INTERFACE ${RANDOM123_INCLUDE_DIR})
+
+# Bullet (Debian's libbullet-dev) settles `evorec-scene pile`; without it that subcommand is
+# left out. CMake's FindBullet module gives absolute include and library paths.
+find_package(Bullet QUIET)
+set(EVOREC_HAVE_BULLET ${BULLET_FOUND})
+if(NOT BULLET_FOUND)
+  message(WARNING "Bullet was not found: evorec-scene pile is not built (install libbullet-dev)")
+endif()

@@ -18,7 +18,9 @@ Decoded DecodeXyz(const std::string& file, std::string_view data);
 Decoded DecodeObj(const std::string& file, std::string_view data);
 Decoded DecodeStl(const std::string& file, std::string_view data);
 
-std::string EncodePcd(const Cloud& cloud, Format format);
+/// width x height (row-major) when both are non-zero and width * height == cloud.size(), else
+/// an unorganized n x 1 cloud.
+std::string EncodePcd(const Cloud& cloud, Format format, size_t width = 0, size_t height = 0);
 /// Vertices are relative to `origin`; a non-zero origin writes double x y z (origin + point).
 std::string EncodePly(const std::vector<Point>& points, const std::vector<Point>& normals,
                       const std::vector<std::array<uint32_t, 3>>& faces, Format format,

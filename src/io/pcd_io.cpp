@@ -6,6 +6,9 @@
 #include "io/formats.h"
 #include "io/io_util.h"
 #include "io/lzf.h"
+#include "io/organized_pcd.h"
+#include "io/atomic_file.h"
+#include "core/error.h"
 
 namespace evorec::io::detail {
 namespace {
@@ -303,7 +306,7 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
   return out;
 }
 
-std::string EncodePcd(const Cloud& cloud, Format format) {
+std::string EncodePcd(const Cloud& cloud, Format format, size_t width, size_t height) {
   const bool normals = cloud.has_normals();
   const size_t n = cloud.size();
   // A cloud with an origin is far from zero: its coordinates go out as doubles (origin + point).
@@ -313,7 +316,9 @@ std::string EncodePcd(const Cloud& cloud, Format format) {
   s += normals ? "FIELDS x y z normal_x normal_y normal_z\n" : "FIELDS x y z\n";
   s += wide ? "SIZE 8 8 8" : "SIZE 4 4 4";
   s += normals ? " 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\n" : "\nTYPE F F F\nCOUNT 1 1 1\n";
-  s += "WIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT ";
+  const bool organized = width > 0 && height > 0 && width * height == n;
+  s += "WIDTH " + std::to_string(organized ? width : n) + "\nHEIGHT " +
+       std::to_string(organized ? height : 1) + "\nVIEWPOINT ";
   for (int i = 0; i < 3; ++i) {
     AppendDouble(&s, vp[i]);
     s += ' ';
@@ -361,3 +366,20 @@ std::string EncodePcd(const Cloud& cloud, Format format) {
 }
 
 }  // namespace evorec::io::detail
+
+namespace evorec::io {
+
+std::string EncodeOrganizedPcd(const Cloud& cloud, size_t width, size_t height, Format format) {
+  if (width == 0 || height == 0 || width * height != cloud.size())
+    Fail(ExitCode::kSoftware, "internal: organized cloud of " + std::to_string(cloud.size()) +
+                                  " points is not " + std::to_string(width) + " x " +
+                                  std::to_string(height));
+  return detail::EncodePcd(cloud, format, width, height);
+}
+
+void WriteOrganizedPcd(const std::string& path, const Cloud& cloud, size_t width, size_t height,
+                       bool overwrite) {
+  WriteFileAtomic(path, EncodeOrganizedPcd(cloud, width, height), overwrite);
+}
+
+}  // namespace evorec::io

@@ -29,6 +29,7 @@ enum class NoiseKind { kUniform, kGaussian };
 struct Scene {
   Cloud cloud;
   nlohmann::ordered_json truth;
+  size_t width = 0, height = 0;  ///< organized layout (row-major, NaN where missing), else 0
 };
 
 /// Options of `evorec-scene target`.

@@ -12,9 +12,13 @@
 #include "core/version.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
+#include "io/organized_pcd.h"
 #include "scene/load.h"
 #include "scene/models.h"
 #include "scene/target.h"
+#ifdef EVOREC_HAVE_BULLET
+#include "pile_cmd.h"
+#endif
 
 namespace fs = std::filesystem;
 using namespace evorec;
@@ -77,7 +81,18 @@ void CheckOutputs(const std::string& cloud, const std::string& truth, bool force
 }
 
 void WriteScene(const scene::Scene& s, const std::string& cloud, const std::string& truth) {
-  io::WriteCloud(cloud, s.cloud, io::Format::kAuto, true);
+  // Only PCD keeps an organized image; other formats get its finite points.
+  std::string ext = fs::path(cloud).extension().string();
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  if (s.width > 0 && ext == ".pcd") {
+    io::WriteOrganizedPcd(cloud, s.cloud, s.width, s.height, true);
+  } else if (s.width > 0) {
+    Cloud finite = s.cloud;
+    DropNonFinite(finite);
+    io::WriteCloud(cloud, finite, io::Format::kAuto, true);
+  } else {
+    io::WriteCloud(cloud, s.cloud, io::Format::kAuto, true);
+  }
   io::WriteFileAtomic(truth, s.truth.dump(2) + "\n", true);
   log::Info("wrote " + cloud + " (" + std::to_string(s.cloud.size()) + " points) and " + truth);
 }
@@ -204,6 +219,11 @@ int main(int argc, char** argv) {
   clutter_cmd->footer("Example:\n  evorec-scene clutter --models scenes/models --objects 6 --plane "
                       "--out c.pcd --truth c.json --seed 3");
 
+#ifdef EVOREC_HAVE_BULLET
+  scene_tool::PileArgs pile;
+  CLI::App* pile_cmd = scene_tool::AddPileCommand(app, pile, models_dir, cloud_out, truth_out, force);
+#endif
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -245,6 +265,17 @@ int main(int argc, char** argv) {
       WriteScene(scene::MakeClutter(models, c), cloud_out, truth_out);
       return 0;
     }
+#ifdef EVOREC_HAVE_BULLET
+    if (pile_cmd->parsed()) {
+      scene::PileOptions p = scene_tool::PileOptionsOf(pile);
+      CheckOutputs(cloud_out, truth_out, force, models_dir);
+      const auto models = scene::LoadSceneModels(models_dir);
+      p.cloud_name = fs::path(cloud_out).filename().string();
+      p.models_ref = ModelsRef(models_dir, truth_out);
+      WriteScene(scene::MakePile(models, p), cloud_out, truth_out);
+      return 0;
+    }
+#endif
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return int(e.code());

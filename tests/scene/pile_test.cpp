@@ -1,0 +1,173 @@
+// Piles: same bytes per seed, bodies at rest on the plane and apart, visible fractions that the
+// ray casting reproduces, the depth camera's organized image.
+#include "scene/pile.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "io/organized_pcd.h"
+#include "scene/physics.h"
+#include "scene/raycast.h"
+#include "scene/sampling.h"
+#include "scene/scanner.h"
+#include "scene_test_util.h"
+
+namespace evorec::scene {
+namespace {
+
+Scene Pile(uint64_t seed, PileSensor sensor, size_t objects = 5, size_t distractors = 2) {
+  PileOptions o;
+  o.seed = seed;
+  o.sensor = sensor;
+  o.objects = objects;
+  o.distractors = distractors;
+  return MakePile(AllBuiltins(), o);
+}
+
+const SceneModel& ModelNamed(const std::vector<SceneModel>& models, const std::string& name) {
+  for (const auto& m : models)
+    if (m.name == name) return m;
+  throw std::runtime_error("no model " + name);
+}
+
+std::vector<Eigen::Vector3d> Placed(const SceneModel& m, const Pose& p) {
+  std::vector<Eigen::Vector3d> out;
+  for (const Point& v : m.mesh.vertices) out.push_back(p * v.cast<double>());
+  return out;
+}
+
+// The vertices and 3000 surface samples: a box's face resting on a corner has no vertex there.
+std::vector<Eigen::Vector3d> SurfacePoints(const SceneModel& m, const Pose& p) {
+  std::vector<Eigen::Vector3d> out = Placed(m, p);
+  Rng rng(5);
+  for (const auto& x : SampleSurface(m.mesh, 3000, rng).points) out.push_back(p * x);
+  return out;
+}
+
+TEST(Pile, SameSeedSameBytesOtherSeedOtherPile) {
+  for (PileSensor s : {PileSensor::kLaser, PileSensor::kDepthCamera}) {
+    const Scene a = Pile(3, s), b = Pile(3, s), c = Pile(4, s);
+    const auto bytes = [](const Scene& x) {
+      return x.width ? io::EncodeOrganizedPcd(x.cloud, x.width, x.height)
+                     : io::EncodeCloud(x.cloud, io::Format::kPcdBinary);
+    };
+    EXPECT_EQ(bytes(a), bytes(b));
+    EXPECT_EQ(a.truth.dump(), b.truth.dump());
+    EXPECT_NE(a.truth["objects"].dump(), c.truth["objects"].dump());
+  }
+}
+
+// Every instance's mesh lies on or above the plane, no point of one lies more than 2 mm inside
+// another's hull, and each rests on the plane or touches another body (within 3 mm either way).
+TEST(Pile, BodiesRestOnThePlaneAndDoNotInterpenetrate) {
+  const std::vector<SceneModel> models = AllBuiltins();
+  for (uint64_t seed : {1, 3, 7}) {
+    const Scene s = Pile(seed, PileSensor::kLaser, 5, 0);
+    EXPECT_TRUE(s.truth["physics"]["at_rest"].get<bool>()) << "seed " << seed;
+    EXPECT_LT(s.truth["physics"]["max_penetration_m"].get<double>(), 0.002);
+    std::vector<std::vector<Eigen::Vector3d>> verts;
+    std::vector<ConvexHull> hulls;
+    for (const auto& o : s.truth["objects"]) {
+      const SceneModel& m = ModelNamed(models, o["model"]);
+      verts.push_back(SurfacePoints(m, TruthPose(o)));
+      hulls.push_back(SupportHull(Placed(m, TruthPose(o))));
+    }
+    for (size_t i = 0; i < verts.size(); ++i) {
+      double low = 1e9, nearest = 1e9;
+      for (const auto& v : verts[i]) low = std::min(low, v.z());
+      EXPECT_GT(low, -0.0015) << "seed " << seed << " object " << i;
+      for (size_t j = 0; j < verts.size(); ++j) {
+        if (j == i) continue;
+        for (const auto& v : verts[i]) {
+          const double d = HullDistance(hulls[j], v);
+          EXPECT_GT(d, -0.002) << "seed " << seed << ": object " << i << " inside " << j;
+          nearest = std::min(nearest, d);
+        }
+        for (const auto& v : verts[j]) nearest = std::min(nearest, HullDistance(hulls[i], v));
+      }
+      EXPECT_TRUE(low < 0.002 || nearest < 0.003)
+          << "seed " << seed << " object " << i << " floats: " << low << " " << nearest;
+    }
+  }
+}
+
+// The truth's unoccluded rays are the rays that meet the instance when it is alone.
+TEST(Pile, VisibleFractionsMatchTheRayCasting) {
+  const std::vector<SceneModel> models = AllBuiltins();
+  const Scene s = Pile(5, PileSensor::kDepthCamera);
+  const auto& sensor = s.truth["sensor"];
+  Viewpoint view;
+  for (int k = 0; k < 3; ++k)
+    view.origin[k] = sensor["origin"][k], view.look_at[k] = sensor["look_at"][k];
+  const DepthCameraParams cam;
+  const SensorFrame f = FrameOf(view);
+  std::vector<Eigen::Vector3d> dirs;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x)
+      dirs.push_back((f.forward + (x + 0.5 - cam.width / 2.0) / cam.fx * f.right +
+                      (y + 0.5 - cam.height / 2.0) / cam.fy * f.down)
+                         .normalized());
+  size_t partly_hidden = 0;
+  for (const auto& o : s.truth["objects"]) {
+    const double vf = o["visible_fraction"];
+    ASSERT_GE(vf, 0.0);
+    ASSERT_LE(vf, 1.0);
+    EXPECT_LE(o["points"].get<size_t>(), o["visible_rays"].get<size_t>());
+    EXPECT_DOUBLE_EQ(vf, o["visible_rays"].get<double>() / o["unoccluded_rays"].get<double>());
+    partly_hidden += vf < 0.99 ? 1 : 0;
+    const SceneModel& m = ModelNamed(models, o["model"]);
+    RayCaster alone;
+    alone.Add(Placed(m, TruthPose(o)), m.mesh.faces, 0);
+    alone.Build();
+    size_t hits = 0;
+    for (const auto& d : dirs) hits += alone.Nearest(view.origin, d).Hit() ? 1 : 0;
+    EXPECT_EQ(hits, o["unoccluded_rays"].get<size_t>()) << o["model"];
+  }
+  EXPECT_GT(partly_hidden, 0u);
+  const Scene one = Pile(5, PileSensor::kLaser, 1, 0);
+  EXPECT_DOUBLE_EQ(one.truth["objects"][0]["visible_fraction"].get<double>(), 1.0);
+}
+
+TEST(Pile, DepthCameraGivesAnOrganizedImageWithMissingPixels) {
+  const Scene s = Pile(2, PileSensor::kDepthCamera);
+  ASSERT_EQ(s.width, 640u);
+  ASSERT_EQ(s.height, 480u);
+  ASSERT_EQ(s.cloud.size(), 640u * 480u);
+  size_t finite = 0;
+  for (const Point& p : s.cloud.points) finite += p.allFinite() ? 1 : 0;
+  EXPECT_EQ(finite, s.truth["points"].get<size_t>());
+  EXPECT_GT(finite, 10000u);
+  EXPECT_LT(finite, s.cloud.size());
+  ASSERT_TRUE(s.cloud.sensor_origin.has_value());
+  const std::string pcd = io::EncodeOrganizedPcd(s.cloud, s.width, s.height);
+  EXPECT_NE(pcd.find("WIDTH 640\nHEIGHT 480\n"), std::string::npos);
+  const Scene laser = Pile(2, PileSensor::kLaser);
+  EXPECT_EQ(laser.width, 0u);
+  for (const Point& p : laser.cloud.points) ASSERT_TRUE(p.allFinite());
+}
+
+int ExitOf(const std::vector<SceneModel>& models, const PileOptions& o) {
+  try {
+    MakePile(models, o);
+  } catch (const Error& e) {
+    return int(e.code());
+  }
+  return 0;
+}
+
+TEST(Pile, BadCountsAreUsageErrorsAndAnEmptyDatabaseADataError) {
+  PileOptions o;
+  o.objects = 0;
+  EXPECT_EQ(ExitOf(AllBuiltins(), o), 64);
+  o.objects = 31;
+  EXPECT_EQ(ExitOf(AllBuiltins(), o), 64);
+  o.objects = 3;
+  o.distractors = 31;
+  EXPECT_EQ(ExitOf(AllBuiltins(), o), 64);
+  EXPECT_EQ(ExitOf({}, PileOptions{}), 65);
+}
+
+}  // namespace
+}  // namespace evorec::scene

@@ -1,0 +1,52 @@
+// `evorec-scene pile`: options and help.
+#include "pile_cmd.h"
+
+namespace evorec::scene_tool {
+
+CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::string& out,
+                         std::string& truth, bool& force) {
+  CLI::App* cmd = app.add_subcommand("pile",
+                                     "Objects and distractors dropped into a pile (Bullet), "
+                                     "scanned by a laser or a depth camera");
+  cmd->add_option("--models", models, "Model database folder (meshes)")->required();
+  cmd->add_option("--objects", a.options.objects,
+                  "Modelled instances (distinct models while there are enough)")
+      ->capture_default_str();
+  cmd->add_option("--distractors", a.options.distractors,
+                  "Boxes, cylinders, spheres, convex blobs with no model")
+      ->capture_default_str();
+  cmd->add_option("--sensor", a.sensor, "laser|depth-camera")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"laser", "depth-camera"}));
+  cmd->add_option("--seed", a.options.seed, "Random seed (same seed, same bytes)")
+      ->capture_default_str();
+  cmd->add_option("--out", out, "Output cloud (.pcd keeps the depth camera's organized image)")
+      ->required();
+  cmd->add_option("--truth", truth, "Output ground-truth JSON")->required();
+  cmd->add_flag("--force", force, "Overwrite existing files");
+  cmd->footer(
+      "Bodies fall from random poses onto a table (z = 0) and onto each other and settle (Bullet, "
+      "convex\n"
+      "hulls); one sensor ray casts the meshes from a random azimuth, 40-70 degrees above the "
+      "table.\n"
+      "laser: angular grid, 0.1-0.5 mm range noise, fewer returns at grazing angles "
+      "(unorganized).\n"
+      "depth-camera: 640 x 480 pinhole, axial noise growing with depth, disparity quantisation,\n"
+      "projector shadows, no returns at grazing angles, flying pixels at depth edges (organized, "
+      "NaN).\n"
+      "The truth lists each instance's pose and visible_fraction (see its "
+      "visible_fraction_definition),\n"
+      "and the distractors separately.\n"
+      "Example:\n  evorec-scene pile --models scenes/models --objects 5 --distractors 2 --sensor "
+      "laser \\\n"
+      "      --seed 7 --out p.pcd --truth p.json");
+  return cmd;
+}
+
+scene::PileOptions PileOptionsOf(const PileArgs& a) {
+  scene::PileOptions o = a.options;
+  o.sensor = a.sensor == "laser" ? scene::PileSensor::kLaser : scene::PileSensor::kDepthCamera;
+  return o;
+}
+
+}  // namespace evorec::scene_tool
