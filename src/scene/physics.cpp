@@ -230,7 +230,14 @@ SettleResult Settle(const std::vector<Body>& bodies, const SettleOptions& o) {
     StepToRest(w, o, o.max_steps / 2, &r.steps);
     w.RemoveWalls();
   }
-  r.at_rest = StepToRest(w, o, o.max_steps - r.steps, &r.steps);
+  // Bodies still creeping (a cylinder rolling in circles, a rocking ewer) after most of the
+  // budget get heavy damping, so the pile ends at rest rather than mid-creep.
+  const int free_steps = std::max(0, (o.max_steps - r.steps) * 2 / 3);
+  r.at_rest = StepToRest(w, o, free_steps, &r.steps);
+  if (!r.at_rest) {
+    for (auto& b : w.bodies) b->setDamping(btScalar(0.9), btScalar(0.95));
+    r.at_rest = StepToRest(w, o, o.max_steps - r.steps, &r.steps);
+  }
   for (const auto& b : w.bodies) r.poses.push_back(FromBt(b->getWorldTransform()));
   r.max_penetration = MaxPenetration(w);
   return r;

@@ -42,7 +42,7 @@ struct SettleOptions {
   int rest_steps = 120;            ///< the window rest is judged on (0.5 s)
   double rest_move = 0.001;        ///< m: at rest when no body moved more in one window ...
   double rest_turn = 0.01;         ///< rad: ... nor turned more
-  double friction = 0.6;
+  double friction = 0.8;
   double rolling_friction = 0.003;  ///< m (so spheres and cylinders come to rest)
   double restitution = 0.1;
   double density = 500.0;  ///< kg/m^3 (relative masses only matter)

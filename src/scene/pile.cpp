@@ -14,13 +14,15 @@
 #include "scene/physics.h"
 #include "scene/pile_truth.h"
 #include "scene/raycast.h"
+#include "scene/sampling.h"
 #include "scene/scanner.h"
 #include "scene/scene_common.h"
 
 namespace evorec::scene {
 namespace {
 
-constexpr double kTableMargin = 0.02;  // m of table around the pile
+constexpr double kTableMargin = 0.02;     // m of table around the pile
+constexpr size_t kSurfaceSamples = 4000;  // per body, for the visible fractions
 
 PileItem MakeItem(Mesh mesh) {
   PileItem it;
@@ -98,7 +100,7 @@ SettleResult DropAndSettle(std::vector<PileItem>& items, Rng& rng) {
   for (const PileItem& it : items)
     sum_r2 += it.radius * it.radius, r_max = std::max(r_max, it.radius);
   SettleOptions settle;
-  settle.bin_half = std::max(1.1 * r_max, 0.55 * std::sqrt(sum_r2));
+  settle.bin_half = std::max(1.1 * r_max, 0.45 * std::sqrt(sum_r2));
   const double disc = settle.bin_half - r_max;
   std::vector<Body> bodies(items.size());
   double z = 0.005;
@@ -145,7 +147,7 @@ std::vector<Eigen::Vector3d> SceneCorners(const Table& t) {
 }
 
 Viewpoint ChooseView(const Table& t, PileSensor sensor, const DepthCameraParams& cam, Rng& rng) {
-  const double az = rng.Uniform(0, 2 * M_PI), el = rng.Uniform(30, 60) * M_PI / 180;
+  const double az = rng.Uniform(0, 2 * M_PI), el = rng.Uniform(15, 45) * M_PI / 180;
   double distance = sensor == PileSensor::kLaser ? rng.Uniform(0.6, 0.8) : rng.Uniform(1.0, 1.25);
   Viewpoint v;
   v.look_at = Eigen::Vector3d(t.centre.x(), t.centre.y(), 0.03);
@@ -167,6 +169,30 @@ Viewpoint ChooseView(const Table& t, PileSensor sensor, const DepthCameraParams&
     if (inside) break;
   }
   return v;
+}
+
+// Each body's surface samples, seen or not from the sensor with and without the other bodies.
+template <typename InView>
+std::vector<SurfaceCount> MeasureSurfaces(const std::vector<PileItem>& items,
+                                          const RayCaster& caster, const Eigen::Vector3d& origin,
+                                          uint64_t seed, InView in_view) {
+  std::vector<SurfaceCount> out(items.size());
+  for (size_t i = 0; i < items.size(); ++i) {
+    Rng rng(StreamSeed(seed, 100 + i));
+    for (const Eigen::Vector3d& x : SampleSurface(items[i].mesh, kSurfaceSamples, rng).points) {
+      const Eigen::Vector3d p = items[i].pose * x;
+      ++out[i].samples;
+      if (!in_view(p)) continue;
+      const Eigen::Vector3d d = p - origin;
+      const double range = d.norm();
+      // The sample's own face meets the ray at the sample: stop a micrometre short.
+      const double limit = range * (1.0 - 1e-9) - 1e-6;
+      if (caster.Blocked(origin, d / range, limit, uint32_t(i))) continue;
+      ++out[i].unoccluded;
+      out[i].visible += caster.Blocked(origin, d / range, limit) ? 0 : 1;
+    }
+  }
+  return out;
 }
 
 void CheckOptions(const std::vector<SceneModel>& models, const PileOptions& o) {
@@ -205,15 +231,21 @@ Scene MakePile(const std::vector<SceneModel>& models, const PileOptions& o) {
   const DepthCameraParams camera;
   const Viewpoint view = ChooseView(table, o.sensor, camera, view_rng);
   Scan scan;
+  std::vector<SurfaceCount> surfaces;
   if (o.sensor == PileSensor::kLaser) {
     LaserParams laser;
     FitLaserFov(view, SceneCorners(table), &laser);
     scan = ScanLaser(caster, view, laser, sensor_rng);
+    surfaces = MeasureSurfaces(items, caster, view.origin, o.seed,
+                               [&](const Eigen::Vector3d& p) { return LaserSees(view, laser, p); });
   } else {
     scan = ScanDepthCamera(caster, view, camera, sensor_rng);
+    surfaces = MeasureSurfaces(items, caster, view.origin, o.seed, [&](const Eigen::Vector3d& p) {
+      return CameraSees(view, camera, p);
+    });
   }
   Scene scene;
-  scene.truth = PileTruth(items, table, settled, scan, o);
+  scene.truth = PileTruth(items, table, settled, scan, surfaces, o);
   scene.cloud = std::move(scan.cloud);
   scene.width = scan.width;
   scene.height = scan.height;

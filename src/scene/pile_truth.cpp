@@ -7,18 +7,22 @@ namespace evorec::scene {
 namespace {
 
 constexpr const char* kVisibleDefinition =
-    "visible_fraction = visible_rays / unoccluded_rays, counted on the sensor's noise-free ray "
-    "grid: visible_rays meet the instance first, unoccluded_rays meet it at all (what it would "
-    "show were every other body removed; its self-occlusion is not counted). 1 = nothing in "
-    "front of it, 0 = hidden (or out of view, when unoccluded_rays is 0). points: the instance's "
-    "points in the cloud, after the sensor's losses";
+    "visible_fraction = visible surface / unoccluded surface from the sensor's viewpoint, both "
+    "measured on surface_samples points uniform over the instance's area (a point counts when "
+    "it is in the field of view and the straight line from the sensor reaches it): visible with "
+    "every body in place, unoccluded with every other body removed (so its self-occlusion does "
+    "not count; 1 = nothing in front of it, 0 = hidden or out of view). surface_fraction = "
+    "visible surface / whole surface, the meaning of clutter's visible_fraction. visible_rays / "
+    "unoccluded_rays: the same on the sensor's noise-free ray grid (projected area). points: the "
+    "instance's points in the cloud, after the sensor's losses";
 
-nlohmann::ordered_json Visibility(const Scan& scan, size_t owner) {
+nlohmann::ordered_json Visibility(const Scan& scan, const SurfaceCount& c, size_t owner) {
   nlohmann::ordered_json e;
-  const size_t vis = scan.visible_rays[owner], all = scan.unoccluded_rays[owner];
-  e["visible_fraction"] = all ? double(vis) / double(all) : 0.0;
-  e["visible_rays"] = vis;
-  e["unoccluded_rays"] = all;
+  e["visible_fraction"] = c.unoccluded ? double(c.visible) / double(c.unoccluded) : 0.0;
+  e["surface_fraction"] = c.samples ? double(c.visible) / double(c.samples) : 0.0;
+  e["surface_samples"] = c.samples;
+  e["visible_rays"] = scan.visible_rays[owner];
+  e["unoccluded_rays"] = scan.unoccluded_rays[owner];
   e["points"] = scan.points[owner];
   return e;
 }
@@ -27,7 +31,7 @@ nlohmann::ordered_json Visibility(const Scan& scan, size_t owner) {
 
 nlohmann::ordered_json PileTruth(const std::vector<PileItem>& items, const Table& table,
                                  const SettleResult& settled, const Scan& scan,
-                                 const PileOptions& o) {
+                                 const std::vector<SurfaceCount>& surfaces, const PileOptions& o) {
   nlohmann::ordered_json j;
   size_t finite = 0;
   for (const Point& p : scan.cloud.points) finite += p.allFinite() ? 1 : 0;
@@ -59,13 +63,13 @@ nlohmann::ordered_json PileTruth(const std::vector<PileItem>& items, const Table
       e["model"] = it.model->name;
       e["instance"] = objects.size();
       PutPose(e, pose);
-      e.update(Visibility(scan, i));
+      e.update(Visibility(scan, surfaces[i], i));
       objects.push_back(e);
     } else {
       e = it.shape;
       e["distractor"] = distractors.size();
       PutPose(e, pose);
-      e.update(Visibility(scan, i));
+      e.update(Visibility(scan, surfaces[i], i));
       distractors.push_back(e);
     }
   }

@@ -27,11 +27,17 @@ struct Table {
   std::vector<std::array<uint32_t, 3>> faces;
 };
 
+/// Surface samples of one body (uniform over its area) and how many the sensor sees: with
+/// every body in place (visible), with the others removed (unoccluded).
+struct SurfaceCount {
+  size_t samples = 0, visible = 0, unoccluded = 0;
+};
+
 /// The truth JSON: clutter's schema (objects with model, instance, R, t, T, visible_fraction)
 /// plus the rays behind each visible fraction, the distractors, the table, the sensor and the
 /// physics. Owners: items in order, then the table.
 nlohmann::ordered_json PileTruth(const std::vector<PileItem>& items, const Table& table,
                                  const SettleResult& settled, const Scan& scan,
-                                 const PileOptions& o);
+                                 const std::vector<SurfaceCount>& surfaces, const PileOptions& o);
 
 }  // namespace evorec::scene

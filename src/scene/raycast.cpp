@@ -178,11 +178,13 @@ RayHit RayCaster::NearestAndMet(const Eigen::Vector3d& o, const Eigen::Vector3d&
   return h;
 }
 
-bool RayCaster::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double t_max) const {
+bool RayCaster::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double t_max,
+                        uint32_t only) const {
   bool blocked = false;
   double limit = t_max;
   Traverse(o, dir, &limit, [&](uint32_t i) {
     const Tri& t = tris_[i];
+    if (only != kNoOwner && t.owner != only) return true;
     const double d = Intersect(o, dir, t.a, t.e1, t.e2);
     blocked = d > kMinT && d < t_max;
     return !blocked;

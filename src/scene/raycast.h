@@ -32,8 +32,9 @@ class RayCaster {
   /// owner id up to the largest added): what each owner would show with no one in front.
   RayHit NearestAndMet(const Eigen::Vector3d& o, const Eigen::Vector3d& dir,
                        std::vector<uint8_t>* met) const;
-  /// True when something lies on the ray within (1e-9, t_max).
-  bool Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double t_max) const;
+  /// True when something (of owner `only`, when given) lies on the ray within (1e-9, t_max).
+  bool Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double t_max,
+               uint32_t only = kNoOwner) const;
   uint32_t owner_count() const { return owner_count_; }
   size_t triangles() const { return tris_.size(); }
 

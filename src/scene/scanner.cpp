@@ -71,6 +71,29 @@ void FitLaserFov(const Viewpoint& view, const std::vector<Eigen::Vector3d>& corn
   p->fov_v_deg = std::min(170.0, 2 * el / kDeg + 2.0);
 }
 
+bool LaserSees(const Viewpoint& view, const LaserParams& p, const Eigen::Vector3d& q) {
+  const SensorFrame f = FrameOf(view);
+  const Eigen::Vector3d d = q - view.origin;
+  const double x = d.dot(f.right), y = -d.dot(f.down), z = d.dot(f.forward);
+  if (z <= 0) return false;
+  // The grid ScanLaser casts: columns from -fov_h/2 rightwards, rows from +fov_v/2 down.
+  const int cols = int(std::ceil(p.fov_h_deg / p.step_deg)),
+            rows = int(std::ceil(p.fov_v_deg / p.step_deg));
+  const double az = std::atan2(x, z) / kDeg, el = std::atan2(y, std::hypot(x, z)) / kDeg;
+  return az >= -p.fov_h_deg / 2 && az < -p.fov_h_deg / 2 + cols * p.step_deg &&
+         el <= p.fov_v_deg / 2 && el > p.fov_v_deg / 2 - rows * p.step_deg;
+}
+
+bool CameraSees(const Viewpoint& view, const DepthCameraParams& p, const Eigen::Vector3d& q) {
+  const SensorFrame f = FrameOf(view);
+  const Eigen::Vector3d d = q - view.origin;
+  const double z = d.dot(f.forward);
+  if (z < p.min_range || z > p.max_range) return false;
+  const double u = p.fx * d.dot(f.right) / z + p.width / 2.0,
+               v = p.fy * d.dot(f.down) / z + p.height / 2.0;
+  return u >= 0 && v >= 0 && u < p.width && v < p.height;
+}
+
 Scan ScanLaser(const RayCaster& scene, const Viewpoint& view, const LaserParams& p, Rng& rng) {
   const SensorFrame f = FrameOf(view);
   const int cols = int(std::ceil(p.fov_h_deg / p.step_deg)),

@@ -69,6 +69,9 @@ void FitLaserFov(const Viewpoint& view, const std::vector<Eigen::Vector3d>& corn
 Scan ScanLaser(const RayCaster& scene, const Viewpoint& view, const LaserParams& params, Rng& rng);
 Scan ScanDepthCamera(const RayCaster& scene, const Viewpoint& view, const DepthCameraParams& params,
                      Rng& rng);
+/// Whether p lies inside the laser's grid / the camera's image and range.
+bool LaserSees(const Viewpoint& view, const LaserParams& params, const Eigen::Vector3d& p);
+bool CameraSees(const Viewpoint& view, const DepthCameraParams& params, const Eigen::Vector3d& p);
 /// sigma(z) of the camera's axial noise.
 double AxialSigma(const DepthCameraParams& params, double z);
 /// z after the disparity quantisation of the camera.

@@ -93,36 +93,67 @@ TEST(Pile, BodiesRestOnThePlaneAndDoNotInterpenetrate) {
   }
 }
 
-// The truth's unoccluded rays are the rays that meet the instance when it is alone.
+// Recomputed here from the truth alone (poses, table, sensor) with other samples and a scene
+// of its own: each instance's visible and unoccluded surface, and its unoccluded rays.
 TEST(Pile, VisibleFractionsMatchTheRayCasting) {
   const std::vector<SceneModel> models = AllBuiltins();
-  const Scene s = Pile(5, PileSensor::kDepthCamera);
+  const Scene s = Pile(5, PileSensor::kDepthCamera, 5, 0);
   const auto& sensor = s.truth["sensor"];
   Viewpoint view;
   for (int k = 0; k < 3; ++k)
     view.origin[k] = sensor["origin"][k], view.look_at[k] = sensor["look_at"][k];
   const DepthCameraParams cam;
-  const SensorFrame f = FrameOf(view);
-  std::vector<Eigen::Vector3d> dirs;
-  for (int y = 0; y < cam.height; ++y)
-    for (int x = 0; x < cam.width; ++x)
-      dirs.push_back((f.forward + (x + 0.5 - cam.width / 2.0) / cam.fx * f.right +
-                      (y + 0.5 - cam.height / 2.0) / cam.fy * f.down)
-                         .normalized());
+  RayCaster all;
+  const auto& objects = s.truth["objects"];
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const SceneModel& m = ModelNamed(models, objects[i]["model"]);
+    all.Add(Placed(m, TruthPose(objects[i])), m.mesh.faces, uint32_t(i));
+  }
+  const auto& plane = s.truth["plane"];
+  const double cx = plane["centre"][0], cy = plane["centre"][1], hx = plane["half_size"][0],
+               hy = plane["half_size"][1];
+  all.Add(
+      {{cx - hx, cy - hy, 0}, {cx + hx, cy - hy, 0}, {cx + hx, cy + hy, 0}, {cx - hx, cy + hy, 0}},
+      {{0, 1, 2}, {0, 2, 3}}, uint32_t(objects.size()));
+  all.Build();
   size_t partly_hidden = 0;
-  for (const auto& o : s.truth["objects"]) {
-    const double vf = o["visible_fraction"];
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const auto& o = objects[i];
+    const double vf = o["visible_fraction"], sf = o["surface_fraction"];
     ASSERT_GE(vf, 0.0);
     ASSERT_LE(vf, 1.0);
+    EXPECT_LE(sf, vf);
     EXPECT_LE(o["points"].get<size_t>(), o["visible_rays"].get<size_t>());
-    EXPECT_DOUBLE_EQ(vf, o["visible_rays"].get<double>() / o["unoccluded_rays"].get<double>());
-    partly_hidden += vf < 0.99 ? 1 : 0;
+    partly_hidden += vf < 0.95 ? 1 : 0;
     const SceneModel& m = ModelNamed(models, o["model"]);
+    const Pose pose = TruthPose(o);
+    Rng rng(77);
+    size_t seen = 0, unoccluded = 0, n = 0;
+    for (const auto& x : SampleSurface(m.mesh, 4000, rng).points) {
+      const Eigen::Vector3d p = pose * x, d = p - view.origin;
+      ++n;
+      if (!CameraSees(view, cam, p)) continue;
+      const double limit = d.norm() * (1 - 1e-9) - 1e-6;
+      if (all.Blocked(view.origin, d.normalized(), limit, uint32_t(i))) continue;
+      ++unoccluded;
+      seen += all.Blocked(view.origin, d.normalized(), limit) ? 0 : 1;
+    }
+    ASSERT_GT(unoccluded, 100u);
+    EXPECT_NEAR(vf, double(seen) / double(unoccluded), 0.05) << o["model"];
+    EXPECT_NEAR(sf, double(seen) / double(n), 0.03) << o["model"];
+    // Unoccluded rays: the camera's rays that meet the instance when it is alone.
     RayCaster alone;
-    alone.Add(Placed(m, TruthPose(o)), m.mesh.faces, 0);
+    alone.Add(Placed(m, pose), m.mesh.faces, 0);
     alone.Build();
+    const SensorFrame f = FrameOf(view);
     size_t hits = 0;
-    for (const auto& d : dirs) hits += alone.Nearest(view.origin, d).Hit() ? 1 : 0;
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        const Eigen::Vector3d dir = (f.forward + (x + 0.5 - cam.width / 2.0) / cam.fx * f.right +
+                                     (y + 0.5 - cam.height / 2.0) / cam.fy * f.down)
+                                        .normalized();
+        hits += alone.Nearest(view.origin, dir).Hit() ? 1 : 0;
+      }
     EXPECT_EQ(hits, o["unoccluded_rays"].get<size_t>()) << o["model"];
   }
   EXPECT_GT(partly_hidden, 0u);
