@@ -30,7 +30,9 @@ typedef struct evorec_job {
   float origin[3];    /* position of sample (0, 0, 0) in the data frame */
   float voxel;        /* sample spacing */
   float inv_voxel;    /* 1 / voxel */
-  int pad[6];
+  int texture;        /* CUDA: the field's 3-D texture in the launch's table; -1: buffer lookups */
+  float texture_scale; /* CUDA: texel -> squared distance (1, or voxel^2 for half fields) */
+  int pad[4];
 } evorec_job;
 
 #endif

@@ -1,4 +1,5 @@
-/* OpenCL C prelude: maps the portable kernel macros onto OpenCL built-ins. */
+/* OpenCL C prelude: maps the portable kernel macros onto OpenCL built-ins, and the hooks of
+   chunk.h onto buffer reads (OpenCL has no texture path here). */
 #ifndef EVOREC_COMPAT_H
 #define EVOREC_COMPAT_H
 #define EVOREC_KERNEL __kernel
@@ -15,4 +16,18 @@
 #define EVOREC_LOCAL_PTR __local
 #define EVOREC_DEVICE_FENCE() mem_fence(CLK_GLOBAL_MEM_FENCE)
 #define EVOREC_ATOMIC_INC(p) atomic_inc((volatile __global int*)(p))
+/* chunk.h hooks: the point in float4 slot `slot`; the field sample of job at (x, y, z). The
+   texture table is never read (the host passes a null buffer). */
+#define EVOREC_LOAD_POINT(buf, slot, px, py, pz) \
+  do {                                           \
+    const int b_ = 4 * (slot);                   \
+    *(px) = (buf)[b_];                           \
+    *(py) = (buf)[b_ + 1];                       \
+    *(pz) = (buf)[b_ + 2];                       \
+  } while (0)
+#define EVOREC_TEX_TABLE __global const int*
+#define EVOREC_FIELD_LOOKUP(buf, texs, job, x, y, z)                                            \
+  evorec_field_sample((buf) + (job)->field_offset, (job)->dims[0], (job)->dims[1], (job)->dims[2], \
+                      (job)->origin[0], (job)->origin[1], (job)->origin[2], (job)->voxel,         \
+                      (job)->inv_voxel, x, y, z)
 #endif

@@ -4,7 +4,7 @@
    (sum of rho(d2), counted points, inliers) to partial[(job * chunks + chunk) * 3], and
    evorec_reduce turns the chunks into one fitness and inlier count per job.
    tau2: robust truncation (EVOREC_FAR: none); visibility: drop points whose posed normal
-   faces away from (vx, vy, vz). Needs a compat prelude, abi.h and fitness_math.h first. */
+   faces away from (vx, vy, vz). Needs a compat prelude, abi.h, fitness_math.h and chunk.h first. */
 
 /* Loads this thread's query points of job (posed into the data frame) and marks the valid ones. */
 EVOREC_FUNC void evorec_load_queries(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* job,
@@ -19,47 +19,27 @@ EVOREC_FUNC void evorec_load_queries(EVOREC_GLOBAL const float* buf, EVOREC_GLOB
     qy[k] = 0.0f;
     qz[k] = 0.0f;
     if (valid[k]) {
-      int b = 4 * (job->query_offset + i);
-      evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx[k], &qy[k], &qz[k]);
+      float x, y, z;
+      EVOREC_LOAD_POINT(buf, job->query_offset + i, &x, &y, &z);
+      evorec_transform(m, x, y, z, &qx[k], &qy[k], &qz[k]);
       if (visibility) {
-        int n = 4 * (job->normal_offset + i);
-        float nx, ny, nz;
-        evorec_rotate(m, buf[n], buf[n + 1], buf[n + 2], &nx, &ny, &nz);
-        valid[k] = evorec_visible(nx, ny, nz, qx[k], qy[k], qz[k], vx, vy, vz);
+        float nx, ny, nz, rx, ry, rz;
+        EVOREC_LOAD_POINT(buf, job->normal_offset + i, &nx, &ny, &nz);
+        evorec_rotate(m, nx, ny, nz, &rx, &ry, &rz);
+        valid[k] = evorec_visible(rx, ry, rz, qx[k], qy[k], qz[k], vx, vy, vz);
       }
     }
   }
 }
 
-/* Sums (rho(d2), count, inliers) over the block and writes them as this chunk's partial. */
-EVOREC_FUNC void evorec_reduce_block(EVOREC_LOCAL float* rs, EVOREC_LOCAL float* rc,
-                                     EVOREC_LOCAL float* ri, int lid, const int qpt, const float* best,
-                                     const int* valid, float tau2, EVOREC_GLOBAL float* out) {
-  float s = 0.0f, c = 0.0f, in = 0.0f;
-#pragma unroll
-  for (int k = 0; k < qpt; ++k) {
-    if (valid[k]) {
-      s += evorec_rho(best[k], tau2);
-      c += 1.0f;
-      in += best[k] <= tau2 ? 1.0f : 0.0f;
-    }
-  }
-  rs[lid] = s;
-  rc[lid] = c;
-  ri[lid] = in;
-  EVOREC_BARRIER();
-  for (int w = EVOREC_BLOCK / 2; w > 0; w >>= 1) {
-    if (lid < w) {
-      rs[lid] += rs[lid + w];
-      rc[lid] += rc[lid + w];
-      ri[lid] += ri[lid + w];
-    }
-    EVOREC_BARRIER();
-  }
+/* Writes the block's (sum of rho(d2), counted points, inliers) as this chunk's partial. */
+EVOREC_FUNC void evorec_write_partial(EVOREC_LOCAL_PTR float* scratch, int lid, float* acc,
+                                      EVOREC_GLOBAL float* out) {
+  evorec_block_sum(scratch, lid, EVOREC_PARTIAL, acc);
   if (lid == 0) {
-    out[0] = rs[0];
-    out[1] = rc[0];
-    out[2] = ri[0];
+    out[0] = acc[0];
+    out[1] = acc[1];
+    out[2] = acc[2];
   }
 }
 
@@ -70,9 +50,7 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
   EVOREC_LOCAL float sx[EVOREC_TILE];
   EVOREC_LOCAL float sy[EVOREC_TILE];
   EVOREC_LOCAL float sz[EVOREC_TILE];
-  EVOREC_LOCAL float rs[EVOREC_BLOCK];
-  EVOREC_LOCAL float rc[EVOREC_BLOCK];
-  EVOREC_LOCAL float ri[EVOREC_BLOCK];
+  EVOREC_LOCAL float scratch[EVOREC_PARTIAL * EVOREC_BLOCK];
   const int j = EVOREC_GROUP_X(), chunk = EVOREC_GROUP_Y(), lid = EVOREC_LOCAL_ID();
   EVOREC_GLOBAL const evorec_job* job = jobs + j;
   EVOREC_GLOBAL float* out = partial + (j * chunks + chunk) * EVOREC_PARTIAL;
@@ -84,9 +62,8 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
     }
     return;
   }
-  float m[12];
-  for (int i = 0; i < 9; ++i) m[i] = job->r[i];
-  for (int i = 0; i < 3; ++i) m[9 + i] = job->t[i];
+  float m[12], acc[EVOREC_PARTIAL] = {0.0f, 0.0f, 0.0f};
+  evorec_job_pose(job, m);
   float qx[EVOREC_QPT], qy[EVOREC_QPT], qz[EVOREC_QPT], best[EVOREC_QPT];
   int valid[EVOREC_QPT];
   evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, EVOREC_QPT, qx, qy, qz, valid);
@@ -112,17 +89,19 @@ EVOREC_BLOCK_KERNEL evorec_exact(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
       }
     }
   }
-  evorec_reduce_block(rs, rc, ri, lid, EVOREC_QPT, best, valid, tau2, out);
+  for (int k = 0; k < EVOREC_QPT; ++k) {
+    if (valid[k]) evorec_accumulate(acc, best[k], tau2);
+  }
+  evorec_write_partial(scratch, lid, acc, out);
 }
 
-/* Field: one trilinear lookup per query point in the data cloud's squared-distance grid; a block
-   takes EVOREC_FIELD_CHUNK points (more per thread than exact, to amortize the block reduction). */
+/* Field: one lookup per query point in the data cloud's squared-distance grid (a buffer sample,
+   or on CUDA the job's texture in texs); a block takes EVOREC_FIELD_CHUNK points (more per thread
+   than exact, to amortize the block reduction). */
 EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL const evorec_job* jobs,
-                                 EVOREC_GLOBAL float* partial, int chunks, float tau2, int visibility,
-                                 float vx, float vy, float vz) {
-  EVOREC_LOCAL float rs[EVOREC_BLOCK];
-  EVOREC_LOCAL float rc[EVOREC_BLOCK];
-  EVOREC_LOCAL float ri[EVOREC_BLOCK];
+                                 EVOREC_TEX_TABLE texs, EVOREC_GLOBAL float* partial, int chunks,
+                                 float tau2, int visibility, float vx, float vy, float vz) {
+  EVOREC_LOCAL float scratch[EVOREC_PARTIAL * EVOREC_BLOCK];
   const int j = EVOREC_GROUP_X(), chunk = EVOREC_GROUP_Y(), lid = EVOREC_LOCAL_ID();
   EVOREC_GLOBAL const evorec_job* job = jobs + j;
   EVOREC_GLOBAL float* out = partial + (j * chunks + chunk) * EVOREC_PARTIAL;
@@ -134,22 +113,10 @@ EVOREC_BLOCK_KERNEL evorec_field(EVOREC_GLOBAL const float* buf, EVOREC_GLOBAL c
     }
     return;
   }
-  float m[12];
-  for (int i = 0; i < 9; ++i) m[i] = job->r[i];
-  for (int i = 0; i < 3; ++i) m[9 + i] = job->t[i];
-  float qx[EVOREC_FIELD_QPT], qy[EVOREC_FIELD_QPT], qz[EVOREC_FIELD_QPT], best[EVOREC_FIELD_QPT];
-  int valid[EVOREC_FIELD_QPT];
-  evorec_load_queries(buf, job, m, chunk, lid, visibility, vx, vy, vz, EVOREC_FIELD_QPT, qx, qy, qz, valid);
-  EVOREC_GLOBAL const float* field = buf + job->field_offset;
-  const int nx = job->dims[0], ny = job->dims[1], nz = job->dims[2];
-  const float ox = job->origin[0], oy = job->origin[1], oz = job->origin[2];
-  const float h = job->voxel, ih = job->inv_voxel;
-#pragma unroll
-  for (int k = 0; k < EVOREC_FIELD_QPT; ++k) {
-    best[k] = valid[k] ? evorec_field_sample(field, nx, ny, nz, ox, oy, oz, h, ih, qx[k], qy[k], qz[k])
-                       : 0.0f;
-  }
-  evorec_reduce_block(rs, rc, ri, lid, EVOREC_FIELD_QPT, best, valid, tau2, out);
+  float m[12], acc[EVOREC_PARTIAL] = {0.0f, 0.0f, 0.0f};
+  evorec_job_pose(job, m);
+  evorec_chunk_partial(buf, texs, job, m, chunk, lid, EVOREC_FIELD_QPT, visibility, vx, vy, vz, tau2, acc);
+  evorec_write_partial(scratch, lid, acc, out);
 }
 
 /* One thread per job: sums the chunks; fitness = sum / count, or empty_value with no points. */

@@ -1,11 +1,12 @@
 /* The device-resident search loop in the portable OpenCL C subset (OpenCL at run time, CUDA via
    kernels_cuda/search.cu): PSO / DE updates from optim_math.h, target-centric field fitness from
-   fitness_math.h, personal and global bests reduced on the device. Needs, in this order: a compat
-   prelude, abi.h, fitness_math.h, optim_math.h (evorec_real double unless EVOREC_REAL_FLOAT).
+   fitness_math.h and chunk.h, personal and global bests reduced on the device. Needs, in this
+   order: a compat prelude, abi.h, fitness_math.h, chunk.h, optim_math.h (evorec_real double
+   unless EVOREC_REAL_FLOAT).
 
    Particle p = s * P + i (swarm s, particle i); swarm s searches reference ref[s]. Per
-   generation: evorec_search_eval (one block per (particle, chunk of EVOREC_CHUNK target points))
-   writes partial sums; evorec_search_step (one block per swarm) absorbs them exactly as the host
+   generation: evorec_search_eval (one block per particle and `merge` chunks of EVOREC_CHUNK target
+   points) writes partial sums; evorec_search_step (one block per swarm) absorbs them exactly as the host
    loop (src/optim/optimizer.cpp) does and moves the swarm to the next generation.
    evorec_search_fused does both in one launch: the last block of a swarm to finish its chunks
    (an atomic counter per swarm) runs the step. evorec_search_eval_rows (one work-item per
@@ -106,58 +107,41 @@ EVOREC_KERNEL void evorec_search_init(EVOREC_STATE_PARAMS) {
   evorec_search_write_pose(x + EVOREC_DIM * p, pose + 12 * p);
 }
 
-/* Sum over the block of one value per work-item (lsum has the block's size). */
-EVOREC_FUNC float evorec_search_block_sum(EVOREC_LOCAL_PTR float* lsum, int lid, float value) {
-  int w;
-  lsum[lid] = value;
-  EVOREC_BARRIER();
-  for (w = EVOREC_BLOCK / 2; w > 0; w >>= 1) {
-    if (lid < w) lsum[lid] += lsum[lid + w];
-    EVOREC_BARRIER();
-  }
-  value = lsum[0];
-  EVOREC_BARRIER();
-  return value;
-}
-
-/* Sum of squared field distances over chunk `chunk` of the target under particle p's pose. */
-EVOREC_FUNC float evorec_search_chunk(EVOREC_GLOBAL const float* buf,
-                                      EVOREC_GLOBAL const evorec_job* job,
-                                      EVOREC_GLOBAL const float* mp, int chunk, int lid) {
-  float m[12], sum = 0.0f;
-  int k;
-  EVOREC_GLOBAL const float* field = buf + job->field_offset;
-  const int nx = job->dims[0], ny = job->dims[1], nz = job->dims[2], n = job->query_count;
+/* Sum of squared field distances over target chunks [c0, c0 + merge) under particle p's pose
+   (the job's field lookups through the prelude's hook), reduced over the block: in work-item 0. */
+EVOREC_FUNC float evorec_search_sum(EVOREC_LOCAL_PTR float* scratch, EVOREC_GLOBAL const float* buf,
+                                    EVOREC_TEX_TABLE texs, EVOREC_GLOBAL const evorec_job* job,
+                                    EVOREC_GLOBAL const float* mp, int c0, int merge, int chunks,
+                                    int lid) {
+  float m[12], acc[EVOREC_PARTIAL] = {0.0f, 0.0f, 0.0f};
+  int k, c;
   for (k = 0; k < 12; ++k) m[k] = mp[k];
-  for (k = 0; k < EVOREC_QPT; ++k) {
-    const int i = chunk * EVOREC_CHUNK + k * EVOREC_BLOCK + lid;
-    if (i < n) {
-      const int b = 4 * (job->query_offset + i);
-      float qx, qy, qz;
-      evorec_transform(m, buf[b], buf[b + 1], buf[b + 2], &qx, &qy, &qz);
-      sum += evorec_field_sample(field, nx, ny, nz, job->origin[0], job->origin[1], job->origin[2],
-                                 job->voxel, job->inv_voxel, qx, qy, qz);
-    }
+  for (c = c0; c < c0 + merge && c < chunks; ++c) {
+    evorec_chunk_partial(buf, texs, job, m, c, lid, EVOREC_QPT, 0, 0.0f, 0.0f, 0.0f, EVOREC_FAR, acc);
   }
-  return sum;
+  evorec_block_sum(scratch, lid, 1, acc);
+  return acc[0];
 }
 
-/* partial[p * chunks + chunk] = sum over that chunk; stopped swarms are skipped. */
-EVOREC_BLOCK_KERNEL evorec_search_eval(EVOREC_GLOBAL const float* buf,
-                                       EVOREC_GLOBAL const evorec_job* tmpl,
+/* partial[p * chunks + c] = sum over chunk c; a block takes `merge` consecutive chunks of one
+   particle (fewer block reductions per lookup on large grids), writing their sum into the first
+   one's partial and zeros into the others: blocks = particles x ceil(chunks / merge). Stopped
+   swarms are skipped. */
+EVOREC_BLOCK_KERNEL evorec_search_eval(EVOREC_GLOBAL const float* buf, EVOREC_TEX_TABLE texs,
+                                       EVOREC_GLOBAL const evorec_job* tmpl, int merge,
                                        EVOREC_GLOBAL const int* cfg, EVOREC_GLOBAL const int* ref,
                                        EVOREC_GLOBAL const int* running,
                                        EVOREC_GLOBAL const float* pose,
                                        EVOREC_GLOBAL float* partial) {
-  EVOREC_LOCAL float lsum[EVOREC_BLOCK];
+  EVOREC_LOCAL float scratch[EVOREC_BLOCK];
   const int blk = EVOREC_GROUP_X(), lid = EVOREC_LOCAL_ID();
   const int chunks = cfg[EVOREC_CFG_CHUNKS], P = cfg[EVOREC_CFG_POP];
-  const int p = blk / chunks, chunk = blk - p * chunks, s = p / P;
+  const int groups = (chunks + merge - 1) / merge;
+  const int p = blk / groups, c0 = (blk - p * groups) * merge, s = p / P;
   float sum;
   if (!running[s]) return; /* uniform over the block */
-  sum = evorec_search_chunk(buf, tmpl + ref[s], pose + 12 * p, chunk, lid);
-  sum = evorec_search_block_sum(lsum, lid, sum);
-  if (lid == 0) partial[blk] = sum;
+  sum = evorec_search_sum(scratch, buf, texs, tmpl + ref[s], pose + 12 * p, c0, merge, chunks, lid);
+  if (lid < merge && c0 + lid < chunks) partial[p * chunks + c0 + lid] = lid == 0 ? sum : 0.0f;
 }
 
 /* CPU-friendly evaluation: one work-item per particle walks all target points (no barriers; the
@@ -332,10 +316,10 @@ EVOREC_BLOCK_KERNEL evorec_search_step(int g, EVOREC_GLOBAL const evorec_job* tm
 
 /* eval + step in one launch: the block that completes a swarm's last chunk runs its step.
    counter[s] counts finished blocks of swarm s and is reset by that last block. */
-EVOREC_BLOCK_KERNEL evorec_search_fused(int g, EVOREC_GLOBAL const float* buf,
+EVOREC_BLOCK_KERNEL evorec_search_fused(int g, EVOREC_GLOBAL const float* buf, EVOREC_TEX_TABLE texs,
                                         EVOREC_GLOBAL const evorec_job* tmpl, EVOREC_GLOBAL float* partial,
                                         EVOREC_GLOBAL int* counter, EVOREC_STATE_PARAMS) {
-  EVOREC_LOCAL float lsum[EVOREC_BLOCK];
+  EVOREC_LOCAL float scratch[EVOREC_BLOCK];
   EVOREC_LOCAL int lflag;
   EVOREC_LOCAL int llast;
   EVOREC_LOCAL evorec_real lv[EVOREC_BLOCK];
@@ -345,8 +329,7 @@ EVOREC_BLOCK_KERNEL evorec_search_fused(int g, EVOREC_GLOBAL const float* buf,
   const int p = blk / chunks, s = p / P;
   float sum;
   if (!running[s]) return; /* uniform: running[s] changes only in the step, after every block of s */
-  sum = evorec_search_chunk(buf, tmpl + ref[s], pose + 12 * p, blk - p * chunks, lid);
-  sum = evorec_search_block_sum(lsum, lid, sum);
+  sum = evorec_search_sum(scratch, buf, texs, tmpl + ref[s], pose + 12 * p, blk - p * chunks, 1, chunks, lid);
   if (lid == 0) {
     partial[blk] = sum;
     EVOREC_DEVICE_FENCE();

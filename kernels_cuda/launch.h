@@ -5,17 +5,17 @@
 
 #include "abi.h"
 
-/// evorec_exact (field = false) or evorec_field over a grid of njobs x chunks blocks.
-cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf, const evorec_job* jobs,
+/// evorec_exact (field = false) or evorec_field over a grid of njobs x chunks blocks; a field
+/// job with texture >= 0 looks up texs[texture] (3-D float textures; texs may be null when no
+/// job has one).
+cudaError_t EvorecLaunchFitness(bool field, int njobs, int chunks, const float* buf,
+                                const evorec_job* jobs, const unsigned long long* texs,
                                 float* partial, float tau2, int visibility, const float* viewpoint,
                                 cudaStream_t stream);
-/// evorec_field_tex: evorec_field with lookups through texs[job.pad[0]] (3-D float textures).
-cudaError_t EvorecLaunchFieldTex(int njobs, int chunks, const float* buf, const evorec_job* jobs,
-                                 const unsigned long long* texs, float* partial, float tau2, int visibility,
-                                 const float* viewpoint, cudaStream_t stream);
 /// evorec_reduce: one thread per job, writes (fitness, inliers) pairs to result.
-cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value, float* result,
-                               cudaStream_t stream);
+cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, float empty_value,
+                               float* result, cudaStream_t stream);
 /// evorec_field_build: fills buf[field_offset ..] with the field of the data cloud at data_offset.
-cudaError_t EvorecLaunchFieldBuild(float* buf, int data_offset, int data_count, int field_offset, const int* dims,
-                                   const float* origin, float voxel, cudaStream_t stream);
+cudaError_t EvorecLaunchFieldBuild(float* buf, int data_offset, int data_count, int field_offset,
+                                   const int* dims, const float* origin, float voxel,
+                                   cudaStream_t stream);

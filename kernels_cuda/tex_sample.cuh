@@ -18,3 +18,12 @@ static __device__ __forceinline__ float EvorecTexSample(cudaTextureObject_t tex,
   const float ex = (ux - cx) * h, ey = (uy - cy) * h, ez = (uz - cz) * h;
   return tex3D<float>(tex, cx + 0.5f, cy + 0.5f, cz + 0.5f) * scale + (ex * ex + ey * ey + ez * ez);
 }
+
+// The EVOREC_FIELD_LOOKUP hook of the CUDA prelude: job's texture texs[job->texture] when it has
+// one (uniform over a block), else the buffer sample.
+static __device__ __forceinline__ float evorec_field_lookup(const float* buf, const unsigned long long* texs,
+                                                            const evorec_job* job, float x, float y, float z) {
+  if (job->texture >= 0) return EvorecTexSample(texs[job->texture], job, job->texture_scale, x, y, z);
+  return evorec_field_sample(buf + job->field_offset, job->dims[0], job->dims[1], job->dims[2], job->origin[0],
+                             job->origin[1], job->origin[2], job->voxel, job->inv_voxel, x, y, z);
+}

@@ -8,10 +8,12 @@
 
 #include "core/cloud.h"
 #include "core/pose.h"
+#include "device/kind.h"
 
 namespace evorec::fitness {
 
-enum class BackendKind { kAuto, kCpu, kOpenCL, kCuda };
+/// The compute API a backend runs on (the device loop's DeviceKind is the same enum).
+using BackendKind = device::Kind;
 /// exact: brute-force nearest neighbour (the paper); field: trilinear distance-field lookups.
 enum class Strategy { kExact, kField };
 
@@ -71,7 +73,8 @@ struct FieldInfo {
 class Backend {
  public:
   virtual ~Backend() = default;
-  virtual std::string name() const = 0;    ///< "cpu", "opencl" or "cuda"
+  virtual BackendKind kind() const = 0;    ///< kCpu, kOpenCL or kCuda
+  std::string name() const { return device::KindName(kind()); }  ///< "cpu", "opencl" or "cuda"
   virtual std::string device() const = 0;  ///< human-readable device name
   virtual Strategy strategy() const = 0;
   /// Runs on a GPU, where brute-force batches (EvaluateTargetCentricExact) are cheap.

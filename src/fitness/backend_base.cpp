@@ -25,7 +25,7 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
   };
   if (interrupted()) return;
   params.field = strategy_ == Strategy::kField && !exact;
-  if (params.field) layout_.EnsureFields(reference_centric, &BackendBase::Policy, this);
+  if (params.field) PrepareFields(reference_centric);
   // Jobs grouped by reference, so consecutive jobs (threads, blocks) share one cloud's field in
   // the caches; results go back to the caller's order. Batches usually come grouped already.
   std::vector<size_t> order(queries.size());

@@ -39,6 +39,11 @@ class BackendBase : public Backend {
   FieldInfo TargetField() const override {
     return strategy_ == Strategy::kField ? layout_.TargetField() : FieldInfo{};
   }
+  /// The packed clouds and fields (the device loop reads its jobs' geometry from it).
+  const Layout& layout() const { return layout_; }
+  /// Makes the fields the next evaluation needs (target-centric: the references'), leaving the
+  /// ones this backend's device builds reserved for it.
+  void PrepareFields(bool reference_centric) { layout_.EnsureFields(reference_centric, &BackendBase::Policy, this); }
 
  protected:
   /// Evaluates `jobs` with the static buffer of layout_; fills one fitness and inlier count each.

@@ -40,7 +40,7 @@ class CpuBackend final : public BackendBase {
   explicit CpuBackend(const BackendOptions& options) : BackendBase(options), simd_(options.simd) {
     threads_ = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   }
-  std::string name() const override { return "cpu"; }
+  BackendKind kind() const override { return BackendKind::kCpu; }
   std::string device() const override { return "C++ (" + std::to_string(threads_) + " threads)"; }
   size_t DeviceBytes() const override { return layout_.data().size() * sizeof(float); }
 

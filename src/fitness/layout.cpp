@@ -209,6 +209,8 @@ void Layout::MakeJobs(const std::vector<PoseQuery>& queries, bool reference_cent
     }
     job.voxel = data.info.voxel;
     job.inv_voxel = 1.0f / data.info.voxel;
+    job.texture = -1;
+    job.texture_scale = 1.0f;
     max_query = std::max(max_query, query.count);
   }
 }

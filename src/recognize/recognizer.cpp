@@ -90,24 +90,16 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
     references_.push_back(std::move(ref));
   }
 #ifdef EVOREC_HAVE_RESIDENT
-  // The device loop holds its own copy of the references (same points, same field geometry).
-  const std::string kind = backend_.name();
+  // The device loop runs on the backend's device, over the references just uploaded to it.
   std::string why;
+  const fitness::BackendKind kind = backend_.kind();
   if (options_.device_loop && backend_.strategy() == fitness::Strategy::kField &&
-      (kind == "cuda" || kind == "opencl") && resident::Supports(options_.search, &why)) {
+      kind != fitness::BackendKind::kCpu && resident::Supports(options_.search, &why)) {
     try {
       resident::EngineOptions eo;
-      eo.kind = kind == "cuda" ? resident::DeviceKind::kCuda : resident::DeviceKind::kOpenCL;
-      eo.texture =
-          eo.kind == resident::DeviceKind::kCuda;  // measured faster; ranking is exact anyway
+      eo.texture = kind == fitness::BackendKind::kCuda;  // measured faster; ranking is exact anyway
       eo.texture_half = eo.texture;
-      std::shared_ptr<resident::Engine> engine = resident::CreateEngine(eo);
-      for (const Reference& ref : references_) {
-        Cloud upload;
-        upload.points = ref.points;
-        engine->AddReference(upload);
-      }
-      engine_ = std::move(engine);
+      engine_ = resident::CreateEngine(backend_, eo);
     } catch (const Error& e) {
       log::Warn(std::string("device loop unavailable, using the host loop: ") + e.what());
     }
@@ -141,14 +133,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   // On a GPU the exact ranking is one brute-force batch on the backend (the CPU's exact nearest
   // queries for ten references took ~70 ms on the H100's host); it needs the whole target there.
   const bool rank_on_device = backend_.on_gpu();
-  if (engine_) {
-#ifdef EVOREC_HAVE_RESIDENT
-    engine_->SetTarget(search_target);
-#endif
-    if (rank_on_device) backend_.SetTarget(centred);
-  } else {
-    backend_.SetTarget(search_target);
-  }
+  backend_.SetTarget(search_target);  // the device loop's too: it runs on the backend's clouds
   result.timing.prepare = MsSince(t0);
 
   // One box per (reference, swarm); rows of the batch are box-major.
@@ -220,7 +205,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
   // reference that merely converged better.
   if (rank_on_device) {
-    if (!engine_) backend_.SetTarget(centred);
+    backend_.SetTarget(centred);
     queries.resize(n_refs);
     for (int r = 0; r < n_refs; ++r) queries[r] = fitness::QueryFor(r, centred_pose[r]);
     backend_.EvaluateTargetCentricExact(queries, values);

@@ -1,85 +1,27 @@
-// CUDA engine: clouds and fields in one device buffer, the run's inputs, swarm state and results
-// each in one allocation, and the whole run (inputs up, init, every generation, bests down)
-// captured once as a CUDA graph and replayed while the run's shape and buffers stay the same.
+// CUDA engine: runs on the CUDA fitness backend's device and stream, over the clouds and fields
+// uploaded there; the run's inputs, swarm state and results each in one allocation, and the
+// whole run (inputs up, init, every generation, bests down) captured once as a CUDA graph and
+// replayed while the run's shape and buffers stay the same.
 #include <cuda_fp16.h>
-#include <cuda_runtime.h>
 
 #include <algorithm>
 #include <cstring>
-#include <sstream>
 
 #include "core/error.h"
+#include "fitness/cuda_backend.h"
 #include "resident/engine_base.h"
 #include "resident/engines.h"
-#include "field_texture.h"
 #include "search_launch.h"
 
 namespace evorec::resident {
 namespace {
-
-void Check(cudaError_t e, const char* what) {
-  if (e != cudaSuccess) {
-    Fail(ExitCode::kSoftware, std::string("CUDA (device loop): ") + what + " failed: " + cudaGetErrorName(e) +
-                                  " (" + cudaGetErrorString(e) + ")");
-  }
-}
-
-/// Device memory that grows on demand; Grow returns true when the pointer changed.
-class DeviceMem {
- public:
-  ~DeviceMem() {
-    if (ptr_) cudaFree(ptr_);
-  }
-  bool Grow(size_t bytes, const char* what) {
-    if (bytes <= bytes_ && ptr_) return false;
-    if (ptr_) cudaFree(ptr_);
-    ptr_ = nullptr;
-    bytes_ = 0;
-    cudaError_t e = cudaMalloc(&ptr_, std::max<size_t>(bytes, 256));
-    if (e == cudaErrorMemoryAllocation) {
-      cudaGetLastError();
-      std::ostringstream m;
-      m << "CUDA (device loop): cannot allocate " << bytes << " bytes for the " << what
-        << "; hint: fewer swarms or particles, or a larger field voxel";
-      Fail(ExitCode::kTempFail, m.str());
-    }
-    Check(e, "cudaMalloc");
-    bytes_ = bytes;
-    return true;
-  }
-  char* get() const { return static_cast<char*>(ptr_); }
-  size_t bytes() const { return bytes_; }
-
- private:
-  void* ptr_ = nullptr;
-  size_t bytes_ = 0;
-};
-
-/// Pinned host memory that grows on demand; Grow returns true when the pointer changed.
-class PinnedMem {
- public:
-  ~PinnedMem() {
-    if (ptr_) cudaFreeHost(ptr_);
-  }
-  bool Grow(size_t bytes) {
-    if (bytes <= bytes_ && ptr_) return false;
-    if (ptr_) cudaFreeHost(ptr_);
-    ptr_ = nullptr;
-    Check(cudaMallocHost(&ptr_, std::max<size_t>(bytes, 256)), "cudaMallocHost");
-    bytes_ = bytes;
-    return true;
-  }
-  char* get() const { return static_cast<char*>(ptr_); }
-
- private:
-  void* ptr_ = nullptr;
-  size_t bytes_ = 0;
-};
+namespace cu = device::cuda;
 
 /// Where each array of a run lives inside the in / work / out allocations.
 struct Offsets {
   size_t cfg, coef, ref, lo, hi, per, tmpl, in_bytes;
-  size_t x, v, pb, tr, pf, fi, cri, tfp, tcrp, best, stag, running, pose, partial, counter, work_bytes;
+  size_t x, v, pb, tr, pf, fi, cri, tfp, tcrp, best, stag, running, pose, partial, counter,
+      work_bytes;
   size_t res_x, res_f, hist, gens_run, out_bytes;
   explicit Offsets(const HostRun& r) {
     const size_t S = r.swarms, N = r.particles(), D = sizeof(double), I = sizeof(int);
@@ -93,18 +35,9 @@ struct Offsets {
     tmpl = in.Add(r.tmpl.size() * sizeof(evorec_job));
     in_bytes = in.total();
     Arena w;
-    x = w.Add(N * 6 * D);
-    v = w.Add(N * 6 * D);
-    pb = w.Add(N * 6 * D);
-    tr = w.Add(N * 6 * D);
-    pf = w.Add(N * D);
-    fi = w.Add(N * D);
-    cri = w.Add(N * D);
-    tfp = w.Add(N * D);
-    tcrp = w.Add(N * D);
-    best = w.Add(S * I);
-    stag = w.Add(S * I);
-    running = w.Add(S * I);
+    for (size_t* a : {&x, &v, &pb, &tr}) *a = w.Add(N * 6 * D);
+    for (size_t* a : {&pf, &fi, &cri, &tfp, &tcrp}) *a = w.Add(N * D);
+    for (size_t* a : {&best, &stag, &running}) *a = w.Add(S * I);
     pose = w.Add(N * 12 * sizeof(float));
     partial = w.Add(r.blocks() * sizeof(float));
     counter = w.Add(S * I);
@@ -120,96 +53,22 @@ struct Offsets {
 
 class CudaEngine final : public EngineBase {
  public:
-  CudaEngine(const EngineOptions& options) : EngineBase(options), device_(options.device_index) {
-    Check(cudaSetDevice(device_), "cudaSetDevice");
-    cudaDeviceProp prop{};
-    Check(cudaGetDeviceProperties(&prop, device_), "cudaGetDeviceProperties");
-    name_ = prop.name;
-    wave_blocks_ = prop.multiProcessorCount * (prop.maxThreadsPerMultiProcessor / EVOREC_BLOCK);
-    Check(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking), "cudaStreamCreateWithFlags");
-  }
-  ~CudaEngine() override {
-    DropGraph();
-    DropTextures();
-    if (stream_) cudaStreamDestroy(stream_);
-  }
+  CudaEngine(const EngineOptions& options, fitness::CudaBackend& backend,
+             std::unique_ptr<fitness::Backend> owned)
+      : EngineBase(options, backend, std::move(owned)),
+        cuda_(backend),
+        ctx_(backend.context()),
+        stream_(backend.stream()),
+        wave_blocks_(ctx_.WaveBlocks(EVOREC_BLOCK)) {}
+  ~CudaEngine() override { DropTextures(); }
   std::string name() const override { return "cuda"; }
-  std::string device() const override { return name_; }
+  std::string device() const override { return ctx_.name(); }
   size_t DeviceBytes() const override {
-    return static_.bytes() + in_.bytes() + work_.bytes() + out_.bytes() + tex_bytes_;
+    return cuda_.DeviceBytes() + in_.bytes() + work_.bytes() + out_.bytes() + tex_bytes_;
   }
 
  protected:
-  void Execute(const HostRun& r, RawResult& out) override {
-    Check(cudaSetDevice(device_), "cudaSetDevice");
-    const Offsets o(r);
-    bool moved = UploadStatic();
-    moved = in_.Grow(o.in_bytes, "run inputs") || moved;
-    moved = work_.Grow(o.work_bytes, "swarm state") || moved;
-    moved = out_.Grow(o.out_bytes, "results") || moved;
-    moved = pin_in_.Grow(o.in_bytes) || moved;
-    moved = pin_out_.Grow(o.out_bytes) || moved;
-    char* h = pin_in_.get();
-    std::memcpy(h + o.cfg, r.cfg.data(), r.cfg.size() * sizeof(int));
-    std::memcpy(h + o.coef, r.coef.data(), r.coef.size() * sizeof(double));
-    std::memcpy(h + o.ref, r.ref.data(), r.ref.size() * sizeof(int));
-    std::memcpy(h + o.lo, r.lo.data(), r.lo.size() * sizeof(double));
-    std::memcpy(h + o.hi, r.hi.data(), r.hi.size() * sizeof(double));
-    std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
-    std::memcpy(h + o.tmpl, r.tmpl.data(), r.tmpl.size() * sizeof(evorec_job));
-    if (options_.texture && Textures(r)) moved = true;
-    // auto, as measured on an H100 (tools/bench/NOTES-resident.md): texture lookups are fastest
-    // split; the portable lookups fused while a generation fits two waves of blocks.
-    const bool fused = options_.launch == EngineOptions::Launch::kFused ||
-                       (options_.launch == EngineOptions::Launch::kAuto && !options_.texture &&
-                        r.blocks() <= 2 * size_t(wave_blocks_));
-    const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()), fused};
-    if (moved || !(key == key_)) DropGraph();
-    if (options_.graph) {
-      if (!exec_) {
-        cudaGraph_t graph = nullptr;
-        Check(cudaStreamBeginCapture(stream_, cudaStreamCaptureModeThreadLocal), "cudaStreamBeginCapture");
-        try {
-          Enqueue(r, o, fused);
-        } catch (...) {
-          cudaStreamEndCapture(stream_, &graph);
-          if (graph) cudaGraphDestroy(graph);
-          throw;
-        }
-        Check(cudaStreamEndCapture(stream_, &graph), "cudaStreamEndCapture");
-        cudaError_t e = cudaGraphInstantiate(&exec_, graph, 0);
-        cudaGraphDestroy(graph);
-        Check(e, "cudaGraphInstantiate");
-        key_ = key;
-      }
-      Check(cudaGraphLaunch(exec_, stream_), "cudaGraphLaunch");
-    } else {
-      Enqueue(r, o, fused);
-    }
-    Check(cudaStreamSynchronize(stream_), "the device loop (cudaStreamSynchronize)");
-    const char* ph = pin_out_.get();
-    const size_t S = r.swarms;
-    auto doubles = [&](size_t off, size_t n) {
-      const double* p = reinterpret_cast<const double*>(ph + off);
-      return std::vector<double>(p, p + n);
-    };
-    out.res_x = doubles(o.res_x, S * 6);
-    out.res_f = doubles(o.res_f, S);
-    out.hist = doubles(o.hist, S * (r.generations + 1));
-    const int* gr = reinterpret_cast<const int*>(ph + o.gens_run);
-    out.gens_run.assign(gr, gr + S);
-    if (r.keep_population) {
-      const size_t N = r.particles();
-      out.cand.resize(N * 6);
-      out.partial.resize(r.blocks());
-      const size_t cand = r.cfg[2] == 2 ? o.tr : o.x;
-      Check(cudaMemcpy(out.cand.data(), work_.get() + cand, N * 6 * sizeof(double), cudaMemcpyDeviceToHost),
-            "cudaMemcpy (population)");
-      Check(cudaMemcpy(out.partial.data(), work_.get() + o.partial, r.blocks() * sizeof(float),
-                       cudaMemcpyDeviceToHost),
-            "cudaMemcpy (population fitness)");
-    }
-  }
+  void Execute(const HostRun& r, RawResult& out) override;
 
  private:
   struct Key {
@@ -220,179 +79,223 @@ class CudaEngine final : public EngineBase {
              chunks == k.chunks && refs == k.refs && fused == k.fused;
     }
   };
-
   void DropTextures() {
-    for (cudaTextureObject_t t : texs_) cudaDestroyTextureObject(t);
-    for (cudaArray_t a : arrays_) cudaFreeArray(a);
-    texs_.clear();
-    arrays_.clear();
+    if (!textures_.empty()) cudaStreamSynchronize(stream_.get());
+    textures_.clear();
+    handles_.clear();
     tex_bytes_ = 0;
   }
+  bool Textures(const HostRun& r, const float* buf);
+  void Enqueue(const HostRun& r, const Offsets& o, const float* buf, bool fused);
 
-  /// One 3-D texture per reference field (fields never change once built), float or half
-  /// (options_.texture_half); true when new.
-  bool Textures(const HostRun& r) {
-    if (texs_.size() == r.tmpl.size()) return false;
-    DropTextures();
-    const std::vector<float>& data = layout_.data();
-    const bool half = options_.texture_half;
-    const size_t texel = half ? sizeof(__half) : sizeof(float);
-    std::vector<__half> halves;
-    for (const evorec_job& job : r.tmpl) {
-      const cudaExtent ext = make_cudaExtent(job.dims[0], job.dims[1], job.dims[2]);
-      const size_t n = size_t(job.dims[0]) * job.dims[1] * job.dims[2];
-      cudaChannelFormatDesc fmt = half ? cudaCreateChannelDescHalf() : cudaCreateChannelDesc<float>();
-      cudaArray_t array = nullptr;
-      Check(cudaMalloc3DArray(&array, &fmt, ext), "cudaMalloc3DArray (field texture)");
-      arrays_.push_back(array);
-      const float* field = data.data() + job.field_offset;
-      void* src = const_cast<float*>(field);
-      if (half) {
-        // d^2 / voxel^2 keeps the values near the surface (where the fitness lives) well above
-        // half's subnormals; the far corners are capped below half's largest value.
-        const float scale = job.inv_voxel * job.inv_voxel;
-        halves.resize(n);
-        for (size_t i = 0; i < n; ++i) halves[i] = __float2half_rn(std::min(field[i] * scale, 65000.0f));
-        src = halves.data();
-      }
-      cudaTextureObject_t tex = 0;
-      Check(EvorecFillFieldTexture(array, src, texel, job.dims[0], job.dims[1], job.dims[2], cudaMemcpyHostToDevice,
-                                   stream_, &tex),
-            "field texture (cudaMemcpy3DAsync, cudaCreateTextureObject)");
-      texs_.push_back(tex);
-      tex_bytes_ += n * texel;
-    }
-    tex_handles_.Grow(texs_.size() * sizeof(cudaTextureObject_t), "texture handles");
-    Check(cudaMemcpy(tex_handles_.get(), texs_.data(), texs_.size() * sizeof(cudaTextureObject_t),
-                     cudaMemcpyHostToDevice),
-          "cudaMemcpy (texture handles)");
-    return true;
-  }
-
-  void DropGraph() {
-    if (exec_) cudaGraphExecDestroy(exec_);
-    exec_ = nullptr;
-    key_ = Key{};
-  }
-
-  /// Copies the packed clouds and fields that changed; true when the buffer moved.
-  bool UploadStatic() {
-    const std::vector<float>& data = layout_.data();
-    size_t from = layout_.dirty_from();
-    // Headroom of half the data, so a new target per run (appended to the layout) stays in place:
-    // a move re-uploads everything and re-captures the graph (~9 ms a recognition on an H100).
-    const size_t need = data.size() * sizeof(float);
-    const bool moved = need > static_.bytes() && static_.Grow(need + need / 2, "clouds and fields");
-    if (moved) from = 0;
-    if (from < data.size()) {
-      Check(cudaMemcpy(static_.get() + from * sizeof(float), data.data() + from, (data.size() - from) * sizeof(float),
-                       cudaMemcpyHostToDevice),
-            "cudaMemcpy (clouds and fields)");
-    }
-    layout_.MarkUploaded();
-    return moved;
-  }
-
-  /// The whole run on stream_: inputs up, init, generations, results down.
-  void Enqueue(const HostRun& r, const Offsets& o, bool fused) {
-    char* in = in_.get();
-    char* w = work_.get();
-    char* ob = out_.get();
-    EvorecSearchState st;
-    st.cfg = reinterpret_cast<int*>(in + o.cfg);
-    st.coef = reinterpret_cast<double*>(in + o.coef);
-    st.ref = reinterpret_cast<int*>(in + o.ref);
-    st.lo = reinterpret_cast<double*>(in + o.lo);
-    st.hi = reinterpret_cast<double*>(in + o.hi);
-    st.per = reinterpret_cast<int*>(in + o.per);
-    st.x = reinterpret_cast<double*>(w + o.x);
-    st.v = reinterpret_cast<double*>(w + o.v);
-    st.pb = reinterpret_cast<double*>(w + o.pb);
-    st.tr = reinterpret_cast<double*>(w + o.tr);
-    st.pf = reinterpret_cast<double*>(w + o.pf);
-    st.fi = reinterpret_cast<double*>(w + o.fi);
-    st.cri = reinterpret_cast<double*>(w + o.cri);
-    st.tfp = reinterpret_cast<double*>(w + o.tfp);
-    st.tcrp = reinterpret_cast<double*>(w + o.tcrp);
-    st.best = reinterpret_cast<int*>(w + o.best);
-    st.stag = reinterpret_cast<int*>(w + o.stag);
-    st.running = reinterpret_cast<int*>(w + o.running);
-    st.pose = reinterpret_cast<float*>(w + o.pose);
-    st.res_x = reinterpret_cast<double*>(ob + o.res_x);
-    st.res_f = reinterpret_cast<double*>(ob + o.res_f);
-    st.hist = reinterpret_cast<double*>(ob + o.hist);
-    st.gens_run = reinterpret_cast<int*>(ob + o.gens_run);
-    const auto* tmpl = reinterpret_cast<const evorec_job*>(in + o.tmpl);
-    const auto* buf = reinterpret_cast<const float*>(static_.get());
-    auto* partial = reinterpret_cast<float*>(w + o.partial);
-    auto* counter = reinterpret_cast<int*>(w + o.counter);
-    const int blocks = static_cast<int>(r.blocks());
-    Check(cudaMemcpyAsync(in, pin_in_.get(), o.in_bytes, cudaMemcpyHostToDevice, stream_), "cudaMemcpyAsync (inputs)");
-    Check(cudaMemsetAsync(counter, 0, r.swarms * sizeof(int), stream_), "cudaMemsetAsync");
-    Check(EvorecSearchInit(st, static_cast<int>(r.particles()), stream_), "kernel evorec_search_init");
-    for (int g = 0; g <= r.generations; ++g) {
-      const auto* texs = reinterpret_cast<const unsigned long long*>(tex_handles_.get());
-      if (fused && options_.texture) {
-        Check(EvorecSearchFusedTex(g, buf, tmpl, texs, options_.texture_half, partial, counter, st, blocks, stream_),
-              "kernel evorec_search_fused_tex");
-      } else if (fused) {
-        Check(EvorecSearchFused(g, buf, tmpl, partial, counter, st, blocks, stream_), "kernel evorec_search_fused");
-      } else {
-        if (options_.texture) {
-          // Merged chunks: as measured on an H100 (tools/bench/NOTES-resident.md), 2 on a
-          // generation of one wave (the paper's), 8 on one of many waves (the large workload).
-          const int merge = options_.tex_merge > 0 ? options_.tex_merge
-                            : r.blocks() > 8 * size_t(wave_blocks_) ? 8 : 2;
-          const int groups = (r.chunks + merge - 1) / merge;
-          Check(EvorecSearchEvalTex(buf, tmpl, texs, options_.texture_half, merge, st, partial,
-                                    static_cast<int>(r.particles() * groups), stream_),
-                "kernel evorec_search_eval_tex");
-        } else {
-          Check(EvorecSearchEval(buf, tmpl, st, partial, blocks, stream_), "kernel evorec_search_eval");
-        }
-        Check(EvorecSearchStep(g, tmpl, partial, st, r.swarms, stream_), "kernel evorec_search_step");
-      }
-    }
-    Check(cudaMemcpyAsync(pin_out_.get(), ob, o.out_bytes, cudaMemcpyDeviceToHost, stream_),
-          "cudaMemcpyAsync (results)");
-  }
-
-  int device_;
-  std::string name_;
+  fitness::CudaBackend& cuda_;
+  cu::Context& ctx_;
+  cu::Stream& stream_;
   int wave_blocks_ = 0;  // blocks of EVOREC_BLOCK threads the device holds at once
-  cudaStream_t stream_ = nullptr;
-  DeviceMem static_, in_, work_, out_, tex_handles_;
-  std::vector<cudaArray_t> arrays_;
-  std::vector<cudaTextureObject_t> texs_;
+  cu::Buffer<char> in_, work_, out_;
+  cu::Buffer<cudaTextureObject_t> tex_handles_;
+  std::vector<cu::Texture3D> textures_;
+  std::vector<cudaTextureObject_t> handles_;
+  std::vector<int> tex_offsets_;  // the fields the textures were made of
   size_t tex_bytes_ = 0;
-  PinnedMem pin_in_, pin_out_;
-  cudaGraphExec_t exec_ = nullptr;
+  cu::HostBuffer<char> pin_in_, pin_out_;
+  cu::Graph graph_;
   Key key_;
 };
 
-}  // namespace
-
-std::unique_ptr<Engine> CreateCudaEngine(const EngineOptions& options) {
-  std::string why;
-  if (!CudaAvailable(&why)) Fail(ExitCode::kUnavailable, "device loop: CUDA unavailable: " + why);
-  int count = 0;
-  cudaGetDeviceCount(&count);
-  if (options.device_index < 0 || options.device_index >= count) {
-    Fail(ExitCode::kUnavailable, "device loop: CUDA device " + std::to_string(options.device_index) +
-                                     " asked for, " + std::to_string(count) + " found");
+/// One 3-D texture per reference field (made from the backend's device buffer, where fields the
+/// device built exist only), float or half (options_.texture_half); true when new.
+bool CudaEngine::Textures(const HostRun& r, const float* buf) {
+  std::vector<int> offsets;
+  for (const evorec_job& job : r.tmpl) offsets.push_back(job.field_offset);
+  if (!textures_.empty() && offsets == tex_offsets_) return false;
+  DropTextures();
+  tex_offsets_ = offsets;
+  const bool half = options_.texture_half;
+  std::vector<float> field;
+  std::vector<__half> halves;
+  for (const evorec_job& job : r.tmpl) {
+    const size_t n = size_t(job.dims[0]) * job.dims[1] * job.dims[2];
+    cu::Texture3D tex;
+    const cudaChannelFormatDesc fmt =
+        half ? cudaCreateChannelDescHalf() : cudaCreateChannelDesc<float>();
+    if (!tex.TryAllocate(fmt, job.dims[0], job.dims[1], job.dims[2]))
+      cu::FailAllocation(ctx_, n * (half ? 2 : 4), "a field texture",
+                         "fewer references or a larger field voxel");
+    if (half) {
+      // d^2 / voxel^2 keeps the values near the surface (where the fitness lives) well above
+      // half's subnormals; the far corners are capped below half's largest value.
+      field.resize(n);
+      stream_.CopyAsync(field.data(), buf + job.field_offset, n * sizeof(float),
+                        cudaMemcpyDeviceToHost, "cudaMemcpyAsync (field for a half texture)");
+      stream_.Synchronize("cudaMemcpyAsync (field for a half texture)");
+      const float scale = job.inv_voxel * job.inv_voxel;
+      halves.resize(n);
+      for (size_t i = 0; i < n; ++i)
+        halves[i] = __float2half_rn(std::min(field[i] * scale, 65000.0f));
+      tex.Fill(halves.data(), sizeof(__half), cudaMemcpyHostToDevice, stream_);
+      stream_.Synchronize("cudaMemcpy3DAsync (half texture)");  // halves is reused
+    } else {
+      tex.Fill(buf + job.field_offset, sizeof(float), cudaMemcpyDeviceToDevice, stream_);
+    }
+    handles_.push_back(tex.get());
+    tex_bytes_ += tex.bytes();
+    textures_.push_back(std::move(tex));
   }
-  return std::make_unique<CudaEngine>(options);
+  tex_handles_.Grow(ctx_, handles_.size(), "texture handles", "");
+  stream_.CopyAsync(tex_handles_.get(), handles_.data(),
+                    handles_.size() * sizeof(cudaTextureObject_t), cudaMemcpyHostToDevice,
+                    "cudaMemcpyAsync (texture handles)");
+  stream_.Synchronize("cudaMemcpyAsync (texture handles)");
+  return true;
 }
 
-bool CudaAvailable(std::string* why) {
-  int count = 0;
-  cudaError_t e = cudaGetDeviceCount(&count);
-  if (e != cudaSuccess || count == 0) {
-    if (why) *why = e != cudaSuccess ? std::string("cudaGetDeviceCount: ") + cudaGetErrorString(e) : "no CUDA device";
-    cudaGetLastError();
-    return false;
+void CudaEngine::Execute(const HostRun& r, RawResult& out) {
+  const Offsets o(r);
+  bool moved = false;
+  const float* buf = cuda_.SyncTargetCentric(&moved).get();
+  const std::string hint = "fewer swarms or particles, or a larger field voxel";
+  moved = in_.Grow(ctx_, o.in_bytes, "the run's inputs", hint) || moved;
+  moved = work_.Grow(ctx_, o.work_bytes, "the swarm state", hint) || moved;
+  moved = out_.Grow(ctx_, o.out_bytes, "the results", hint) || moved;
+  bool pm = false;
+  char* h = pin_in_.Reserve(o.in_bytes, &pm);
+  moved = moved || pm;
+  pin_out_.Reserve(o.out_bytes, &pm);
+  moved = moved || pm;
+  if (moved) DropTextures();  // made from a buffer that moved
+  if (options_.texture && Textures(r, buf)) moved = true;
+  std::memcpy(h + o.cfg, r.cfg.data(), r.cfg.size() * sizeof(int));
+  std::memcpy(h + o.coef, r.coef.data(), r.coef.size() * sizeof(double));
+  std::memcpy(h + o.ref, r.ref.data(), r.ref.size() * sizeof(int));
+  std::memcpy(h + o.lo, r.lo.data(), r.lo.size() * sizeof(double));
+  std::memcpy(h + o.hi, r.hi.data(), r.hi.size() * sizeof(double));
+  std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
+  auto* tmpl = reinterpret_cast<evorec_job*>(h + o.tmpl);
+  std::copy(r.tmpl.begin(), r.tmpl.end(), tmpl);
+  for (size_t k = 0; options_.texture && k < r.tmpl.size(); ++k) {
+    tmpl[k].texture = static_cast<int>(k);
+    tmpl[k].texture_scale = options_.texture_half ? tmpl[k].voxel * tmpl[k].voxel : 1.0f;
   }
-  return true;
+  // auto, as measured on an H100 (tools/bench/NOTES-resident.md): texture lookups are fastest
+  // split; the portable lookups fused while a generation fits two waves of blocks.
+  const bool fused = options_.launch == EngineOptions::Launch::kFused ||
+                     (options_.launch == EngineOptions::Launch::kAuto && !options_.texture &&
+                      r.blocks() <= 2 * size_t(wave_blocks_));
+  const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()),
+                fused};
+  if (moved || !(key == key_)) {
+    graph_.Reset();
+    key_ = Key{};
+  }
+  if (options_.graph) {
+    if (!graph_.ready()) {
+      graph_.Capture(stream_, [&] { Enqueue(r, o, buf, fused); });
+      key_ = key;
+    }
+    graph_.Launch(stream_);
+  } else {
+    Enqueue(r, o, buf, fused);
+  }
+  stream_.Synchronize("the device loop (cudaStreamSynchronize)");
+  const char* ph = pin_out_.data();
+  const size_t S = r.swarms;
+  auto doubles = [&](size_t off, size_t n) {
+    const double* p = reinterpret_cast<const double*>(ph + off);
+    return std::vector<double>(p, p + n);
+  };
+  out.res_x = doubles(o.res_x, S * 6);
+  out.res_f = doubles(o.res_f, S);
+  out.hist = doubles(o.hist, S * (r.generations + 1));
+  const int* gr = reinterpret_cast<const int*>(ph + o.gens_run);
+  out.gens_run.assign(gr, gr + S);
+  if (r.keep_population) {
+    const size_t N = r.particles();
+    out.cand.resize(N * 6);
+    out.partial.resize(r.blocks());
+    const size_t cand = r.cfg[2] == 2 ? o.tr : o.x;
+    stream_.CopyAsync(out.cand.data(), work_.get() + cand, N * 6 * sizeof(double),
+                      cudaMemcpyDeviceToHost, "cudaMemcpyAsync (population)");
+    stream_.CopyAsync(out.partial.data(), work_.get() + o.partial, r.blocks() * sizeof(float),
+                      cudaMemcpyDeviceToHost, "cudaMemcpyAsync (population fitness)");
+    stream_.Synchronize("cudaMemcpyAsync (population)");
+  }
+}
+
+/// The whole run on the stream: inputs up, init, generations, results down.
+void CudaEngine::Enqueue(const HostRun& r, const Offsets& o, const float* buf, bool fused) {
+  char* in = in_.get();
+  char* w = work_.get();
+  char* ob = out_.get();
+  auto at = [](char* base, size_t off, auto* type) {
+    return reinterpret_cast<decltype(type)>(base + off);
+  };
+  EvorecSearchState st;
+  st.cfg = at(in, o.cfg, st.cfg);
+  st.coef = at(in, o.coef, st.coef);
+  st.ref = at(in, o.ref, st.ref);
+  st.lo = at(in, o.lo, st.lo);
+  st.hi = at(in, o.hi, st.hi);
+  st.per = at(in, o.per, st.per);
+  st.x = at(w, o.x, st.x);
+  st.v = at(w, o.v, st.v);
+  st.pb = at(w, o.pb, st.pb);
+  st.tr = at(w, o.tr, st.tr);
+  st.pf = at(w, o.pf, st.pf);
+  st.fi = at(w, o.fi, st.fi);
+  st.cri = at(w, o.cri, st.cri);
+  st.tfp = at(w, o.tfp, st.tfp);
+  st.tcrp = at(w, o.tcrp, st.tcrp);
+  st.best = at(w, o.best, st.best);
+  st.stag = at(w, o.stag, st.stag);
+  st.running = at(w, o.running, st.running);
+  st.pose = at(w, o.pose, st.pose);
+  st.res_x = at(ob, o.res_x, st.res_x);
+  st.res_f = at(ob, o.res_f, st.res_f);
+  st.hist = at(ob, o.hist, st.hist);
+  st.gens_run = at(ob, o.gens_run, st.gens_run);
+  const auto* tmpl = reinterpret_cast<const evorec_job*>(in + o.tmpl);
+  const unsigned long long* texs = options_.texture ? tex_handles_.get() : nullptr;
+  auto* partial = reinterpret_cast<float*>(w + o.partial);
+  auto* counter = reinterpret_cast<int*>(w + o.counter);
+  // Merged chunks per eval block: as measured on an H100 (tools/bench/NOTES-resident.md), with
+  // textures 2 on a generation of one wave (the paper's), 8 on one of many waves (the large one).
+  const int merge = !options_.texture                       ? 1
+                    : options_.tex_merge > 0                ? options_.tex_merge
+                    : r.blocks() > 8 * size_t(wave_blocks_) ? 8
+                                                            : 2;
+  const int groups = (r.chunks + merge - 1) / merge;
+  stream_.CopyAsync(in, pin_in_.data(), o.in_bytes, cudaMemcpyHostToDevice,
+                    "cudaMemcpyAsync (inputs)");
+  stream_.MemsetAsync(counter, 0, r.swarms * sizeof(int));
+  stream_.CheckLaunch(EvorecSearchInit(st, static_cast<int>(r.particles()), stream_.get()),
+                      "evorec_search_init");
+  for (int g = 0; g <= r.generations; ++g) {
+    if (fused) {
+      stream_.CheckLaunch(EvorecSearchFused(g, buf, texs, tmpl, partial, counter, st,
+                                            static_cast<int>(r.blocks()), stream_.get()),
+                          "evorec_search_fused");
+      continue;
+    }
+    stream_.CheckLaunch(EvorecSearchEval(buf, texs, tmpl, merge, st, partial,
+                                         static_cast<int>(r.particles() * groups), stream_.get()),
+                        "evorec_search_eval");
+    stream_.CheckLaunch(EvorecSearchStep(g, tmpl, partial, st, r.swarms, stream_.get()),
+                        "evorec_search_step");
+  }
+  stream_.CopyAsync(pin_out_.data(), ob, o.out_bytes, cudaMemcpyDeviceToHost,
+                    "cudaMemcpyAsync (results)");
+}
+
+}  // namespace
+
+std::unique_ptr<Engine> CreateCudaEngine(const EngineOptions& options, fitness::Backend& backend,
+                                         std::unique_ptr<fitness::Backend> owned) {
+  auto* cuda = dynamic_cast<fitness::CudaBackend*>(&backend);
+  if (!cuda)
+    Fail(ExitCode::kSoftware,
+         "device loop: a CUDA engine needs a CUDA backend, got " + backend.name());
+  return std::make_unique<CudaEngine>(options, *cuda, std::move(owned));
 }
 
 }  // namespace evorec::resident

@@ -44,8 +44,8 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   Check(swarm_reference.size() == boxes.size(), "one reference per box expected, got " +
                                                     std::to_string(swarm_reference.size()) + " for " +
                                                     std::to_string(boxes.size()) + " boxes");
-  Check(layout_.has_target(), "no target set; hint: call SetTarget first");
-  const int n_refs = static_cast<int>(layout_.references());
+  Check(layout().has_target(), "no target set; hint: call SetTarget first");
+  const int n_refs = static_cast<int>(layout().references());
   HostRun run;
   run.swarms = static_cast<int>(boxes.size());
   run.population = p.population;
@@ -67,11 +67,11 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   }
   Check(run.particles() < (size_t(1) << 24), "swarms x population must stay below 2^24");
   // One identity query per reference gives each reference's job geometry.
-  layout_.EnsureFields(false);
+  backend_.PrepareFields(false);
   std::vector<fitness::PoseQuery> queries(n_refs);
   for (int r = 0; r < n_refs; ++r) queries[r].reference = r;
   int max_query = 0;
-  layout_.MakeJobs(queries, false, false, run.tmpl, max_query);
+  layout().MakeJobs(queries, false, false, run.tmpl, max_query);
   run.chunks = (max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
   Check(run.blocks() < (size_t(1) << 31), "too many particles x target chunks for one launch");
   run.cfg.assign(kCfgCount, 0);

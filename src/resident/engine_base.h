@@ -1,10 +1,11 @@
 // Internal: the host half every engine shares: clouds and fields packed by fitness::Layout, a
 // run's inputs flattened into the arrays kernels_cl/search.cl reads, and the results unpacked.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "fitness/layout.h"
+#include "fitness/backend_base.h"
 #include "resident/resident.h"
 
 namespace evorec::resident {
@@ -31,20 +32,32 @@ struct RawResult {
   std::vector<float> partial;              ///< keep_population: particles x chunks
 };
 
+/// An engine runs on a fitness backend's device context over the clouds and fields uploaded
+/// there (references, target): AddReference and SetTarget are the backend's.
 class EngineBase : public Engine {
  public:
-  explicit EngineBase(const EngineOptions& options)
-      : options_(options), layout_(options.field_voxel, options.threads) {}
-  int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
-  void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
+  /// Over `backend` (not owned), or over `owned` when that is given.
+  EngineBase(const EngineOptions& options, fitness::BackendBase& backend,
+             std::unique_ptr<fitness::Backend> owned)
+      : options_(options), owned_(std::move(owned)), backend_(backend) {}
+  int AddReference(const Cloud& reference) override { return backend_.AddReference(reference); }
+  void SetTarget(const Cloud& target) override { backend_.SetTarget(target); }
   ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
                      const std::vector<int>& swarm_reference, bool keep_population) override;
 
  protected:
-  /// Uploads what changed in layout_, runs the whole search, fills out.
+  /// Has the backend upload what changed, runs the whole search, fills out.
   virtual void Execute(const HostRun& run, RawResult& out) = 0;
+  const fitness::Layout& layout() const { return backend_.layout(); }
   EngineOptions options_;
-  fitness::Layout layout_;
+
+ private:
+  // The backend a stand-alone engine made for itself (a base member: it outlives the derived
+  // engine's device buffers, which live in its context).
+  std::unique_ptr<fitness::Backend> owned_;
+
+ protected:
+  fitness::BackendBase& backend_;
 
  private:
   HostRun Prepare(const optim::Params& params, const std::vector<optim::Box>& boxes,

@@ -1,4 +1,5 @@
-// Internal: factories and probes of the compiled engines, used by CreateEngine / EngineAvailable.
+// Internal: the engines of each compiled API, each over a backend of its API (`owned` when the
+// engine made it for itself), and their probes; used by CreateEngine / EngineAvailable.
 #pragma once
 #include <memory>
 #include <string>
@@ -8,12 +9,12 @@
 namespace evorec::resident {
 
 #ifdef EVOREC_HAVE_CUDA
-std::unique_ptr<Engine> CreateCudaEngine(const EngineOptions& options);
-bool CudaAvailable(std::string* why);
+std::unique_ptr<Engine> CreateCudaEngine(const EngineOptions& options, fitness::Backend& backend,
+                                         std::unique_ptr<fitness::Backend> owned);
 #endif
 #ifdef EVOREC_HAVE_OPENCL
-std::unique_ptr<Engine> CreateOpenClEngine(const EngineOptions& options);
-bool OpenClAvailable(std::string* why);
+std::unique_ptr<Engine> CreateOpenClEngine(const EngineOptions& options, fitness::Backend& backend,
+                                           std::unique_ptr<fitness::Backend> owned);
 #endif
 
 }  // namespace evorec::resident

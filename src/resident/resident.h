@@ -8,11 +8,14 @@
 #include <vector>
 
 #include "core/cloud.h"
+#include "device/kind.h"
+#include "fitness/backend.h"
 #include "optim/optimizer.h"
 
 namespace evorec::resident {
 
-enum class DeviceKind { kAuto, kOpenCL, kCuda };
+/// The fitness backends' kind (kCpu has no device loop).
+using DeviceKind = device::Kind;
 
 /// How an engine is created.
 struct EngineOptions {
@@ -49,26 +52,34 @@ struct ResidentResult {
   std::vector<double> population_f;        ///< keep_population: their fitness
 };
 
-/// A device context holding references, target and fields (target-centric field fitness).
+/// The device loop on a fitness backend's device context, over the references, target and
+/// fields uploaded there (target-centric field fitness).
 class Engine {
  public:
   virtual ~Engine() = default;
   virtual std::string name() const = 0;    ///< "cuda" or "opencl"
   virtual std::string device() const = 0;  ///< device name
-  /// Uploads a reference cloud (points only); returns its index.
+  /// Uploads a reference cloud to the backend (points only); returns its index.
   virtual int AddReference(const Cloud& reference) = 0;
-  /// Sets the target cloud the references are fitted to.
+  /// Sets the backend's target, the cloud the references are fitted to.
   virtual void SetTarget(const Cloud& target) = 0;
   /// Runs params over boxes; swarm s fits reference swarm_reference[s]. keep_population also
   /// returns the last generation's points and values (for tests).
   virtual ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
                              const std::vector<int>& swarm_reference, bool keep_population = false) = 0;
-  /// Bytes held on the device (clouds, fields, swarm state).
+  /// Bytes held on the device (the backend's clouds and fields, swarm state).
   virtual size_t DeviceBytes() const = 0;
 };
 
-/// Creates the engine asked for; auto tries CUDA then OpenCL. Throws Error(kUnavailable) when
-/// none (or the named one) is usable; `note` says which was picked.
+/// The device loop on `backend` (a cuda or opencl one, which must outlive the engine), sharing
+/// its context and uploaded clouds and fields: references added to either are the other's, and
+/// SetTarget sets the backend's target. options.kind, device_index, field_voxel and threads are
+/// the backend's. Throws Error(kUnavailable) for a backend without a device loop (cpu).
+std::unique_ptr<Engine> CreateEngine(fitness::Backend& backend, const EngineOptions& options,
+                                     std::string* note = nullptr);
+/// A stand-alone engine over a backend of its own (fields built on the host); auto tries CUDA
+/// then OpenCL. Throws Error(kUnavailable) when none (or the named one) is usable; `note` says
+/// which was picked.
 std::unique_ptr<Engine> CreateEngine(const EngineOptions& options, std::string* note = nullptr);
 /// Whether `kind` has a usable device in this build and machine; `why` says why not.
 bool EngineAvailable(DeviceKind kind, std::string* why = nullptr);
@@ -81,17 +92,5 @@ inline ResidentResult RunResident(Engine& engine, const optim::Params& params,
                                   const std::vector<int>& swarm_reference) {
   return engine.Run(params, boxes, swarm_reference);
 }
-
-/// Ceilings measured on the engine's device (evorec-bench): GB/s and G lookups/s; 0 = not run.
-struct Ceilings {
-  double copy_gbs = 0;             ///< large device-to-device copy, bytes read + written
-  double gather_glookups = 0;      ///< trilinear lookups/s, 8 loads each, random points (L2-resident field)
-  double texture_glookups = 0;     ///< the same through a 3-D texture (CUDA only)
-  double gather_coherent_glookups = 0;   ///< 8-load lookups, each warp on neighbouring voxels
-  double texture_coherent_glookups = 0;  ///< texture lookups, each warp on neighbouring voxels
-  std::string detail;              ///< sizes used
-};
-/// Measures the ceilings on the CUDA device `device_index`; throws Error(kUnavailable) without.
-Ceilings MeasureCudaCeilings(int device_index = 0);
 
 }  // namespace evorec::resident

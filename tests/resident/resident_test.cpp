@@ -333,6 +333,55 @@ TEST_P(ResidentTest, TextureLookupsFindThePoseToo) {
   }
 }
 
+TEST_P(ResidentTest, AnEngineOnABackendSharesItsCloudsAndAnswersTheSame) {
+  fitness::BackendOptions bo;
+  bo.kind = GetParam();
+  bo.strategy = fitness::Strategy::kField;
+  bo.field_voxel = kVoxel;
+  bo.field_build = fitness::FieldBuild::kHost;  // as the stand-alone engine's own backend
+  auto backend = fitness::CreateBackend(bo);
+  for (const Cloud& r : scenario_.refs) backend->AddReference(r);
+  backend->SetTarget(scenario_.target);
+  EngineOptions o;
+  o.launch = EngineOptions::Launch::kFused;
+  o.rows = EngineOptions::Rows::kOff;
+  auto shared = CreateEngine(*backend, o);
+  auto alone = Make(EngineOptions::Launch::kFused, EngineOptions::Rows::kOff);
+  std::vector<optim::Box> boxes;
+  std::vector<int> ref;
+  Boxes(2, boxes, ref);
+  optim::Params p = optim::Params::Defaults(optim::Method::kDe);
+  p.generations = 8;
+  const ResidentResult a = shared->Run(p, boxes, ref);
+  const ResidentResult b = alone->Run(p, boxes, ref);
+  for (size_t s = 0; s < boxes.size(); ++s) {
+    EXPECT_EQ(a.swarms[s].best_x, b.swarms[s].best_x);
+    EXPECT_EQ(a.swarms[s].history, b.swarms[s].history);
+  }
+  // One copy of the clouds and fields: the engine adds only its swarm state to the backend's.
+  EXPECT_GT(shared->DeviceBytes(), backend->DeviceBytes());
+  EXPECT_LT(shared->DeviceBytes() - backend->DeviceBytes(), backend->DeviceBytes());
+  // A reference added to the backend is the engine's next one, and a target set through the
+  // engine is the backend's.
+  EXPECT_EQ(backend->AddReference(scenario_.refs[0]), 2);
+  shared->SetTarget(scenario_.target);
+  std::vector<float> f;
+  backend->EvaluateTargetCentric({fitness::QueryFor(2, scenario_.truth)}, f);
+  EXPECT_LT(f[0], 1e-5);
+  ref.assign(boxes.size(), 2);
+  const ResidentResult c = shared->Run(p, boxes, ref);
+  EXPECT_TRUE(std::isfinite(c.swarms[0].best_f));
+  // The CPU backend has no device loop.
+  bo.kind = fitness::BackendKind::kCpu;
+  auto cpu = fitness::CreateBackend(bo);
+  try {
+    CreateEngine(*cpu, o);
+    FAIL() << "a cpu backend must be refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kUnavailable);
+  }
+}
+
 TEST_P(ResidentTest, RejectsWhatItCannotRun) {
   std::vector<optim::Box> boxes;
   std::vector<int> ref;

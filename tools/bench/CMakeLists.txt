@@ -7,6 +7,12 @@ if(TARGET evorec_resident)
   target_sources(evorec-bench PRIVATE bench_resident.cpp)
   target_link_libraries(evorec-bench PRIVATE evorec_resident)
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RESIDENT=1)
+  if(EVOREC_HAVE_CUDA)  # the card's ceilings, measured beside the device loop
+    target_sources(evorec-bench PRIVATE cuda_ceilings.cpp ceilings.cu)
+    target_include_directories(evorec-bench PRIVATE ${PROJECT_SOURCE_DIR}/kernels_cuda ${PROJECT_SOURCE_DIR}/kernels_cl)
+    target_link_libraries(evorec-bench PRIVATE evorec_device CUDA::cudart)
+    set_source_files_properties(ceilings.cu PROPERTIES COMPILE_OPTIONS "-lineinfo")
+  endif()
 endif()
 # The recognition-latency table, when the recognizer and the scene generator are built.
 if(TARGET evorec_recognize AND TARGET evorec_scene)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bench.h"
+#include "ceilings.h"
 #include "core/error.h"
 #include "optim/encoding.h"
 #include "resident/resident.h"
@@ -51,7 +52,7 @@ struct Row {
   bool ref0_wins = false;
 };
 
-void Print(const Row& r, const resident::Ceilings& c) {
+void Print(const Row& r, const Ceilings& c) {
   const double s = r.ms / 1e3;
   char gather[32] = "n/a", tex[32] = "n/a";
   if (c.gather_coherent_glookups > 0)
@@ -76,11 +77,12 @@ void Score(const Swarms& swarms, int per_ref, Row& row) {
 }
 
 int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::string>& hosts, bool ceilings) {
-  resident::Ceilings c;
+  Ceilings c;
   std::string why;
   const bool have_cuda = resident::EngineAvailable(resident::DeviceKind::kCuda, &why);
+#ifdef EVOREC_HAVE_CUDA
   if (ceilings && have_cuda) {
-    c = resident::MeasureCudaCeilings(0);
+    c = MeasureCudaCeilings(0);
     std::printf("\n### Ceilings of the card (same run)\n\n| test | value |\n|---|---|\n");
     std::printf("| device-to-device copy (read + write) | %.0f GB/s |\n", c.copy_gbs);
     std::printf("| trilinear gather, 8 loads, 128^3 float field, random points | %.1f G lookups/s |\n", c.gather_glookups);
@@ -89,6 +91,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
     std::printf("| same, coherent | %.1f G lookups/s |\n", c.texture_coherent_glookups);
     std::printf("\n(%s)\n", c.detail.c_str());
   }
+#endif
   // "recognition": the recognizer's device search (4 swarms per reference over a 1000-point
   // subsample of the target, which is set anew for every recognition).
   std::vector<Workload> loads = {{"paper 10x1x24x90", 10, 1, 24, 90},

@@ -1,0 +1,16 @@
+# evorec_device: the OpenCL and CUDA wrappers (opencl.h, cuda.h) the fitness backends and the
+# device loop are written on, and the one Kind enum of both (kind.h).
+add_library(evorec_device INTERFACE)
+target_link_libraries(evorec_device INTERFACE evorec_core)
+if(EVOREC_HAVE_OPENCL)
+  add_library(evorec_device_opencl opencl.cpp)
+  target_link_libraries(evorec_device_opencl PUBLIC evorec_core OpenCL::OpenCL)
+  evorec_target(evorec_device_opencl)
+  target_link_libraries(evorec_device INTERFACE evorec_device_opencl)
+endif()
+if(EVOREC_HAVE_CUDA)
+  add_library(evorec_device_cuda cuda.cpp)
+  target_link_libraries(evorec_device_cuda PUBLIC evorec_core CUDA::cudart)
+  evorec_target(evorec_device_cuda)
+  target_link_libraries(evorec_device INTERFACE evorec_device_cuda)
+endif()
