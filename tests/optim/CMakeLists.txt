@@ -3,7 +3,7 @@ evorec_test(test_optim
   LIBS evorec_optim Random123::Random123)
 # optim_math.h as OpenCL C against the host loop (skips without an OpenCL device).
 if(EVOREC_HAVE_OPENCL)
-  evorec_test(test_optim_opencl SOURCES opencl_parity_test.cpp LIBS evorec_optim OpenCL::OpenCL)
+  evorec_test(test_optim_opencl SOURCES opencl_parity_test.cpp LIBS evorec_optim evorec_device)
 endif()
 # optim_math.h through nvcc against the host loop (skips without a GPU). The double kernels
 # are built without FMA contraction so they round exactly like the host.

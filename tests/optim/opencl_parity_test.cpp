@@ -1,13 +1,13 @@
 // kernels_cl/optim_math.h compiled as OpenCL C: Philox and the uniforms are bit-identical to the
 // host, and a whole PSO / DE loop run inside one kernel reproduces Optimize() (bit for bit in
 // double precision, closely in float). Skips when no OpenCL device is present.
-#define CL_TARGET_OPENCL_VERSION 120
-#include <CL/cl.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <memory>
 #include <sstream>
 
+#include "device/opencl.h"
 #include "kernels_cl/optim_math.h"
 #include "optim/optimizer.h"
 #include "test_functions.h"
@@ -106,77 +106,50 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+namespace cl = device::cl;
+
 class OpenClParity : public ::testing::Test {
  protected:
   void SetUp() override {
-    cl_uint n = 0;
-    if (clGetPlatformIDs(0, nullptr, &n) != CL_SUCCESS || n == 0)
-      GTEST_SKIP() << "no OpenCL platform";
-    std::vector<cl_platform_id> platforms(n);
-    clGetPlatformIDs(n, platforms.data(), nullptr);
-    for (cl_platform_id p : platforms) {
-      if (clGetDeviceIDs(p, CL_DEVICE_TYPE_ALL, 1, &device_, nullptr) == CL_SUCCESS) break;
-      device_ = nullptr;
-    }
-    if (!device_) GTEST_SKIP() << "no OpenCL device";
-    cl_int s;
-    ctx_ = clCreateContext(nullptr, 1, &device_, nullptr, nullptr, &s);
-    ASSERT_EQ(s, CL_SUCCESS);
-    queue_ = clCreateCommandQueue(ctx_, device_, 0, &s);
-    ASSERT_EQ(s, CL_SUCCESS);
+    std::string why;
+    const std::vector<cl::DeviceId> devices = cl::Enumerate(&why);
+    if (devices.empty()) GTEST_SKIP() << "no OpenCL device: " << why;
+    context_ = std::make_unique<cl::Context>(devices[0]);
+    queue_ = std::make_unique<cl::Queue>(*context_);
     math_ = ReadFile(std::string(EVOREC_SOURCE_DIR) + "/kernels_cl/optim_math.h");
     ASSERT_FALSE(math_.empty());
   }
   void TearDown() override {
-    for (cl_mem m : mems_) clReleaseMemObject(m);
-    if (program_) clReleaseProgram(program_);
-    if (queue_) clReleaseCommandQueue(queue_);
-    if (ctx_) clReleaseContext(ctx_);
-  }
-  bool HasDouble() {
-    size_t size = 0;
-    clGetDeviceInfo(device_, CL_DEVICE_EXTENSIONS, 0, nullptr, &size);
-    std::string ext(size, '\0');
-    clGetDeviceInfo(device_, CL_DEVICE_EXTENSIONS, size, ext.data(), nullptr);
-    return ext.find("cl_khr_fp64") != std::string::npos;
+    buffers_.clear();
+    program_.reset();
   }
   // Builds the kernels above on optim_math.h; contraction off so double results match the host.
+  // A failure throws with the build log.
   void Build(bool use_float) {
     std::string prelude = "#pragma OPENCL FP_CONTRACT OFF\n#define EVOREC_GLOBAL __global\n";
     prelude += use_float ? "#define EVOREC_REAL_FLOAT\n"
                          : "#pragma OPENCL EXTENSION cl_khr_fp64 : enable\n";
-    const std::string source = prelude + math_ + kKernels;
-    const char* src = source.c_str();
-    cl_int s;
-    program_ = clCreateProgramWithSource(ctx_, 1, &src, nullptr, &s);
-    ASSERT_EQ(s, CL_SUCCESS);
-    if (clBuildProgram(program_, 1, &device_, "-cl-std=CL1.2", nullptr, nullptr) != CL_SUCCESS) {
-      size_t n = 0;
-      clGetProgramBuildInfo(program_, device_, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
-      std::string log(n, '\0');
-      clGetProgramBuildInfo(program_, device_, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
-      FAIL() << "OpenCL build failed:\n" << log;
-    }
+    program_.reset();
+    program_ = std::make_unique<cl::Program>(
+        *context_, std::vector<const char*>{prelude.c_str(), math_.c_str(), kKernels}, "-cl-std=CL1.2",
+        "the parity kernels");
   }
+  // A device copy of `host` (kept until the test ends).
   template <class T>
-  cl_mem Buffer(std::vector<T>& host) {
-    cl_int s;
-    cl_mem m = clCreateBuffer(ctx_, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR,
-                              host.size() * sizeof(T), host.data(), &s);
-    EXPECT_EQ(s, CL_SUCCESS);
-    mems_.push_back(m);
-    return m;
+  cl_mem Buffer(const std::vector<T>& host) {
+    buffers_.push_back(std::make_unique<cl::Buffer<unsigned char>>());
+    cl::Buffer<unsigned char>& b = *buffers_.back();
+    b.Allocate(*context_, host.size() * sizeof(T), "a test buffer", "");
+    queue_->Write(b.get(), 0, host.size() * sizeof(T), host.data());
+    return b.get();
   }
   template <class T>
   void Read(cl_mem m, std::vector<T>& host) {
-    ASSERT_EQ(clEnqueueReadBuffer(queue_, m, CL_TRUE, 0, host.size() * sizeof(T), host.data(), 0,
-                                  nullptr, nullptr),
-              CL_SUCCESS);
+    queue_->Read(m, 0, host.size() * sizeof(T), host.data());
   }
-  void Launch(cl_kernel k, size_t global) {
-    ASSERT_EQ(clEnqueueNDRangeKernel(queue_, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
-              CL_SUCCESS);
-    ASSERT_EQ(clFinish(queue_), CL_SUCCESS);
+  void Launch(const cl::Kernel& k, size_t global) {
+    queue_->Launch(k, 1, &global, nullptr);
+    queue_->Finish();
   }
 
   // Runs `swarms` swarms of method m in one kernel and returns each swarm's history.
@@ -195,29 +168,18 @@ class OpenClParity : public ::testing::Test {
         shift.push_back(static_cast<Real>(shifts[s][d]));
       }
     }
-    cl_int st;
-    cl_kernel k = clCreateKernel(program_, "run", &st);
-    EXPECT_EQ(st, CL_SUCCESS);
+    cl::Kernel k(*program_, "run");
     const int method = static_cast<int>(p.method), adaptive = p.adaptive ? 1 : 0;
     const cl_ulong seed = p.seed;
-    const Real omega = static_cast<Real>(p.omega), phi1 = static_cast<Real>(p.phi1),
-               phi2 = static_cast<Real>(p.phi2), vmaxf = static_cast<Real>(p.vmax_fraction),
-               F = static_cast<Real>(p.f), CR = static_cast<Real>(p.cr);
-    int a = 0;
-    clSetKernelArg(k, a++, sizeof(int), &method);
-    clSetKernelArg(k, a++, sizeof(int), &adaptive);
-    clSetKernelArg(k, a++, sizeof(int), &n);
-    clSetKernelArg(k, a++, sizeof(int), &gens);
-    clSetKernelArg(k, a++, sizeof(cl_ulong), &seed);
-    for (const Real* r : {&omega, &phi1, &phi2, &vmaxf, &F, &CR})
-      clSetKernelArg(k, a++, sizeof(Real), r);
-    std::vector<cl_mem> bufs = {Buffer(lo), Buffer(hi),  Buffer(per), Buffer(shift), Buffer(x),
-                                Buffer(v),  Buffer(pb),  Buffer(pf),  Buffer(fi),    Buffer(cri),
-                                Buffer(tf), Buffer(tcr), Buffer(hist)};
-    for (cl_mem& m : bufs) clSetKernelArg(k, a++, sizeof(cl_mem), &m);
+    int a = k.Args(0, method, adaptive, n, gens, seed, static_cast<Real>(p.omega), static_cast<Real>(p.phi1),
+                   static_cast<Real>(p.phi2), static_cast<Real>(p.vmax_fraction), static_cast<Real>(p.f),
+                   static_cast<Real>(p.cr));
+    const std::vector<cl_mem> bufs = {Buffer(lo), Buffer(hi),  Buffer(per), Buffer(shift), Buffer(x),
+                                      Buffer(v),  Buffer(pb),  Buffer(pf),  Buffer(fi),    Buffer(cri),
+                                      Buffer(tf), Buffer(tcr), Buffer(hist)};
+    for (cl_mem m : bufs) k.Arg(a++, m);
     Launch(k, static_cast<size_t>(ns));
     Read(bufs.back(), hist);
-    clReleaseKernel(k);
     std::vector<std::vector<double>> out(ns);
     for (int s = 0; s < ns; ++s)
       out[s].assign(hist.begin() + (gens + 1) * s, hist.begin() + (gens + 1) * (s + 1));
@@ -236,11 +198,10 @@ class OpenClParity : public ::testing::Test {
                     }));
   }
 
-  cl_device_id device_ = nullptr;
-  cl_context ctx_ = nullptr;
-  cl_command_queue queue_ = nullptr;
-  cl_program program_ = nullptr;
-  std::vector<cl_mem> mems_;
+  std::unique_ptr<cl::Context> context_;
+  std::unique_ptr<cl::Queue> queue_;
+  std::unique_ptr<cl::Program> program_;
+  std::vector<std::unique_ptr<cl::Buffer<unsigned char>>> buffers_;
   std::string math_;
 };
 
@@ -251,34 +212,27 @@ TEST_F(OpenClParity, PhiloxAndUniformsAreBitIdentical) {
   std::mt19937 rng(3);
   for (auto& c : ctr) c = rng();
   for (auto& k : key) k = rng();
-  cl_int s;
-  cl_kernel k = clCreateKernel(program_, "philox", &s);
-  ASSERT_EQ(s, CL_SUCCESS);
-  cl_mem bc = Buffer(ctr), bk = Buffer(key), bo = Buffer(out);
-  clSetKernelArg(k, 0, sizeof(cl_mem), &bc);
-  clSetKernelArg(k, 1, sizeof(cl_mem), &bk);
-  clSetKernelArg(k, 2, sizeof(cl_mem), &bo);
+  cl::Kernel k(*program_, "philox");
+  const cl_mem bo = Buffer(out);
+  k.Args(0, Buffer(ctr), Buffer(key), bo);
   Launch(k, n);
   Read(bo, out);
-  clReleaseKernel(k);
   for (int i = 0; i < n; ++i) {
     evorec_u32 expect[4];
     evorec_philox4x32_10(&ctr[4 * i], &key[2 * i], expect);
     for (int j = 0; j < 4; ++j) ASSERT_EQ(out[4 * i + j], expect[j]) << i;
   }
   std::vector<float> u(n);
-  cl_kernel ku = clCreateKernel(program_, "uniforms", &s);
-  cl_mem bw = Buffer(ctr), bu = Buffer(u);
-  clSetKernelArg(ku, 0, sizeof(cl_mem), &bw);
-  clSetKernelArg(ku, 1, sizeof(cl_mem), &bu);
+  cl::Kernel ku(*program_, "uniforms");
+  const cl_mem bu = Buffer(u);
+  ku.Args(0, Buffer(ctr), bu);
   Launch(ku, n);
   Read(bu, u);
-  clReleaseKernel(ku);
   for (int i = 0; i < n; ++i) ASSERT_EQ(static_cast<double>(u[i]), evorec_u01(ctr[i])) << i;
 }
 
 TEST_F(OpenClParity, DeviceLoopReproducesTheHostLoop) {
-  const bool fp64 = HasDouble();
+  const bool fp64 = context_->fp64();
   if (!fp64) std::printf("[ note     ] no cl_khr_fp64: only the float loop is compared\n");
   std::vector<Box> boxes = {testing::CubeBox(), testing::CubeBox(2.0)};
   boxes[1].periodic[2] = true;
@@ -310,8 +264,6 @@ TEST_F(OpenClParity, DeviceLoopReproducesTheHostLoop) {
         }
       }
     }
-    clReleaseProgram(program_);
-    program_ = nullptr;
   }
 }
 
