@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "cli/cloud_checks.h"
 #include "cli/command.h"
 #include "cli/options.h"
 #include "cli/result_json.h"
@@ -17,6 +18,7 @@
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/model_db.h"
+#include "io/output_plan.h"
 
 namespace evorec::cli {
 namespace {
@@ -105,17 +107,17 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   if (app.count("--min-score")) opt.verify.min_score = a.min_score;
   if (app.count("--voxel")) {
     if (!(a.voxel > 0) || !std::isfinite(a.voxel))
-      Fail(ExitCode::kUsage, "--voxel " + std::to_string(a.voxel) + " is invalid: expected metres > 0");
+      Fail(ExitCode::kUsage, "--voxel " + Num(a.voxel) + " is invalid: expected metres > 0");
     opt.scene.voxel = a.voxel;
   }
   if (app.count("--max-range")) {
     if (!(a.max_range > 0) || !std::isfinite(a.max_range))
-      Fail(ExitCode::kUsage, "--max-range " + std::to_string(a.max_range) + " is invalid: expected metres > 0");
+      Fail(ExitCode::kUsage, "--max-range " + Num(a.max_range) + " is invalid: expected metres > 0");
     opt.scene.max_range = a.max_range;
   }
   if (app.count("--tau")) {
     if (!(a.tau > 0) || !std::isfinite(a.tau))
-      Fail(ExitCode::kUsage, "--tau " + std::to_string(a.tau) + " is invalid: expected metres > 0");
+      Fail(ExitCode::kUsage, "--tau " + Num(a.tau) + " is invalid: expected metres > 0");
     opt.tau = a.tau;
   }
   RequireRange("--field-voxel", a.field_voxel, 0.0, 1.0);
@@ -141,19 +143,25 @@ int Run(const DetectArgs& a, const CLI::App& app) {
     opt.scene.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
   }
   detect::ValidateOptions(opt);
+  RequireSearchSize(opt.propose.search.population, opt.propose.search.generations,
+                    opt.propose.swarms_per_seed,
+                    opt.time_budget_ms, "--swarms (per model and seed position)");
   fitness::BackendOptions bopt;
   bopt.kind = ParseBackend(a.backend);
   bopt.strategy = ParseStrategy(a.strategy);
   bopt.field_voxel = float(a.field_voxel);
-  const std::vector<std::string> inputs = {a.scene, a.models};
-  for (const std::string* out : {&a.json, &a.bop, &a.save_labels})
-    for (const std::string& in : inputs)
-      if (!out->empty() && *out != "-" && io::SameFile(*out, in))
-        Fail(ExitCode::kCantCreate, "output '" + *out + "' is an input file; choose another path");
+  // Every output checked before anything is loaded: a bad --bop fails now, not after the search.
+  std::vector<std::string> inputs = io::ModelDatabaseFiles(a.models);
+  inputs.push_back(a.scene);
+  io::CheckOutputPlan({{"--json", a.json.empty() ? "-" : a.json},
+                       {"--bop", a.bop},
+                       {"--save-labels", a.save_labels, io::OutputKind::kPly}},
+                      inputs);
 
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
   io::FileInfo info;
   const Cloud scene = io::ReadCloud(a.scene, &info);
+  const std::vector<std::string> geometry = CheckCloudGeometry(scene, "scene");
   const double load_ms = MsSince(t_start);
   if (Interrupted()) {
     log::Warn("interrupted: no output files written");
@@ -195,13 +203,15 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   for (const auto& d : r.detections) out["detections"].push_back(detection_json(d));
   for (const auto& d : r.candidates) out["candidates"].push_back(detection_json(d));
   for (const auto& w : db.warnings) out["warnings"].push_back(w);
+  for (const auto& w : info.warnings) out["warnings"].push_back(w);
+  for (const auto& w : geometry) out["warnings"].push_back(w);
   for (const auto& w : r.warnings) out["warnings"].push_back(w);
   for (const auto& w : out["warnings"]) log::Warn(w.get<std::string>());
 
   std::ostringstream summary;
   summary << "detected " << r.detections.size() << " instance(s) in " << MsSince(t_start) << " ms on "
           << backend->name();
-  for (const auto& d : r.detections) summary << "\n  " << d.model << " score " << d.score;
+  for (const auto& d : r.detections) summary << "\n  " << log::Printable(d.model) << " score " << d.score;
   log::Info(summary.str());
   if (!a.save_labels.empty()) io::WriteFileAtomic(a.save_labels, detect::LabelsPly(r, db), true, inputs);
   if (!a.bop.empty()) io::WriteFileAtomic(a.bop, BopCsv(r, a.scene_id, a.im_id), true, inputs);
@@ -222,7 +232,7 @@ Command AddDetectCommand(CLI::App& root) {
   app->add_option("--method", args->method, "pso | pso-ring | de | fpfh (FPFH + geometric consistency, PCL)")->capture_default_str();
   app->add_option("--max-instances", args->max_instances, "At most this many detections (0 = no limit)");
   app->add_option("--min-score", args->min_score, "Accept hypotheses scoring at least this, in [0, 1] (default 0.7)");
-  app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  app->add_option("--seed", args->seed, "Random seed (0 .. 2^64 - 1)")->capture_default_str()->check(SeedCheck());
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
   app->add_option("--bop", args->bop, "Also write the detections as a BOP CSV");
   app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP rows")->capture_default_str();

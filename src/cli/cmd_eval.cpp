@@ -11,6 +11,8 @@
 #include "eval/bop.h"
 #include "eval/eval.h"
 #include "io/atomic_file.h"
+#include "io/model_db.h"
+#include "io/output_plan.h"
 
 namespace evorec::cli {
 namespace {
@@ -103,13 +105,27 @@ int Run(const EvalArgs& a) {
   eval::EvalOptions options;
   options.min_visible = a.min_visible;
   options.threshold = a.threshold;
+  // The truths and results first (small), so every output is checked against every input,
+  // the model files included, before any model is loaded.
+  std::vector<eval::Truth> truths;
+  std::vector<eval::Result> results;
+  std::vector<std::string> inputs, folders;
+  for (const auto& [truth_path, result_path] : pairs) {
+    truths.push_back(eval::ReadTruth(truth_path));
+    results.push_back(eval::ReadResult(result_path));
+    inputs.insert(inputs.end(), {truth_path, result_path});
+    folders.push_back(ModelsFolder(a, truths.back()));
+    if (std::find(folders.begin(), folders.end() - 1, folders.back()) == folders.end() - 1)
+      for (const std::string& f : io::ModelDatabaseFiles(folders.back())) inputs.push_back(f);
+  }
+  io::CheckOutputPlan({{"--json", a.json.empty() ? "-" : a.json}, {"--bop", a.bop}}, inputs);
   std::map<std::string, std::unique_ptr<eval::ModelMap>> cache;
   std::vector<eval::SceneEval> evals;
   std::vector<std::string> bop_names;
-  for (const auto& [truth_path, result_path] : pairs) {
-    const eval::Truth truth = eval::ReadTruth(truth_path);
-    const eval::Result result = eval::ReadResult(result_path);
-    const std::string folder = ModelsFolder(a, truth);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const eval::Truth& truth = truths[k];
+    const eval::Result& result = results[k];
+    const std::string& folder = folders[k];
     auto& models = cache[folder];
     if (!models) models = std::make_unique<eval::ModelMap>(eval::LoadEvalModels(folder));
     evals.push_back(eval::Evaluate(truth, result, *models, options));
@@ -117,7 +133,7 @@ int Run(const EvalArgs& a) {
     if (!a.bop.empty()) {
       for (const auto& [name, m] : *models) bop_names.push_back(name);
       const auto rows = eval::BopRows(result, a.scene_id, a.im_id, eval::BopObjectIds(bop_names));
-      io::WriteFileAtomic(a.bop, eval::BopCsv(rows), true, {truth_path, result_path});
+      io::WriteFileAtomic(a.bop, eval::BopCsv(rows), true, inputs);
     }
   }
   nlohmann::ordered_json out;
@@ -138,8 +154,6 @@ int Run(const EvalArgs& a) {
   if (a.json.empty() || a.json == "-") {
     std::fwrite(text.data(), 1, text.size(), stdout);
   } else {
-    std::vector<std::string> inputs;
-    for (const auto& [t, r] : pairs) inputs.insert(inputs.end(), {t, r});
     io::WriteFileAtomic(a.json, text, true, inputs);
   }
   return 0;

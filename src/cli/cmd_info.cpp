@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "core/log.h"
 #include "io/cloud_io.h"
 
 namespace evorec::cli {
@@ -40,7 +41,8 @@ nlohmann::json InfoJson(const std::string& file, const io::FileContents& c) {
                       {"dense", i.dense_flag},
                       {"organized", i.height > 1},
                       {"width", i.height > 1 ? i.width : i.points},
-                      {"height", i.height > 1 ? i.height : size_t(1)}};
+                      {"height", i.height > 1 ? i.height : size_t(1)},
+                      {"warnings", i.warnings}};
   if (finite > 0)
     j["bounds"] = {{"min", Vec(i.bounds.min)}, {"max", Vec(i.bounds.max)},
                    {"extent", Vec(i.bounds.Extent())}};
@@ -90,6 +92,7 @@ Command AddInfoCommand(CLI::App& root) {
       "  cat scan.pcd | evorec info -");
   return {app, [opt] {
             const io::FileContents c = io::ReadAny(opt->file);
+            for (const std::string& w : c.info.warnings) log::Warn(w);
             if (opt->json)
               std::cout << InfoJson(opt->file, c).dump(2) << "\n";
             else

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/cloud_checks.h"
 #include "cli/command.h"
 #include "cli/options.h"
 #include "cli/result_json.h"
@@ -14,6 +15,7 @@
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/model_db.h"
+#include "io/output_plan.h"
 #include "optim/optimizer.h"
 #include "recognize/recognizer.h"
 #ifdef EVOREC_HAVE_BASELINE
@@ -118,7 +120,7 @@ Outcome RunFpfh(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud
     k.inlier_fraction = k.score = c.result.inlier_fraction;
     k.refined = c.result.icp_used;
     if (c.result.timed_out) r.status = optim::Status::kTimeout;
-    if (!c.result.found) r.warnings.push_back(c.name + ": no FPFH hypothesis found");
+    if (!c.result.found) r.warnings.push_back(log::Printable(c.name) + ": no FPFH hypothesis found");
     r.timing.prepare += c.result.timing_ms.features;
     r.timing.search += c.result.timing_ms.consensus;
     r.timing.refine += c.result.timing_ms.icp;
@@ -127,6 +129,24 @@ Outcome RunFpfh(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud
   return out;
 }
 #endif
+
+// The multi-start runs an ICP from every swarm's best, from 3 (360 / step - 1) turns of the
+// search's best and from the covering's best: a small step means millions of ICPs (case 34).
+constexpr double kMaxIcpStarts = 10000;
+void RequireIcpStarts(const RecognizeArgs& a) {
+  if (a.refine != "icp" || !(a.multistart_step > 0)) return;
+  const recognize::RecognizerOptions defaults;
+  const double turns = 3.0 * std::max(0.0, std::floor(360.0 / a.multistart_step + 1e-9) - 1.0);
+  const double starts =
+      1.0 + a.swarms + turns + (a.covering > 0 ? std::min(a.covering, defaults.covering_keep) : 0);
+  if (starts <= kMaxIcpStarts) return;
+  const double fixed = starts - turns;
+  const double least = 360.0 / (std::floor((kMaxIcpStarts - fixed) / 3.0) + 1.0);
+  Fail(ExitCode::kUsage,
+       "--multistart-step " + Num(a.multistart_step) + " with --swarms " + std::to_string(a.swarms) +
+           " would run " + Num(starts) + " ICP starts per model: at most " + Num(kMaxIcpStarts) +
+           "; use a step of at least " + Num(std::ceil(least * 100) / 100) + " degrees (0 = off)");
+}
 
 int Run(const RecognizeArgs& a) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -142,6 +162,8 @@ int Run(const RecognizeArgs& a) {
   RequireRange("--covering", a.covering, 0, 100000);
   RequireRange("--max-points", a.max_points, size_t(3), size_t(100000000));
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
+  RequireSearchSize(a.particles, a.generations, a.swarms, a.time_budget_ms);
+  RequireIcpStarts(a);
   if (a.refine != "icp" && a.refine != "none")
     Fail(ExitCode::kUsage, "--refine '" + a.refine + "' is unknown: expected icp or none");
   const bool fpfh = a.method == "fpfh" || a.method == "fpfh-prerejective";
@@ -162,9 +184,17 @@ int Run(const RecognizeArgs& a) {
          "--method " + a.method + " needs the PCL baseline, which this build lacks");
 #endif
 
+  // Every output checked before anything is loaded: a bad --json fails now, not after the search.
+  std::vector<std::string> inputs = io::ModelDatabaseFiles(a.models);
+  inputs.push_back(a.target);
+  io::CheckOutputPlan({{"--json", a.json.empty() ? "-" : a.json},
+                       {"--save-aligned", a.save_aligned, io::OutputKind::kCloud}},
+                      inputs);
+
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
   io::FileInfo info;
   const Cloud target = io::ReadCloud(a.target, &info);
+  const std::vector<std::string> geometry = CheckCloudGeometry(target, "target");
   const double load_ms = MsSince(t_start);
 #ifdef EVOREC_HAVE_BASELINE
   const Outcome o = fpfh ? RunFpfh(a, db, target) : RunEvolutionary(a, db, target);
@@ -193,11 +223,13 @@ int Run(const RecognizeArgs& a) {
                    {"swarms", a.swarms},
                    {"evaluations", r.evaluations}};
   for (const auto& w : db.warnings) out["warnings"].push_back(w);
+  for (const auto& w : info.warnings) out["warnings"].push_back(w);
+  for (const auto& w : geometry) out["warnings"].push_back(w);
   for (const auto& w : r.warnings) out["warnings"].push_back(w);
   if (!r.ambiguous.empty())
     out["warnings"].push_back(
         "pose ambiguous: " + std::to_string(r.ambiguous.size()) + " other pose(s) of " +
-        r.candidates.front().model +
+        log::Printable(r.candidates.front().model) +
         " explain the view as well as the one returned (what is visible cannot tell them "
         "apart, e.g. a handle or knob out of view); they are listed in "
         "detections[0].alternatives");
@@ -236,7 +268,7 @@ int Run(const RecognizeArgs& a) {
   }
   const recognize::Candidate& best = r.candidates.front();
   std::ostringstream summary;
-  summary << "recognized " << best.model << " (fitness " << best.fitness << " m^2, rmse "
+  summary << "recognized " << log::Printable(best.model) << " (fitness " << best.fitness << " m^2, rmse "
           << best.rmse * 1000 << " mm, margin " << r.margin() << ") in " << MsSince(t_start)
           << " ms on " << o.backend << (r.status == optim::Status::kTimeout ? " (timeout)" : "");
   const Eigen::AngleAxisd aa(best.pose.R);
@@ -244,16 +276,11 @@ int Run(const RecognizeArgs& a) {
           << best.pose.t.z() << ") m, R = " << aa.angle() * 180.0 / M_PI << " deg about ("
           << aa.axis().x() << ", " << aa.axis().y() << ", " << aa.axis().z() << ")";
   log::Info(summary.str());
-  const std::vector<std::string> inputs = {a.target, a.models};
   if (!a.save_aligned.empty()) {
     const io::Model& m = db.models[size_t(best.model_index)];
     std::vector<Eigen::Vector3d> posed(m.cloud.size());  // in double: far scenes stay exact
     for (size_t i = 0; i < m.cloud.size(); ++i) posed[i] = best.pose * Absolute(m.cloud, i);
-    const Cloud aligned = FromAbsolute(posed);
-    for (const auto& in : inputs)
-      if (io::SameFile(in, a.save_aligned))
-        Fail(ExitCode::kCantCreate, "--save-aligned '" + a.save_aligned + "' is an input file");
-    io::WriteCloud(a.save_aligned, aligned);
+    io::WriteCloud(a.save_aligned, FromAbsolute(posed));
   }
   EmitResult(out, a.json, inputs);
   return 0;
@@ -290,7 +317,9 @@ Command AddRecognizeCommand(CLI::App& root) {
       ->capture_default_str();
   app->add_option("--max-range", args->max_range,
                   "Drop target points this far (m) from its median (0 = 10 model diameters)");
-  app->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  app->add_option("--seed", args->seed, "Random seed (0 .. 2^64 - 1)")
+      ->capture_default_str()
+      ->check(SeedCheck());
   app->add_option("--refine", args->refine, "icp | none")->capture_default_str();
   app->add_option(
          "--multistart-step", args->multistart_step,

@@ -1,6 +1,8 @@
 // The `evorec` binary: parses the command line, runs one subcommand, and turns every failure
 // into one "error:" line and interface.md's exit code.
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <new>
 #include <string>
@@ -12,6 +14,42 @@
 #include "core/version.h"
 
 using evorec::ExitCode;
+
+namespace {
+
+int RunCommand(std::vector<evorec::cli::Command>& commands) {
+  try {
+    for (auto& c : commands)
+      if (c.app->parsed()) return c.run();
+  } catch (const evorec::Error& e) {
+    evorec::log::Error(e.what());
+    return int(e.code());
+  } catch (const std::bad_alloc&) {
+    evorec::log::Error("out of host memory; try --voxel or fewer points");
+    return int(ExitCode::kTempFail);
+  } catch (const std::exception& e) {
+    evorec::log::Error(std::string("internal: ") + e.what());
+    return int(ExitCode::kSoftware);
+  }
+  return int(ExitCode::kUsage);
+}
+
+// Whatever went to stdout must have arrived: /dev/full, a full disk or a closed pipe (with
+// SIGPIPE ignored) fail only at a flush, so every command ends with one, and a failure is 74.
+int FinishStdout(int code) {
+  errno = 0;
+  std::cout.flush();
+  const bool failed = !std::cout.good() || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!failed) return code;
+  if (code == 0 || code == int(ExitCode::kNoneFound)) {
+    evorec::log::Error(std::string("stdout: write failed: ") +
+                       std::strerror(errno ? errno : EIO) + "; the output is incomplete");
+    return int(ExitCode::kIoErr);
+  }
+  return code;  // the run had already failed: its error stands
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"evorec: recognize known objects in 3D scans and tell their 6-DoF pose.", "evorec"};
@@ -54,18 +92,5 @@ int main(int argc, char** argv) {
     std::cout << "evorec " << evorec::kVersion << "\n";
     return 0;
   }
-  try {
-    for (auto& c : commands)
-      if (c.app->parsed()) return c.run();
-  } catch (const evorec::Error& e) {
-    evorec::log::Error(e.what());
-    return int(e.code());
-  } catch (const std::bad_alloc&) {
-    evorec::log::Error("out of host memory; try --voxel or fewer points");
-    return int(ExitCode::kTempFail);
-  } catch (const std::exception& e) {
-    evorec::log::Error(std::string("internal: ") + e.what());
-    return int(ExitCode::kSoftware);
-  }
-  return int(ExitCode::kUsage);
+  return FinishStdout(RunCommand(commands));
 }

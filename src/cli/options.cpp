@@ -16,4 +16,20 @@ fitness::Strategy ParseStrategy(const std::string& name) {
   Fail(ExitCode::kUsage, "--strategy '" + name + "' is unknown: expected field or exact");
 }
 
+void RequireSearchSize(int particles, int generations, int swarms, double time_budget_ms,
+                       const std::string& swarms_option) {
+  const std::string sizes = "--particles " + std::to_string(particles) + " x " + swarms_option +
+                            " " + std::to_string(swarms);
+  const double held = double(particles) * swarms;
+  if (held > kMaxParticlesHeld)
+    Fail(ExitCode::kUsage, sizes + " = " + Num(held) + " particles held at once per model (about " +
+                               Num(held * 200 / 1e9) + " GB): at most " + Num(kMaxParticlesHeld));
+  const double evaluations = held * generations;
+  if (time_budget_ms <= 0 && evaluations > kMaxEvaluations)
+    Fail(ExitCode::kUsage, sizes + " x --generations " + std::to_string(generations) + " = " +
+                               Num(evaluations) + " pose evaluations per model: at most " +
+                               Num(kMaxEvaluations) +
+                               " without --time-budget-ms; lower one, or give a budget");
+}
+
 }  // namespace evorec::cli

@@ -1,6 +1,10 @@
 #include "cli/result_json.h"
 
+#include <cerrno>
+#include <cstring>
 #include <iostream>
+
+#include "core/error.h"
 
 #include "core/version.h"
 #include "io/atomic_file.h"
@@ -32,6 +36,7 @@ void EmitResult(const nlohmann::ordered_json& result, const std::string& path,
   const std::string text = result.dump(2) + "\n";
   if (path.empty() || path == "-") {
     std::cout << text << std::flush;
+    if (!std::cout) Fail(ExitCode::kIoErr, std::string("stdout: write failed: ") + std::strerror(errno));
     return;
   }
   io::WriteFileAtomic(path, text, true, inputs);

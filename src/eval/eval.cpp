@@ -9,6 +9,7 @@
 #include "core/log.h"
 #include "core/metrics.h"
 #include "eval/json_read.h"
+#include "io/json_text.h"
 #include "io/model_db.h"
 
 namespace evorec::eval {
@@ -19,7 +20,7 @@ Truth ReadTruth(const std::string& path) {
   t.path = path;
   if (j.is_object() && j.contains("models") && j["models"].is_string()) t.models = j["models"].get<std::string>();
   const auto& objects = Need(j, "objects", path, "top level", "an array of ground-truth objects");
-  if (!objects.is_array()) Fail(ExitCode::kDataErr, path + ": objects: expected an array, found " + objects.dump());
+  if (!objects.is_array()) Fail(ExitCode::kDataErr, path + ": objects: expected an array, found " + io::JsonExcerpt(objects));
   for (size_t i = 0; i < objects.size(); ++i) {
     const std::string where = "objects[" + std::to_string(i) + "]";
     TruthObject o;
@@ -43,7 +44,7 @@ Result ReadResult(const std::string& path) {
     r.total_ms = j["timing_ms"]["total"].get<double>();
   const auto& detections = Need(j, "detections", path, "top level", "an array of detections");
   if (!detections.is_array())
-    Fail(ExitCode::kDataErr, path + ": detections: expected an array, found " + detections.dump());
+    Fail(ExitCode::kDataErr, path + ": detections: expected an array, found " + io::JsonExcerpt(detections));
   for (size_t i = 0; i < detections.size(); ++i) {
     const std::string where = "detections[" + std::to_string(i) + "]";
     Detection d;

@@ -4,38 +4,11 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "io/atomic_file.h"
+#include "io/json_text.h"
 
 namespace evorec::eval {
 
-nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = io::ReadFile(path);
-  if (text.empty()) Fail(ExitCode::kDataErr, path + ": empty file (expected a JSON object)");
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // e.byte is 1-based and points just past the offending character.
-    size_t line = 1, column = 1;
-    const size_t end = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    for (size_t i = 0; i < end; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    std::string what = e.what();
-    const size_t colon = what.find("error: ");
-    if (colon != std::string::npos) what = what.substr(colon + 7);
-    Fail(ExitCode::kDataErr, path + ": line " + std::to_string(line) + ", column " +
-                                 std::to_string(column) + ": malformed JSON (" + what +
-                                 "); check the file was written completely");
-  } catch (const nlohmann::json::exception& e) {
-    // out_of_range.406: a number beyond double (found by fuzz_truth_json/fuzz_models_json).
-    Fail(ExitCode::kDataErr, path + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
-}
+nlohmann::json ReadJsonFile(const std::string& path) { return io::ReadJson(path); }
 
 const nlohmann::json& Need(const nlohmann::json& j, const char* key, const std::string& file,
                            const std::string& where, const char* expected) {
@@ -49,7 +22,7 @@ std::string NeedString(const nlohmann::json& j, const char* key, const std::stri
                        const std::string& where) {
   const auto& v = Need(j, key, file, where, "a string");
   if (!v.is_string())
-    Fail(ExitCode::kDataErr, file + ": " + where + "." + key + ": expected a string, found " + v.dump());
+    Fail(ExitCode::kDataErr, file + ": " + where + "." + key + ": expected a string, found " + io::JsonExcerpt(v));
   return v.get<std::string>();
 }
 
@@ -57,7 +30,7 @@ double NeedNumber(const nlohmann::json& j, const char* key, const std::string& f
                   const std::string& where) {
   const auto& v = Need(j, key, file, where, "a number");
   if (!v.is_number() || !std::isfinite(v.get<double>()))
-    Fail(ExitCode::kDataErr, file + ": " + where + "." + key + ": expected a finite number, found " + v.dump());
+    Fail(ExitCode::kDataErr, file + ": " + where + "." + key + ": expected a finite number, found " + io::JsonExcerpt(v));
   return v.get<double>();
 }
 
@@ -67,12 +40,12 @@ std::vector<double> Numbers(const nlohmann::json& v, size_t count, const std::st
                             const std::string& where) {
   if (!v.is_array() || v.size() != count)
     Fail(ExitCode::kDataErr, file + ": " + where + ": expected an array of " + std::to_string(count) +
-                                 " numbers, found " + (v.is_array() ? std::to_string(v.size()) + " elements" : v.dump()));
+                                 " numbers, found " + (v.is_array() ? std::to_string(v.size()) + " elements" : io::JsonExcerpt(v)));
   std::vector<double> out;
   for (size_t i = 0; i < count; ++i) {
     if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
       Fail(ExitCode::kDataErr, file + ": " + where + "[" + std::to_string(i) +
-                                   "]: expected a finite number, found " + v[i].dump());
+                                   "]: expected a finite number, found " + io::JsonExcerpt(v[i]));
     out.push_back(v[i].get<double>());
   }
   return out;

@@ -6,7 +6,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -28,17 +30,18 @@ std::string DirName(const std::string& path) {
   return path.substr(0, slash);
 }
 
-// Reads everything from fd; `expected` is a size hint (0 when unknown, e.g. a pipe).
-bool ReadAll(int fd, size_t expected, std::string* out) {
+// Reads everything from fd, at most `limit` bytes (one more tells that there was more);
+// `expected` is a size hint (0 when unknown, e.g. a pipe).
+bool ReadAll(int fd, size_t expected, size_t limit, std::string* out) {
   out->clear();
-  if (expected) out->reserve(expected);
+  if (expected) out->reserve(std::min(expected, limit));
   char buffer[1 << 16];
-  for (;;) {
+  while (out->size() <= limit) {
     if (Interrupted()) {  // SIGINT/SIGTERM: stop a long read promptly
       errno = EINTR;
       return false;
     }
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    const ssize_t n = ::read(fd, buffer, std::min(sizeof buffer, limit + 1 - out->size()));
     if (n == 0) return true;
     if (n < 0) {
       if (errno == EINTR && !Interrupted()) continue;
@@ -46,6 +49,18 @@ bool ReadAll(int fd, size_t expected, std::string* out) {
     }
     out->append(buffer, size_t(n));
   }
+  return true;
+}
+
+std::string Mib(size_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
+
+[[noreturn]] void TooLarge(const std::string& name, size_t limit, bool stream) {
+  Fail(ExitCode::kDataErr,
+       name + ": more than " + Mib(limit) + " " +
+           (stream ? "from a non-regular input (a pipe or device, which may never end); such "
+                     "inputs are read up to " + Mib(limit) +
+                         " (EVOREC_MAX_STREAM_MB); hint: save it to a regular file first"
+                   : "; larger than any file of this kind should be"));
 }
 
 bool WriteAll(int fd, const char* data, size_t size) {
@@ -95,13 +110,26 @@ void WriteThrough(const std::string& path, const std::string& content) {
 
 }  // namespace
 
-std::string ReadFile(const std::string& path) {
+size_t StreamLimit() {
+  static const size_t limit = [] {
+    const char* v = std::getenv("EVOREC_MAX_STREAM_MB");
+    char* end = nullptr;
+    const unsigned long long mb = v ? std::strtoull(v, &end, 10) : 0;
+    return v && end != v && *end == '\0' && mb > 0 && mb < (1ull << 40) ? size_t(mb) << 20
+                                                                         : size_t(2048) << 20;
+  }();
+  return limit;
+}
+
+std::string ReadFile(const std::string& path, size_t max_bytes) {
   std::string out;
+  const size_t stream_limit = max_bytes ? std::min(max_bytes, StreamLimit()) : StreamLimit();
   if (path == "-") {
-    if (!ReadAll(STDIN_FILENO, 0, &out)) {
+    if (!ReadAll(STDIN_FILENO, 0, stream_limit, &out)) {
       if (Interrupted()) Fail(ExitCode::kInterrupted, "stdin: interrupted while reading");
       Fail(ExitCode::kNoInput, "stdin: cannot read: " + ErrnoText(errno));
     }
+    if (out.size() > stream_limit) TooLarge("stdin", stream_limit, true);
     return out;
   }
   if (path.empty()) Fail(ExitCode::kNoInput, "empty file name; hint: give a path or - for stdin");
@@ -113,17 +141,23 @@ std::string ReadFile(const std::string& path) {
              (err == ENOENT ? "; hint: check the path and the working folder" : ""));
   }
   if (S_ISDIR(st.st_mode)) Fail(ExitCode::kNoInput, path + ": is a directory, expected a file");
+  const bool regular = S_ISREG(st.st_mode);
+  // A regular file's size is known (its readers check it against what it claims); anything
+  // else is read only up to the stream limit. /proc files are regular with size 0: bounded too.
+  const size_t limit = regular && st.st_size > 0 ? (max_bytes ? max_bytes : SIZE_MAX - 1) : stream_limit;
+  if (regular && size_t(st.st_size) > limit) TooLarge(path, limit, false);
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     const int err = errno;
     Fail(ExitCode::kNoInput, path + ": cannot open: " + ErrnoText(err) +
                                  (err == EACCES ? "; hint: check the file's permissions" : ""));
   }
-  const bool ok = ReadAll(fd, S_ISREG(st.st_mode) ? size_t(st.st_size) : 0, &out);
+  const bool ok = ReadAll(fd, regular ? size_t(st.st_size) : 0, limit, &out);
   const int err = errno;
   ::close(fd);
   if (!ok && Interrupted()) Fail(ExitCode::kInterrupted, path + ": interrupted while reading");
   if (!ok) Fail(ExitCode::kNoInput, path + ": cannot read: " + ErrnoText(err));
+  if (out.size() > limit) TooLarge(path, limit, !regular || st.st_size == 0);
   return out;
 }
 

@@ -156,8 +156,15 @@ std::string EncodeCloud(const Cloud& cloud, Format format) {
   }
 }
 
+Format OutputCloudFormat(const std::string& path) {
+  const Format f = FormatFor(path, false);
+  if (f == Format::kStl)
+    Fail(ExitCode::kUsage, path + ": a cloud cannot be written as STL (it has no faces); use .ply or .pcd");
+  return f;
+}
+
 void WriteCloud(const std::string& path, const Cloud& cloud, Format format, bool overwrite) {
-  if (format == Format::kAuto) format = FormatFor(path, false);
+  if (format == Format::kAuto) format = OutputCloudFormat(path);
   WriteFileAtomic(path, EncodeCloud(cloud, format), overwrite);
 }
 

@@ -24,6 +24,7 @@ struct FileInfo {
   Bounds bounds;                    ///< of the finite points
   bool dense_flag = false;          ///< PCD is_dense / organized files
   size_t width = 0, height = 0;     ///< organized PCD
+  std::vector<std::string> warnings;  ///< the data read is intact but something is off
 };
 
 /// Everything one read of a file gives: its vertices (normals when present), triangles (polygons
@@ -57,6 +58,9 @@ void WriteCloud(const std::string& path, const Cloud& cloud, Format format = For
 void WriteMesh(const std::string& path, const Mesh& mesh, bool overwrite = true);  ///< .ply/.obj/.stl
 /// Mesh in an explicit format: kPlyAscii/kPlyBinaryLE/kPlyBinaryBE, kObj, kStl (binary), kStlAscii.
 void WriteMesh(const std::string& path, const Mesh& mesh, Format format, bool overwrite = true);
+/// The format WriteCloud picks for `path` ("-": ASCII PCD); Error kUsage for an extension that
+/// names no cloud format (or STL, which needs faces).
+Format OutputCloudFormat(const std::string& path);
 /// The bytes WriteCloud would write (kAuto is not allowed here).
 std::string EncodeCloud(const Cloud& cloud, Format format);
 

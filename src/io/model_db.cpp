@@ -10,9 +10,11 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/io_util.h"
+#include "io/json_text.h"
 #include "io/normals.h"
 #include "core/random.h"
 
@@ -50,14 +52,7 @@ uint64_t NameSeed(uint64_t seed, const std::string& name) {
 }
 
 std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std::string>* warnings) {
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(ReadFile(json_path));
-  } catch (const nlohmann::json::exception& e) {
-    // parse_error, and out_of_range for a number beyond double (found by fuzz_models_json).
-    Fail(ExitCode::kDataErr, json_path + ": not valid JSON: " + e.what() +
-                                 "; hint: expected {\"models\": [{\"name\": ..., \"file\": ...}]}");
-  }
+  const nlohmann::json root = ReadJson(json_path);
   if (!root.is_object() || !root.contains("models") || !root["models"].is_array())
     JsonError(json_path, "models", "expected a top-level object with a \"models\" array");
   std::vector<Entry> entries;
@@ -68,31 +63,31 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
     if (!m.is_object()) JsonError(json_path, at, "expected an object, found " + std::string(m.type_name()));
     Entry e;
     for (auto it = m.begin(); it != m.end(); ++it) {
-      const std::string key = at + "." + it.key();
+      const std::string key = at + "." + Excerpt(it.key());
       const auto& v = it.value();
       if (it.key() == "file") {
         if (!v.is_string() || v.get<std::string>().empty())
-          JsonError(json_path, key, "expected a file name (string), found " + v.dump());
+          JsonError(json_path, key, "expected a file name (string), found " + JsonExcerpt(v));
         e.file = v.get<std::string>();
       } else if (it.key() == "name") {
         if (!v.is_string() || v.get<std::string>().empty())
-          JsonError(json_path, key, "expected a non-empty string, found " + v.dump());
+          JsonError(json_path, key, "expected a non-empty string, found " + JsonExcerpt(v));
         e.name = v.get<std::string>();
       } else if (it.key() == "units") {
         const std::string u = v.is_string() ? v.get<std::string>() : "";
         if (u == "m") e.scale = 1.0;
         else if (u == "cm") e.scale = 0.01;
         else if (u == "mm") e.scale = 0.001;
-        else JsonError(json_path, key, "expected \"m\", \"cm\" or \"mm\", found " + v.dump());
+        else JsonError(json_path, key, "expected \"m\", \"cm\" or \"mm\", found " + JsonExcerpt(v));
       } else if (it.key() == "symmetric") {
-        if (!v.is_boolean()) JsonError(json_path, key, "expected true or false, found " + v.dump());
+        if (!v.is_boolean()) JsonError(json_path, key, "expected true or false, found " + JsonExcerpt(v));
         e.symmetric = v.get<bool>();
       } else if (it.key() == "points") {
         if (!v.is_number_integer() || v.get<int64_t>() < 3 || v.get<int64_t>() > 100000000)
-          JsonError(json_path, key, "expected an integer from 3 to 100000000, found " + v.dump());
+          JsonError(json_path, key, "expected an integer from 3 to 100000000, found " + JsonExcerpt(v));
         e.points = size_t(v.get<int64_t>());
       } else if (it.key() == "description") {
-        if (!v.is_string()) JsonError(json_path, key, "expected a string, found " + v.dump());
+        if (!v.is_string()) JsonError(json_path, key, "expected a string, found " + JsonExcerpt(v));
       } else {
         warnings->push_back(json_path + ": " + key + ": unknown key ignored");
       }
@@ -100,7 +95,7 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
     if (e.file.empty()) JsonError(json_path, at + ".file", "missing (every model needs its file)");
     if (e.name.empty()) e.name = Stem(e.file);
     for (const Entry& other : entries)
-      if (other.name == e.name) JsonError(json_path, at + ".name", "duplicated model name \"" + e.name + "\"");
+      if (other.name == e.name) JsonError(json_path, at + ".name", "duplicated model name \"" + Excerpt(e.name) + "\"");
     entries.push_back(e);
   }
   if (entries.empty()) JsonError(json_path, "models", "the array is empty; list at least one model");
@@ -148,8 +143,9 @@ void Downsample(Cloud& cloud, size_t keep, uint64_t seed) {
   cloud = std::move(out);
 }
 
-// < 3 points, all identical, or on one line: no pose can be recovered from it.
-void CheckUsable(const std::string& path, const Cloud& cloud) {
+// < 3 points, all identical, or on one line: no pose can be recovered from it. True when the
+// points lie in one plane (usable, but its pose is ambiguous: turns about the normal, flips).
+bool CheckUsable(const std::string& path, const Cloud& cloud) {
   if (cloud.size() < 3)
     Fail(ExitCode::kDataErr, path + ": model unusable: " + std::to_string(cloud.size()) +
                                  " finite points, need at least 3 not on one line");
@@ -165,18 +161,34 @@ void CheckUsable(const std::string& path, const Cloud& cloud) {
                                  " points are identical");
   if (ev[1] <= 1e-10 * ev[2])
     Fail(ExitCode::kDataErr, path + ": model unusable: all points lie on one line (collinear)");
+  return ev[0] <= 1e-8 * ev[2];
 }
+
+std::string ModelPath(const std::string& folder, const Entry& e) {
+  return fs::path(e.file).is_absolute() ? e.file : (fs::path(folder) / e.file).string();
+}
+
+constexpr size_t kMaxMeshSamples = 1000000;
 
 Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOptions& options,
                 std::vector<std::string>* warnings) {
   Model m;
   m.name = e.name;
-  m.file = fs::path(e.file).is_absolute() ? e.file : (fs::path(folder) / e.file).string();
+  m.file = ModelPath(folder, e);
   m.symmetric = e.symmetric;
   FileContents contents = ReadAny(m.file);
+  for (const std::string& w : contents.info.warnings) warnings->push_back(w);
   const uint64_t seed = NameSeed(options.seed, e.name);
   if (!contents.faces.empty()) {
-    const size_t count = e.points ? e.points : options.mesh_points;
+    size_t count = e.points ? e.points : options.mesh_points;
+    if (count > kMaxMeshSamples) {  // 1e8 samples took 4.7 GB and 40 s, for 4000 used (case 40)
+      warnings->push_back("model " + log::Printable(e.name) + ": \"points\": " + std::to_string(count) +
+                          " surface samples would need about " +
+                          std::to_string(count * 28 / 1000000) + " MB; sampling " +
+                          std::to_string(kMaxMeshSamples) +
+                          " (searches use a few thousand: --max-points)");
+      count = kMaxMeshSamples;
+    }
     Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces), contents.cloud.origin};
     try {
       m.cloud = SampleMesh(mesh, count, seed);
@@ -188,7 +200,7 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     m.cloud = std::move(contents.cloud);
     const DropCounts dropped = DropNonFinite(m.cloud);
     if (dropped.nan + dropped.inf > 0)
-      warnings->push_back("model " + e.name + ": dropped " + std::to_string(dropped.nan) + " NaN and " +
+      warnings->push_back("model " + log::Printable(e.name) + ": dropped " + std::to_string(dropped.nan) + " NaN and " +
                           std::to_string(dropped.inf) + " Inf points");
     size_t cap = options.max_points;
     if (e.points) cap = cap ? std::min(cap, e.points) : e.points;
@@ -199,7 +211,10 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     m.cloud.origin *= e.scale;
     if (m.cloud.sensor_origin) *m.cloud.sensor_origin *= e.scale;
   }
-  CheckUsable(m.file, m.cloud);
+  if (CheckUsable(m.file, m.cloud))  // bad-inputs.md case 20
+    warnings->push_back("model " + log::Printable(e.name) +
+                        ": pose ambiguous: all its points lie in one plane (a plate), so turns "
+                        "about its normal and flips over fit a view equally well");
   m.centroid = Centroid(m.cloud);
   m.diameter = Diameter(m.cloud.points);
   bool normals_ok = m.cloud.has_normals();
@@ -211,10 +226,10 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
   if (!normals_ok) {
     const NormalStats s = EstimateNormals(m.cloud, m.centroid - m.cloud.origin);
     if (s.duplicates > 0)
-      warnings->push_back("model " + e.name + ": " + std::to_string(s.duplicates) + " of " +
+      warnings->push_back("model " + log::Printable(e.name) + ": " + std::to_string(s.duplicates) + " of " +
                           std::to_string(m.cloud.size()) + " points are duplicates");
     if (s.degenerate > 0)
-      warnings->push_back("model " + e.name + ": " + std::to_string(s.degenerate) +
+      warnings->push_back("model " + log::Printable(e.name) + ": " + std::to_string(s.degenerate) +
                           " points have no well-defined normal (too few distinct neighbours); "
                           "they point away from the centroid");
   }
@@ -227,6 +242,18 @@ const Model* ModelDatabase::Find(const std::string& name) const {
   for (const Model& m : models)
     if (m.name == name) return &m;
   return nullptr;
+}
+
+std::vector<std::string> ModelDatabaseFiles(const std::string& folder) {
+  struct stat st;
+  if (::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return {};
+  const std::string json = (fs::path(folder) / "models.json").string();
+  std::vector<std::string> files, ignored;
+  const bool listed = ::stat(json.c_str(), &st) == 0;
+  if (listed) files.push_back(json);
+  for (const Entry& e : listed ? ParseModelsJson(json, &ignored) : ScanFolder(folder))
+    files.push_back(ModelPath(folder, e));
+  return files;
 }
 
 ModelDatabase LoadModelDatabase(const std::string& folder, const ModelLoadOptions& options) {

@@ -30,6 +30,11 @@ struct ModelDatabase {
   const Model* Find(const std::string& name) const;
 };
 
+/// Every file LoadModelDatabase(folder) reads: models.json (when present) and each model file,
+/// without loading them (for the output check before a run); {} when the folder is missing.
+/// Error kDataErr for a malformed models.json, as the load would give.
+std::vector<std::string> ModelDatabaseFiles(const std::string& folder);
+
 /// Loads every model; Error kNoInput for a missing folder, kDataErr for an unusable model
 /// (< 3 points, collinear) or a malformed models.json (naming the key).
 ModelDatabase LoadModelDatabase(const std::string& folder, const ModelLoadOptions& options = {});

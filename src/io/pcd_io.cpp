@@ -125,6 +125,12 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
     point_bytes += f.size * f.count;
     values_per_point += f.count;
   }
+  for (size_t i = 0; i < nf; ++i)  // FIELDS x x y z: which x would be x? (case 37)
+    for (size_t j = 0; j < i; ++j)
+      if (fields[i].name == fields[j].name && fields[i].name != "_")
+        DataError(file, line_of("FIELDS") + "FIELDS names " + Quote(fields[i].name) +
+                            " twice (fields " + std::to_string(j + 1) + " and " +
+                            std::to_string(i + 1) + "); each field needs its own name");
   auto find = [&](const char* name) -> int {
     for (size_t i = 0; i < nf; ++i)
       if (fields[i].name == name) return int(i);
@@ -261,12 +267,24 @@ Decoded DecodePcd(const std::string& file, std::string_view data) {
     if (read != points)
       DataError(file, "expected " + std::to_string(points) + " data lines (POINTS), found " +
                           std::to_string(read) + "; hint: the file is truncated");
+    // A file cut inside its last number still has every line; only the missing newline shows it.
+    const size_t last = body.find_last_not_of(" \t\r");
+    if (points > 0 && last != std::string_view::npos && body[last] != '\n')
+      out.info.warnings.push_back(file + ": the last data line has no newline: the file may be "
+                                         "cut inside its last number");
     StoreWide(xyz, &cloud);
   } else if (data_kind == "binary") {
     out.info.format = "pcd binary";
     CheckFits(file, "points", points, point_bytes, body.size(), file_size,
               "binary data at byte offset " + std::to_string(header_end) + ": ");
     read_binary(body.data(), [&](const PcdField& f, size_t i) { return i * point_bytes + f.offset; });
+    const size_t extra = body.size() - points * point_bytes;
+    if (extra > 1 || (extra == 1 && body.back() != '\n'))
+      out.info.warnings.push_back(file + ": " + std::to_string(extra) +
+                                  " bytes after the binary payload (byte offset " +
+                                  std::to_string(header_end + points * point_bytes) +
+                                  ") ignored; POINTS " + std::to_string(points) + " x " +
+                                  std::to_string(point_bytes) + " bytes ends there");
   } else if (data_kind == "binary_compressed") {
     out.info.format = "pcd binary_compressed";
     if (body.size() < 8)

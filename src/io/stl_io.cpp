@@ -77,11 +77,13 @@ Decoded DecodeStl(const std::string& file, std::string_view data) {
     std::vector<std::string_view> tok;
     uint32_t loop[3];
     int in_loop = -1;  // corners seen in the current loop, -1 outside a loop
+    bool in_facet = false;
     while (lines.Next(&line)) {
       Split(line, &tok);
       if (tok.empty()) continue;
       const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
       const std::string_view k = tok[0];
+      if (k == "facet" || k == "endfacet") in_facet = k == "facet";
       if (k == "solid" || k == "endsolid" || k == "facet" || k == "endfacet") continue;
       if (k == "outer") {
         in_loop = 0;
@@ -104,6 +106,12 @@ Decoded DecodeStl(const std::string& file, std::string_view data) {
                             " (expected solid, facet, outer loop, vertex, endloop, endfacet, endsolid)");
       }
     }
+    if (in_loop >= 0 || in_facet)  // case 37: a cut file would silently lose its last triangle
+      DataError(file, "line " + std::to_string(lines.line_number()) +
+                          ": the file ends inside a facet (" +
+                          (in_loop >= 0 ? std::to_string(in_loop) + " of 3 vertices read"
+                                        : std::string("no endfacet")) +
+                          "); hint: the file is truncated");
     StoreWide(corners, &out.cloud);
     out.info.format = "stl ascii";
   }

@@ -1,11 +1,33 @@
 // XYZ/TXT text clouds: one point per line, "x y z" or "x y z nx ny nz" (blanks or commas);
 // other column counts keep x y z. '#' lines are comments. All lines need the same columns.
+#include <cctype>
 #include <cmath>
 
 #include "io/formats.h"
 #include "io/io_util.h"
 
 namespace evorec::io::detail {
+
+namespace {
+
+// Commas separate columns ("1,2,3" or "1, 2, 3"), but a comma inside a blank-separated number
+// ("0,5 0,1 0,2") is a decimal comma: read as columns it gives wrong coordinates (case 37).
+void CheckCommas(const std::string& file, std::string_view line, size_t line_number) {
+  std::vector<std::string_view> words;
+  Split(line, &words, false);
+  if (words.size() < 2) return;
+  for (std::string_view w : words) {
+    const size_t comma = w.find(',');
+    if (comma != std::string_view::npos && comma > 0 && comma + 1 < w.size() &&
+        std::isdigit(static_cast<unsigned char>(w[comma - 1])) &&
+        std::isdigit(static_cast<unsigned char>(w[comma + 1])))
+      DataError(file, "line " + std::to_string(line_number) + ": " + Quote(w) +
+                          " has a decimal comma; write numbers with a point (0.5), and "
+                          "separate columns with blanks or with commas alone");
+  }
+}
+
+}  // namespace
 
 Decoded DecodeXyz(const std::string& file, std::string_view data) {
   Decoded out;
@@ -20,6 +42,7 @@ Decoded DecodeXyz(const std::string& file, std::string_view data) {
   while (lines.Next(&line)) {
     Split(line, &tok, true);
     if (tok.empty() || tok[0].front() == '#') continue;
+    if (line.find(',') != std::string_view::npos) CheckCommas(file, line, lines.line_number());
     if ((xyz.size() & 0xFFFF) == 0xFFFF) CheckInterrupt(file);
     const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
     if (columns == 0) {

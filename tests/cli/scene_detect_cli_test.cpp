@@ -60,9 +60,9 @@ TEST_F(Scene, OutUnderARegularFileIs73) {
   EXPECT_ONE_ERROR(Target(tmp_ + "/plain/t.pcd", tmp_ + "/t.json"), 73, "t.pcd");
   EXPECT_FALSE(Exists(tmp_ + "/t.json"));
 }
-TEST_F(Scene, OutEqualToTruthIs73) {
-  EXPECT_ONE_ERROR(Target(tmp_ + "/same", tmp_ + "/same"), 73, "same");
-  EXPECT_FALSE(Exists(tmp_ + "/same"));
+TEST_F(Scene, OutEqualToTruthIs64) {  // bad-inputs.md case 29: two outputs naming one file
+  EXPECT_ONE_ERROR(Target(tmp_ + "/same.pcd", tmp_ + "/same.pcd"), 64, "name the same file");
+  EXPECT_FALSE(Exists(tmp_ + "/same.pcd"));
 }
 TEST_F(Scene, OutEqualToAModelIs73AndModelUntouched) {
   fs::create_directories(tmp_ + "/db");

@@ -9,10 +9,13 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/seed.h"
 #include "core/version.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
+#include "io/model_db.h"
 #include "io/organized_pcd.h"
+#include "io/output_plan.h"
 #include "scene/load.h"
 #include "scene/models.h"
 #include "scene/target.h"
@@ -63,18 +66,13 @@ std::string ModelsRef(const std::string& models, const std::string& truth) {
   return rel.empty() ? m.string() : rel.generic_string();
 }
 
+// Both outputs checked before the models are loaded: distinct, not a file of the database the
+// scene is made from, a cloud extension, a writable folder; then --force.
 void CheckOutputs(const std::string& cloud, const std::string& truth, bool force,
                   const std::string& models_dir) {
-  if (cloud == truth || io::SameFile(cloud, truth))
-    Fail(ExitCode::kCantCreate, "--out and --truth name the same file: " + cloud);
+  io::CheckOutputPlan({{"--out", cloud, io::OutputKind::kCloud}, {"--truth", truth}},
+                      io::ModelDatabaseFiles(models_dir));
   std::error_code ec;
-  // Never write over the database the scene is made from.
-  if (fs::is_directory(models_dir, ec))
-    for (const auto& e : fs::directory_iterator(models_dir, ec))
-      for (const std::string& f : {cloud, truth})
-        if (io::SameFile(f, e.path().string()))
-          Fail(ExitCode::kCantCreate, f + ": is a file of the model database " + models_dir +
-                                          "; write the scan elsewhere");
   for (const std::string& f : {cloud, truth})
     if (!force && fs::exists(f, ec))
       Fail(ExitCode::kCantCreate, f + ": already exists; pass --force to overwrite");
@@ -101,6 +99,8 @@ scene::NoiseKind ParseNoiseKind(const std::string& s) {
   return s == "gaussian" ? scene::NoiseKind::kGaussian : scene::NoiseKind::kUniform;
 }
 
+constexpr double kMaxSensorBins = 1e7;  // 4000 x 2500; the default is 640 x 480
+
 struct SensorArgs {
   std::string origin, fov = "60 45", resolution = "640 480";
   void Add(CLI::App* app) {
@@ -115,6 +115,11 @@ struct SensorArgs {
     if (r[0] != std::floor(r[0]) || r[1] != std::floor(r[1]) || r[0] < 1 || r[1] < 1 || r[0] > 20000 ||
         r[1] > 20000)
       Fail(ExitCode::kUsage, "--resolution \"" + resolution + "\": expected two whole numbers in 1 .. 20000");
+    // A range image holds one bin per column x row: 20000 x 20000 would be gigabytes (case 34).
+    if (r[0] * r[1] > kMaxSensorBins)
+      Fail(ExitCode::kUsage, "--resolution \"" + resolution + "\": " + std::to_string(int64_t(r[0] * r[1])) +
+                                 " bins (about " + std::to_string(int64_t(r[0] * r[1] * 24 / 1e6)) +
+                                 " MB of range image): at most " + std::to_string(int64_t(kMaxSensorBins)));
     s.width = int(r[0]);
     s.height = int(r[1]);
     if (!origin.empty()) {
@@ -166,7 +171,9 @@ int main(int argc, char** argv) {
   target_cmd->add_option("--model", model_name, "Model name")->required();
   target_cmd->add_option("--out", cloud_out, "Output cloud (.pcd/.ply/.xyz)")->required();
   target_cmd->add_option("--truth", truth_out, "Output ground-truth JSON")->required();
-  target_cmd->add_option("--seed", t.seed, "Random seed")->capture_default_str();
+  target_cmd->add_option("--seed", t.seed, "Random seed (0 .. 2^64 - 1)")
+      ->capture_default_str()
+      ->check(CLI::Validator([](std::string& v) { return SeedProblem(v); }, "SEED"));
   target_cmd->add_option("--points", t.points, "Surface samples before any removal")->capture_default_str();
   target_cmd->add_option("--noise", t.noise, "Noise in metres (uniform: half-range per coordinate; "
                                              "gaussian: sigma along the sensor ray)")->capture_default_str();
@@ -201,7 +208,9 @@ int main(int argc, char** argv) {
   clutter_cmd->add_option("--objects", c.objects, "Number of object instances (repeats allowed)")->capture_default_str();
   clutter_cmd->add_option("--out", cloud_out, "Output cloud")->required();
   clutter_cmd->add_option("--truth", truth_out, "Output ground-truth JSON")->required();
-  clutter_cmd->add_option("--seed", c.seed, "Random seed")->capture_default_str();
+  clutter_cmd->add_option("--seed", c.seed, "Random seed (0 .. 2^64 - 1)")
+      ->capture_default_str()
+      ->check(CLI::Validator([](std::string& v) { return SeedProblem(v); }, "SEED"));
   clutter_cmd->add_option("--points", c.points, "Surface samples per instance")->capture_default_str();
   clutter_cmd->add_flag("--plane", c.plane, "Include the support plane's points");
   clutter_cmd->add_flag("--range-image", c.range_image,
