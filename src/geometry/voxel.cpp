@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 namespace evorec::geometry {
 
@@ -47,11 +48,14 @@ Cloud VoxelDownsample(const Cloud& cloud, double voxel, std::string* warning) {
   constexpr double kMaxCells = double(1 << 20);
   if (extent / voxel > kMaxCells) {
     const double grown = extent / kMaxCells;
-    if (warning)
-      *warning = "voxel " + std::to_string(voxel) +
-                 " m would need more than 2^20 voxels per axis over an extent of " +
-                 std::to_string(extent) + " m; using " + std::to_string(grown) +
-                 " m (drop far points with --max-range)";
+    if (warning) {  // %g: a 1e-12 voxel once read "voxel 0.000000 m"
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "voxel %.3g m would need more than 2^20 voxels per axis over an extent of "
+                    "%.3g m; using %.3g m (drop far points with --max-range)",
+                    voxel, extent, grown);
+      *warning = text;
+    }
     voxel = grown;
   }
   std::vector<Eigen::Vector3d> rel(cloud.size());

@@ -330,7 +330,10 @@ void ExpectStopsOn(int sig, const std::string& tmp) {
   o.signal_after_s = 1.5;
   const std::string out = tmp + "/r.json";
   const Proc p =
-      Exec(RecognizeArgs(SharedInputs().target, {"--generations", "10000000", "--json", out}), o);
+      // A day's budget: a search this long is refused without one (case 34).
+      Exec(RecognizeArgs(SharedInputs().target, {"--generations", "10000000", "--time-budget-ms",
+                                                 "86400000", "--json", out}),
+           o);
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_GE(p.after_signal, 0.0);
   EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
@@ -350,7 +353,7 @@ void ExpectHugeSwarmStops(const std::string& tmp, const std::string& grace) {
   if (!grace.empty()) o.env = {{"EVOREC_INTERRUPT_GRACE_S", grace}};
   const std::string out = tmp + "/r.json", aligned = tmp + "/aligned.pcd";
   const Proc p = Exec(RecognizeArgs(SharedInputs().target,
-                                    {"--particles", "100000", "--swarms", "4", "--generations",
+                                    {"--time-budget-ms", "86400000", "--particles", "100000", "--swarms", "4", "--generations",
                                      "1000", "--search-points", "1000", "--max-points", "1000",
                                      "--json", out, "--save-aligned", aligned}),
                       o);

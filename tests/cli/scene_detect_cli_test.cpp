@@ -265,7 +265,7 @@ TEST_F(Detect, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) {
   o.signal_after_s = 1.0;
   o.env = {{"EVOREC_INTERRUPT_GRACE_S", "0"}};  // no watchdog: the cooperative path alone
   const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply", bop = tmp_ + "/d.csv";
-  const Proc p = Det(in_->target, {"--generations", "1000", "--particles", "20000", "--swarms", "16", "--json", out,
+  const Proc p = Det(in_->target, {"--time-budget-ms", "86400000", "--generations", "1000", "--particles", "20000", "--swarms", "16", "--json", out,
                                    "--save-labels", labels, "--bop", bop},
                      o);
   EXPECT_EQ(p.code, 130) << p.err;
@@ -289,7 +289,7 @@ TEST_F(Detect, SigintStopsWithin1sExit130NoPartialFiles) {
   o.signal = SIGINT;
   o.signal_after_s = 1.5;
   const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply";
-  const Proc p = Det(in_->target, {"--generations", "1000000", "--particles", "200", "--swarms", "8", "--json", out, "--save-labels", labels}, o);
+  const Proc p = Det(in_->target, {"--time-budget-ms", "86400000", "--generations", "1000000", "--particles", "200", "--swarms", "8", "--json", out, "--save-labels", labels}, o);
   if (p.code == 0) GTEST_SKIP() << "detect finished within 1 s; nothing to interrupt";
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_LT(p.after_signal, 1.0);
