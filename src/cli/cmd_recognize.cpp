@@ -66,6 +66,9 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   opt.search.generations = a.generations;
   opt.search.seed = a.seed;
   opt.search.time_budget_ms = a.time_budget_ms;
+  // Started now, after loading: the backend, the references' fields and every stage count.
+  opt.deadline = Deadline(a.time_budget_ms);
+  SetRunDeadline(opt.deadline);  // polled by the field build and the CPU fitness too
   opt.swarms = a.swarms;
   opt.translation_range = a.translation_range;
   opt.max_target_points = opt.max_reference_points = a.max_points;

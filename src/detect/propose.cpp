@@ -6,6 +6,7 @@
 #include <array>
 #include <map>
 
+#include "core/deadline.h"
 #include "core/interrupt.h"
 #include "detect/stages.h"
 #include "geometry/principal_axes.h"
@@ -139,9 +140,18 @@ bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const Wo
       f[k] = double(fit[k]) / search_tau2 - double(inl[k]) / n;
     }
   };
-  const optim::RunResult result = optim::Optimize(params, boxes, batch, [&](int g, double best) {
-    if (run.progress) run.progress(round.index, g, best);
-  });
+  optim::RunResult result;
+  try {
+    // The budget also cuts the scene's distance field and a CPU batch, within the search only.
+    const ScopedRunDeadline scoped(Deadline(params.time_budget_ms));
+    result = optim::Optimize(params, boxes, batch, [&](int g, double best) {
+      if (run.progress) run.progress(round.index, g, best);
+    });
+  } catch (const DeadlinePassed&) {  // before the first generation: nothing to propose
+    res.timing.search += MsSince(round.started);
+    res.status = optim::Status::kTimeout;
+    return false;
+  }
   res.evaluations += result.evaluations;
   res.generations += result.generations;
   res.rounds = round.index + 1;

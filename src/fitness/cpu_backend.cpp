@@ -9,6 +9,7 @@
 #include <limits>
 #include <thread>
 
+#include "core/deadline.h"
 #include "core/interrupt.h"
 
 namespace evorec::fitness {
@@ -52,7 +53,8 @@ class CpuBackend final : public BackendBase {
       for (size_t j; (j = next.fetch_add(1)) < jobs.size();) {
         // SIGINT/SIGTERM: a huge batch takes seconds, so stop within one pose, not one batch;
         // the caller sees the flag and discards this generation.
-        if (Interrupted()) {
+        // The run's time budget likewise: the poses evaluated so far give the best so far.
+        if (Interrupted() || RunDeadlinePassed()) {
           fitness[j] = std::numeric_limits<float>::infinity();
           inliers[j] = 0;
           continue;

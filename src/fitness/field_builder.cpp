@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/deadline.h"
 #include "core/interrupt.h"
 
 namespace evorec::fitness {
@@ -131,7 +132,8 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
   threads = std::min(threads, nz);
   auto work = [&](int t) {
     int seed = 0;
-    for (int z = t; z < nz && !Interrupted(); z += threads) {  // SIGINT/SIGTERM: per slice
+    // SIGINT/SIGTERM or the run's time budget: per slice
+    for (int z = t; z < nz && !Interrupted() && !RunDeadlinePassed(); z += threads) {
       for (int y = 0; y < ny; ++y) {
         float* row = field.data() + (static_cast<size_t>(z) * ny + y) * nx;
         for (int x = 0; x < nx; ++x) {
@@ -147,6 +149,7 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
   for (auto& th : pool) th.join();
   // A field cut short must never be used: stop the run here (exit 130, nothing written).
   if (Interrupted()) Fail(ExitCode::kInterrupted, "interrupted while building a distance field");
+  if (RunDeadlinePassed()) throw DeadlinePassed();
   return field;
 }
 

@@ -113,6 +113,7 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
 
 RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress& progress) {
   RecognizeResult result;
+  deadline_ = options_.deadline.active() ? options_.deadline : Deadline(options_.search.time_budget_ms);
   auto t0 = std::chrono::steady_clock::now();
   Cloud target = input;
   result.dropped = DropNonFinite(target);
@@ -170,7 +171,15 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     }
   }
 #endif
-  if (!engine_) run = optim::Optimize(options_.search, boxes, batch, progress);
+  optim::Params search = options_.search;
+  search.time_budget_ms = deadline_.RemainingMs();  // what loading and preparing left
+  bool searched = true;
+  try {
+    if (!engine_) run = optim::Optimize(search, boxes, batch, progress);
+  } catch (const DeadlinePassed&) {  // the budget ran out before the first generation
+    searched = false;
+    run.status = optim::Status::kTimeout;
+  }
   result.timing.search = MsSince(t0);
   result.status = run.status;
   result.generations = run.generations;
@@ -181,12 +190,13 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   std::vector<Pose> centred_pose(n_refs);
   for (int r = 0; r < n_refs; ++r) {
     const optim::SwarmResult* best = nullptr;
+    cands[r].model = db_.models[r].name;
+    cands[r].model_index = r;
+    if (!searched) continue;  // centroid on centroid, unrotated: the only guess there is
     for (int s = 0; s < swarms; ++s) {
       const auto& sw = run.swarms[size_t(r) * swarms + s];
       if (!best || sw.best_f < best->best_f) best = &sw;
     }
-    cands[r].model = db_.models[r].name;
-    cands[r].model_index = r;
     cands[r].fitness = best->best_f;
     centred_pose[r] = optim::DecodeRigid(best->best_x);
   }
@@ -195,12 +205,14 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   t0 = std::chrono::steady_clock::now();
   const bool usable = result.status != optim::Status::kInterrupted;
   std::unique_ptr<NearestIndex> seen;  // the target, for the view check's scores
-  if (options_.refine && options_.view_margin > 0 && usable)
+  if (options_.refine && options_.view_margin > 0 && usable && !deadline_.Passed())
     seen = std::make_unique<NearestIndex>(centred.points);
   std::vector<std::vector<IcpResult>> alternatives(n_refs);
-  if (options_.refine && options_.multistart_step_deg > 0 && usable)
+  if (options_.refine && options_.multistart_step_deg > 0 && usable && !deadline_.Passed())
     alternatives = MultiStart(centred, seen.get(), run, cands, centred_pose);
 
+  // Out of time: the ranking and scores on the search's subsample, 4x fewer queries.
+  const Cloud& scored = deadline_.Passed() ? search_target : centred;
   // Rank on the exact fitness (the search may have used the field's approximation), then ICP
   // the most promising references, so a near-miss of the search cannot lose the ranking to a
   // reference that merely converged better.
@@ -213,7 +225,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   } else {
     ParallelFor(n_refs, options_.threads, [&](int r) {
       cands[r].fitness =
-          TargetCentricFitness(*references_[r].index, centred.points, centred_pose[r]);
+          TargetCentricFitness(*references_[r].index, scored.points, centred_pose[r]);
     });
   }
   std::vector<Hypothesis> ambiguous;  // in centroid frames
@@ -241,7 +253,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     c.rmse = std::sqrt(std::max(0.0, c.fitness));
     c.inlier_fraction = rank_on_device
                             ? double(inliers[r]) / double(centred.size())
-                            : InlierFraction(*references_[r].index, centred.points, m,
+                            : InlierFraction(*references_[r].index, scored.points, m,
                                              kInlierDiameterFraction * references_[r].diameter);
     c.score = c.inlier_fraction;
   });
@@ -253,6 +265,8 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
     std::rotate(cands.begin(), it, it + 1);
   }
   result.candidates = std::move(cands);
+  // A stage skipped or cut for the deadline: the best result so far, marked as such.
+  if (deadline_.Passed() && result.status == optim::Status::kOk) result.status = optim::Status::kTimeout;
   for (const Hypothesis& h : ambiguous) {
     const Reference& ref = references_[h.ref];
     AlternativePose a;
@@ -283,7 +297,7 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
   mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
   const std::vector<Point> screen_target = Subsample(centred.points, 200);
   ParallelFor(n_refs, options_.threads, [&](int r) {
-    if (Interrupted()) return;
+    if (Interrupted() || deadline_.Passed()) return;  // keeps the search's pose
     Reference& ref = references_[r];
     // Built on first use (after the search, where a signal is polled between references).
     if (!ref.grid)
@@ -333,6 +347,7 @@ int Recognizer::RefineBest(const Cloud& centred, const NearestIndex* seen,
   // Hypotheses of the k best references: the best pose, then the other multi-start results.
   std::vector<std::vector<Hypothesis>> hyps(k);
   ParallelFor(k, options_.threads, [&](int i) {
+    if (deadline_.Passed()) return;  // the search's (or the multi-start's) pose stands
     const int r = order[i];
     const Reference& ref = references_[r];
     const IcpResult icp = RefineIcp(*ref.index, ref.points, centred.points, centred_pose[r]);
@@ -357,7 +372,7 @@ int Recognizer::RefineBest(const Cloud& centred, const NearestIndex* seen,
   for (const auto& h : hyps)
     for (const Hypothesis& x : h)
       if (x.fitness <= best_f * (1.0 + options_.view_margin)) close.push_back(x);
-  if (!seen || close.size() < 2) return -1;
+  if (!seen || close.size() < 2 || deadline_.Passed()) return -1;
   const int view_winner = ViewCheck(centred, *seen, best_f, close, centred_pose, cands);
   if (options_.ambiguity_margin > 0) {
     int winner = view_winner;

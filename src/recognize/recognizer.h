@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/cloud.h"
+#include "core/deadline.h"
 #include "core/nearest.h"
 #include "core/pose.h"
 #include "fitness/backend.h"
@@ -70,6 +71,9 @@ struct RecognizerOptions {
   /// CPU threads for the per-reference refinement, re-ranking and scoring (0 = all cores);
   /// the result does not depend on it.
   int threads = 0;
+  /// The run's deadline (the CLI starts it after loading); when none, one of
+  /// search.time_budget_ms starts with each Recognize call. Every stage polls it.
+  Deadline deadline;
 };
 
 /// One reference's best alignment; `pose` maps model-file coordinates to target coordinates.
@@ -165,6 +169,7 @@ class Recognizer {
   RecognizerOptions options_;
   double max_range_ = 0.0;  ///< options_.max_range, or its default from the models
   std::vector<Reference> references_;
+  Deadline deadline_;  ///< of the current Recognize call
   std::vector<Eigen::Matrix3d> covering_;     ///< SpreadRotations(options_.covering_rotations)
   std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
 };

@@ -1,0 +1,60 @@
+// --time-budget-ms honoured (bad-inputs.md case 33, fault F9): the wall time after loading stays
+// within the budget + 10 % + 100 ms, whatever the search sizes, with the best result so far and
+// status "timeout". The JSON's timing_ms (total - load) is the run's own clock.
+#include "cli_fixture.h"
+
+namespace evorec::clitest {
+namespace {
+
+class Budget : public CliTest {
+ protected:
+  // Runs and checks the bound; returns the result JSON.
+  nlohmann::json Within(const std::vector<std::string>& argv, double budget_ms, bool need_result = true,
+                        bool may_finish = false) {
+    RunOptions o;
+    o.timeout_s = 120;
+    const Proc p = Exec(argv, o);
+    EXPECT_EQ(p.code, 0) << p.err;
+    if (p.code != 0) return {};
+    const nlohmann::json j = nlohmann::json::parse(p.out);
+    const double after_load = j["timing_ms"]["total"].get<double>() - j["timing_ms"]["load"].get<double>();
+    EXPECT_LE(after_load, budget_ms * 1.1 + 100.0) << "budget " << budget_ms << " ms: " << j["timing_ms"].dump();
+    if (may_finish) {
+      EXPECT_TRUE(j["status"] == "timeout" || j["status"] == "ok") << j["status"];
+    } else {
+      EXPECT_EQ(j["status"], "timeout") << j["timing_ms"].dump();
+    }
+    if (need_result) {
+      EXPECT_FALSE(j["detections"].empty());
+    }
+    return j;
+  }
+};
+
+TEST_F(Budget, Case33RecognizeStopsWithinTheBudgetAtEveryStage) {
+  // Search sizes that would run for minutes, the multi-start, the covering and the view check on:
+  // each stage must poll the one deadline.
+  for (double budget : {1.0, 300.0, 1500.0}) {
+    const nlohmann::json j =
+        Within(RecognizeArgs(in_->target, {"--time-budget-ms", std::to_string(budget), "--generations",
+                                           "100000", "--particles", "64", "--max-points", "4000",
+                                           "--search-points", "1000", "--multistart-step", "5"}),
+               budget);
+    if (budget >= 1500.0 && !j.empty()) {
+      EXPECT_GT(j["search"]["evaluations"].get<double>(), 0.0);
+    }
+  }
+}
+
+TEST_F(Budget, Case33DetectStopsWithinTheBudget) {
+  // At 1 ms no round starts, so "the best so far" is no detection (exit 0, status timeout);
+  // with more, what the scene's distance field and the swarms reach depends on the machine, and
+  // the swarms may stagnate (end early, status ok) before the budget.
+  for (double budget : {1.0, 500.0, 1500.0})
+    Within({EvorecBin(), "detect", "--models", in_->db, "--scene", in_->target, "--backend", "cpu",
+            "--time-budget-ms", std::to_string(budget), "--generations", "100000"},
+           budget, false, budget > 1.0);
+}
+
+}  // namespace
+}  // namespace evorec::clitest
