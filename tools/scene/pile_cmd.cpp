@@ -1,6 +1,8 @@
 // `evorec-scene pile`: options and help.
 #include "pile_cmd.h"
 
+#include "core/seed.h"
+
 namespace evorec::scene_tool {
 
 CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::string& out,
@@ -19,7 +21,8 @@ CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::s
       ->capture_default_str()
       ->check(CLI::IsMember({"laser", "depth-camera"}));
   cmd->add_option("--seed", a.options.seed, "Random seed (same seed, same bytes)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Validator([](std::string& v) { return SeedProblem(v); }, "SEED"));
   cmd->add_option("--out", out, "Output cloud (.pcd keeps the depth camera's organized image)")
       ->required();
   cmd->add_option("--truth", truth, "Output ground-truth JSON")->required();
