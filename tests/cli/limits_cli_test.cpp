@@ -74,6 +74,9 @@ TEST_F(Limits, Case34UnboundedWorkIs64NamingIt) {
   EXPECT_ONE_ERROR(Det({"--particles", "100000", "--generations", "1000000"}), 64,
                    "pose evaluations per model");
   EXPECT_ONE_ERROR(SceneTarget({"--sensor", "--resolution", "20000 20000"}), 64, "400000000 bins");
+  EXPECT_ONE_ERROR(Exec({SceneBin(), "clutter", "--models", in_->db, "--objects", "200", "--points",
+                         "50000000", "--out", tmp_ + "/c.pcd", "--truth", tmp_ + "/c.json"}),
+                   64, "10000000000 surface samples");
   const Proc p = Rec(in_->target, {"--multistart-step", "0.01"});
   EXPECT_NE(p.err.find("at least 0.11 degrees"), std::string::npos) << p.err;
 }

@@ -99,6 +99,7 @@ scene::NoiseKind ParseNoiseKind(const std::string& s) {
   return s == "gaussian" ? scene::NoiseKind::kGaussian : scene::NoiseKind::kUniform;
 }
 
+constexpr double kMaxClutterSamples = 5e7;  // as --points for one object
 constexpr double kMaxSensorBins = 1e7;  // 4000 x 2500; the default is 640 x 480
 
 struct SensorArgs {
@@ -265,6 +266,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (clutter_cmd->parsed()) {
+      // --points is per instance: 200 objects x 5e7 would be 1e10 samples (case 34).
+      const double samples = double(c.objects) * double(c.points);
+      if (samples > kMaxClutterSamples)
+        Fail(ExitCode::kUsage, "--objects " + std::to_string(c.objects) + " x --points " +
+                                   std::to_string(c.points) + " = " + std::to_string(int64_t(samples)) +
+                                   " surface samples (about " + std::to_string(int64_t(samples * 24 / 1e6)) +
+                                   " MB): at most " + std::to_string(int64_t(kMaxClutterSamples)));
       c.noise_kind = ParseNoiseKind(clutter_noise_kind);
       clutter_sensor.Apply(c.sensor_params, c.sensor_origin);
       CheckOutputs(cloud_out, truth_out, force, models_dir);
