@@ -230,8 +230,8 @@ SettleResult Settle(const std::vector<Body>& bodies, const SettleOptions& o) {
     StepToRest(w, o, o.max_steps / 2, &r.steps);
     w.RemoveWalls();
   }
-  // Bodies still creeping (a cylinder rolling in circles, a rocking ewer) after most of the
-  // budget get heavy damping, so the pile ends at rest rather than mid-creep.
+  // Bodies still creeping (a cylinder rolling in circles, a rocking ewer) after two thirds of
+  // the budget get heavy damping for the rest of it.
   const int free_steps = std::max(0, (o.max_steps - r.steps) * 2 / 3);
   r.at_rest = StepToRest(w, o, free_steps, &r.steps);
   if (!r.at_rest) {

@@ -19,8 +19,9 @@ struct ConvexHull {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
 };
 
-/// The convex hull of the points (Bullet's btConvexHullComputer); empty for < 4 points or a
-/// flat set.
+/// The convex hull of the points (Bullet's btConvexHullComputer, in float; nearly coplanar faces
+/// are merged, so points may lie up to ~0.05 mm outside the fanned faces); empty for < 4 points
+/// or a flat set.
 ConvexHull ComputeHull(const std::vector<Eigen::Vector3d>& points);
 /// The hull of the points' support points in `directions` fixed directions (a Fibonacci sphere):
 /// at most that many vertices, so contact queries stay cheap on 100k-vertex scans. An inner
@@ -42,7 +43,7 @@ struct SettleOptions {
   int rest_steps = 120;            ///< the window rest is judged on (0.5 s)
   double rest_move = 0.001;        ///< m: at rest when no body moved more in one window ...
   double rest_turn = 0.01;         ///< rad: ... nor turned more
-  double friction = 0.8;
+  double friction = 1.0;
   double rolling_friction = 0.003;  ///< m (so spheres and cylinders come to rest)
   double restitution = 0.1;
   double density = 500.0;  ///< kg/m^3 (relative masses only matter)

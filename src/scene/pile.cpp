@@ -9,7 +9,6 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "core/version.h"
 #include "scene/mesh_builder.h"
 #include "scene/physics.h"
 #include "scene/pile_truth.h"

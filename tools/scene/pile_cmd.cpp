@@ -28,20 +28,18 @@ CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::s
   cmd->add_option("--truth", truth, "Output ground-truth JSON")->required();
   cmd->add_flag("--force", force, "Overwrite existing files");
   cmd->footer(
-      "Bodies fall from random poses onto a table (z = 0) and onto each other and settle (Bullet, "
-      "convex\n"
-      "hulls); one sensor ray casts the meshes from a random azimuth, 40-70 degrees above the "
-      "table.\n"
+      "Bodies fall from random poses into a bin that is then taken away, onto the table (z = 0)\n"
+      "and onto each other, and settle (Bullet, convex hulls). One sensor, at a random azimuth\n"
+      "15-45 degrees above the table, ray casts the meshes.\n"
       "laser: angular grid, 0.1-0.5 mm range noise, fewer returns at grazing angles "
       "(unorganized).\n"
       "depth-camera: 640 x 480 pinhole, axial noise growing with depth, disparity quantisation,\n"
-      "projector shadows, no returns at grazing angles, flying pixels at depth edges (organized, "
-      "NaN).\n"
-      "The truth lists each instance's pose and visible_fraction (see its "
-      "visible_fraction_definition),\n"
-      "and the distractors separately.\n"
-      "Example:\n  evorec-scene pile --models scenes/models --objects 5 --distractors 2 --sensor "
-      "laser \\\n"
+      "projector shadows, no returns at grazing angles, flying pixels at depth edges (organized\n"
+      "with NaN in .pcd; other formats get the finite points).\n"
+      "The truth lists each instance's pose, visible_fraction and surface_fraction (see its\n"
+      "visible_fraction_definition), and the distractors apart.\n"
+      "Example:\n"
+      "  evorec-scene pile --models scenes/models --objects 5 --distractors 2 --sensor laser \\\n"
       "      --seed 7 --out p.pcd --truth p.json");
   return cmd;
 }
