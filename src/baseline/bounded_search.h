@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "core/nearest.h"
+#include "geometry/neighbours.h"
 
 namespace evorec::baseline::internal {
 
@@ -38,7 +38,7 @@ class BoundedNearestSearch : public pcl::search::KdTree<pcl::PointXYZ> {
       for (pcl::index_t i : *indices) add(i);
     else
       for (pcl::index_t i = 0; i < static_cast<pcl::index_t>(cloud->size()); ++i) add(i);
-    index_ = std::make_unique<NearestIndex>(points);
+    index_ = std::make_unique<geometry::KdTree>(points);
   }
 
   int nearestKSearch(const PointT& point, int k, pcl::Indices& k_indices,
@@ -55,8 +55,8 @@ class BoundedNearestSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 
  private:
   double bound_;
-  std::vector<pcl::index_t> ids_;  // NearestIndex's order -> the cloud's indices
-  std::unique_ptr<NearestIndex> index_;
+  std::vector<pcl::index_t> ids_;  // the tree's order -> the cloud's indices
+  std::unique_ptr<geometry::KdTree> index_;
 };
 
 }  // namespace evorec::baseline::internal

@@ -3,7 +3,7 @@
 add_library(evorec_fitness backend.cpp backend_base.cpp layout.cpp field_builder.cpp cpu_backend.cpp
             cpu_field_avx2.cpp)
 target_include_directories(evorec_fitness PUBLIC ${PROJECT_SOURCE_DIR}/kernels_cl)
-target_link_libraries(evorec_fitness PUBLIC evorec_core evorec_device)
+target_link_libraries(evorec_fitness PUBLIC evorec_core evorec_device PRIVATE evorec_geometry)
 
 if(EVOREC_HAVE_OPENCL)
   set(_cl ${PROJECT_SOURCE_DIR}/kernels_cl)

@@ -4,19 +4,19 @@
 
 #include <sys/stat.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/random.h"
+#include "geometry/normals.h"
+#include "geometry/principal_axes.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/io_util.h"
 #include "io/json_text.h"
-#include "io/normals.h"
-#include "core/random.h"
 
 namespace evorec::io {
 namespace {
@@ -149,19 +149,13 @@ bool CheckUsable(const std::string& path, const Cloud& cloud) {
   if (cloud.size() < 3)
     Fail(ExitCode::kDataErr, path + ": model unusable: " + std::to_string(cloud.size()) +
                                  " finite points, need at least 3 not on one line");
-  const Eigen::Vector3d c = Centroid(cloud.points);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Point& p : cloud.points) {
-    const Eigen::Vector3d d = p.cast<double>() - c;
-    cov += d * d.transpose();
-  }
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();
-  if (!(ev[2] > 0))
+  const Eigen::Vector3d spread = geometry::PrincipalAxesOf(cloud.points).spread;  // largest first
+  if (!(spread[0] > 0))
     Fail(ExitCode::kDataErr, path + ": model unusable: all " + std::to_string(cloud.size()) +
                                  " points are identical");
-  if (ev[1] <= 1e-10 * ev[2])
+  if (spread[1] <= 1e-10 * spread[0])
     Fail(ExitCode::kDataErr, path + ": model unusable: all points lie on one line (collinear)");
-  return ev[0] <= 1e-8 * ev[2];
+  return spread[2] <= 1e-8 * spread[0];
 }
 
 std::string ModelPath(const std::string& folder, const Entry& e) {
@@ -224,7 +218,9 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     if (normals_ok) m.cloud.normals[i] /= len;
   }
   if (!normals_ok) {
-    const NormalStats s = EstimateNormals(m.cloud, m.centroid - m.cloud.origin);
+    geometry::NormalOptions no;
+    no.away_from = m.centroid - m.cloud.origin;
+    const geometry::NormalStats s = geometry::EstimateNormals(m.cloud, no);
     if (s.duplicates > 0)
       warnings->push_back("model " + log::Printable(e.name) + ": " + std::to_string(s.duplicates) + " of " +
                           std::to_string(m.cloud.size()) + " points are duplicates");

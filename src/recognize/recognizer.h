@@ -8,20 +8,22 @@
 
 #include "core/cloud.h"
 #include "core/deadline.h"
-#include "core/nearest.h"
 #include "core/pose.h"
 #include "fitness/backend.h"
+#include "geometry/closest_grid.h"
+#include "geometry/icp.h"
+#include "geometry/neighbours.h"
 #include "io/model_db.h"
 #include "optim/optimizer.h"
-#include "recognize/closest_grid.h"
 
-namespace evorec::resident {
-class Engine;
-}  // namespace evorec::resident
+namespace evorec::search {
+class PoseSearch;
+struct SearchResult;
+}  // namespace evorec::search
 
 namespace evorec::recognize {
 
-struct IcpResult;  // recognize/icp.h
+using geometry::IcpResult;
 
 struct RecognizerOptions {
   optim::Params search = optim::Params::Defaults(optim::Method::kPsoGlobal);
@@ -122,8 +124,10 @@ struct RecognizeResult {
 
 class Recognizer {
  public:
-  /// Uploads every model of `db` to `backend` (centred in double precision).
+  /// Uploads every model of `db` to `backend` (centred in double precision), and to the device
+  /// loop's engine with `device_loop`.
   Recognizer(const io::ModelDatabase& db, fitness::Backend& backend, RecognizerOptions options);
+  ~Recognizer();
   /// Throws Error(kDataErr) for a target with fewer than 3 finite points.
   RecognizeResult Recognize(const Cloud& target, const optim::Progress& progress = {});
   /// The search's seed for the next Recognize calls (a database loaded once, many seeded runs).
@@ -136,8 +140,8 @@ class Recognizer {
     double diameter = 0;
     Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes of `points`
     std::vector<Point> view_points;             ///< <= 1000 of `points`, scored by the view check
-    std::shared_ptr<const NearestIndex> index;  ///< over `points`, for exact fitness and ICP
-    std::shared_ptr<const ClosestPointGrid>
+    std::shared_ptr<const geometry::KdTree> index;  ///< over `points`, for exact fitness and ICP
+    std::shared_ptr<const geometry::ClosestPointGrid>
         grid;  ///< approximate pairs for the multi-start ICP (lazy)
   };
   /// A pose of one reference that the view check weighs.
@@ -148,16 +152,33 @@ class Recognizer {
     double unexplained = 0;
     bool refined = false;  ///< after the exact ICP
   };
+  /// The target as the stages see it.
+  struct Prepared {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< caller's frame
+    Cloud centred;  ///< finite, near, centred, <= max_target_points
+    Cloud search;   ///< <= search_target_points of `centred`
+  };
+  Prepared Prepare(const Cloud& input, RecognizeResult& result) const;
+  /// The search, or (the budget gone before its first generation) a result with status timeout
+  /// and no swarms; cands and centred_pose then hold the unrotated centroid-on-centroid guess.
+  search::SearchResult Search(const Cloud& search_target, const optim::Progress& progress,
+                              std::vector<Candidate>& cands, std::vector<Pose>& centred_pose);
+  void RankExact(const Cloud& scored, const std::vector<Pose>& centred_pose,
+                 std::vector<Candidate>& cands);
+  void Finish(const Prepared& p, const Cloud& scored, const std::vector<Pose>& centred_pose,
+              int view_winner,
+              std::vector<Candidate>& cands);
   // `seen` indexes `centred` (null without the view check).
-  std::vector<std::vector<IcpResult>> MultiStart(const Cloud& centred, const NearestIndex* seen,
+  std::vector<std::vector<IcpResult>> MultiStart(const Cloud& centred,
+                                                 const geometry::NeighbourSearch* seen,
                                                  const optim::RunResult& run,
                                                  const std::vector<Candidate>& cands,
                                                  std::vector<Pose>& centred_pose);
-  int RefineBest(const Cloud& centred, const NearestIndex* seen,
+  int RefineBest(const Cloud& centred, const geometry::NeighbourSearch* seen,
                  const std::vector<std::vector<IcpResult>>& alternatives,
                  std::vector<Pose>& centred_pose, std::vector<Candidate>& cands,
                  std::vector<Hypothesis>& ambiguous);
-  int ViewCheck(const Cloud& centred, const NearestIndex& seen, double best_f,
+  int ViewCheck(const Cloud& centred, const geometry::NeighbourSearch& seen, double best_f,
                 std::vector<Hypothesis>& close, std::vector<Pose>& centred_pose,
                 std::vector<Candidate>& cands);
   std::vector<Hypothesis> Ambiguous(int winner, const std::vector<Hypothesis>& close,
@@ -171,7 +192,7 @@ class Recognizer {
   std::vector<Reference> references_;
   Deadline deadline_;  ///< of the current Recognize call
   std::vector<Eigen::Matrix3d> covering_;     ///< SpreadRotations(options_.covering_rotations)
-  std::shared_ptr<resident::Engine> engine_;  ///< the device loop (device_loop), else null
+  std::unique_ptr<search::PoseSearch> search_;  ///< host or device loop (device_loop)
 };
 
 /// The distance within which the view check (UnexplainedFraction) counts a posed reference

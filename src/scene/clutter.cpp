@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/version.h"
+#include "geometry/voxel.h"
 #include "scene/mesh_builder.h"
 #include "scene/random.h"
 #include "scene/sampling.h"
@@ -266,7 +267,7 @@ Scene MakeClutter(const std::vector<SceneModel>& models, const ClutterOptions& o
     if (owners[i] != kPlaneOwner) ++visible[owners[i]];
   Points kept = Select(points, keep);
   AddNoise(kept, o.noise, o.noise_kind, sensor.origin, noise_rng);
-  if (o.voxel > 0) kept = VoxelDownsample(kept, o.voxel);
+  if (o.voxel > 0) kept = geometry::VoxelDownsample(kept, o.voxel);
 
   Scene scene;
   for (const auto& p : kept) scene.cloud.points.push_back(p.cast<float>());

@@ -3,9 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <numeric>
-#include <tuple>
 
 namespace evorec::scene {
 
@@ -39,23 +37,6 @@ void AddRayNoise(Points& points, const Eigen::Vector3d& origin, double sigma, Rn
     const double g = rng.Gaussian() * sigma;
     if (n > 0.0) p += d / n * g;
   }
-}
-
-Points VoxelDownsample(const Points& points, double voxel) {
-  // std::map orders voxels by key, so the output order does not depend on hashing.
-  std::map<std::tuple<int64_t, int64_t, int64_t>, std::pair<Eigen::Vector3d, size_t>> cells;
-  for (const auto& p : points) {
-    const auto key = std::make_tuple(int64_t(std::floor(p.x() / voxel)), int64_t(std::floor(p.y() / voxel)),
-                                     int64_t(std::floor(p.z() / voxel)));
-    auto& cell = cells[key];
-    if (cell.second == 0) cell.first.setZero();
-    cell.first += p;
-    ++cell.second;
-  }
-  Points out;
-  out.reserve(cells.size());
-  for (const auto& [key, cell] : cells) out.push_back(cell.first / double(cell.second));
-  return out;
 }
 
 }  // namespace evorec::scene

@@ -1,6 +1,7 @@
 // The degradations applied to simulated scans: the paper's (uniform noise per coordinate,
 // occlusion by a percentile cut along an axis) and realistic ones (noise along the sensor ray,
-// random dropout, voxel downsampling). Each works on double-precision points in the scene frame.
+// random dropout; voxel downsampling is geometry::VoxelDownsample). Each works on double-precision
+// points in the scene frame.
 #pragma once
 #include <Eigen/Geometry>
 #include <vector>
@@ -20,8 +21,6 @@ std::vector<size_t> DropoutKeep(size_t count, double fraction, Rng& rng);
 void AddUniformNoise(Points& points, double range, Rng& rng);
 /// Moves every point along its ray from `origin` by N(0, sigma^2) (range-sensor noise).
 void AddRayNoise(Points& points, const Eigen::Vector3d& origin, double sigma, Rng& rng);
-/// One point per occupied voxel of edge `voxel` (the centroid of its points), ordered by voxel.
-Points VoxelDownsample(const Points& points, double voxel);
 /// Keeps the elements of `v` at `keep` (in that order).
 template <typename T>
 std::vector<T> Select(const std::vector<T>& v, const std::vector<size_t>& keep) {

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/version.h"
+#include "geometry/voxel.h"
 #include "scene/degrade.h"
 #include "scene/random.h"
 #include "scene/sampling.h"
@@ -103,7 +104,7 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
     log::Warn("target: only " + std::to_string(visible) + " points left of " + model.name +
               " (is it out of the sensor's view? check --sensor-origin, --fov, --translation)");
   AddNoise(points, o.noise, o.noise_kind, sensor.origin, noise_rng);
-  if (o.voxel > 0) points = VoxelDownsample(points, o.voxel);
+  if (o.voxel > 0) points = geometry::VoxelDownsample(points, o.voxel);
 
   Scene scene;
   if (O.isZero()) {

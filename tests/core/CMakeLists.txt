@@ -1,4 +1,3 @@
 evorec_test(test_core SOURCES pose_test.cpp metrics_test.cpp cloud_test.cpp LIBS evorec_core)
-evorec_test(test_nearest SOURCES nearest_test.cpp LIBS evorec_core)
 # Forks children that install the signal handlers: its own binary.
 evorec_test(test_interrupt SOURCES interrupt_test.cpp LIBS evorec_core)

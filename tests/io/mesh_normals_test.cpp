@@ -7,9 +7,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "io/cloud_io.h"
-#include "io/normals.h"
 #include "core/random.h"
+#include "io/cloud_io.h"
 #include "io_test_util.h"
 
 namespace evorec::io {
@@ -79,102 +78,6 @@ TEST(SampleMesh, DegenerateMeshIsUnusable) {
   m.faces = {{0, 1, 2}};
   EXPECT_TRUE(Throws([&] { SampleMesh(m, 10, 1); }, ExitCode::kDataErr, "model unusable"));
   EXPECT_EQ(SampleMesh(m, 0, 1).size(), 0u);
-}
-
-std::vector<Point> RandomPoints(size_t n, uint64_t seed) {
-  SplitMix64 rng(seed);
-  std::vector<Point> pts;
-  for (size_t i = 0; i < n; ++i)
-    pts.emplace_back(float(rng.Uniform()), float(rng.Uniform() * 0.5), float(rng.Uniform() * 0.1));
-  return pts;
-}
-
-TEST(NeighbourGrid, MatchesBruteForce) {
-  for (size_t n : {1, 2, 17, 1000, 5000}) {
-    std::vector<Point> pts = RandomPoints(n, n);
-    if (n == 5000) pts[17] = Point(1e30f, 0, 0);  // a far outlier must not break the grid
-    const NeighbourGrid grid(pts);
-    std::vector<uint32_t> got;
-    for (size_t q = 0; q < std::min<size_t>(n, 200); ++q) {
-      if (n == 5000 && q == 17) continue;
-      const size_t k = std::min<size_t>(n, 10);
-      grid.KNearest(pts[q], k, &got);
-      std::vector<float> brute;
-      for (const Point& p : pts) brute.push_back((p - pts[q]).squaredNorm());
-      std::sort(brute.begin(), brute.end());
-      ASSERT_EQ(got.size(), k) << "n=" << n << " q=" << q;
-      for (size_t j = 0; j < k; ++j)
-        ASSERT_EQ((pts[got[j]] - pts[q]).squaredNorm(), brute[j]) << "n=" << n << " q=" << q << " j=" << j;
-    }
-  }
-  const std::vector<Point> none;
-  std::vector<uint32_t> got{1};
-  NeighbourGrid(none).KNearest(Point(0, 0, 0), 4, &got);
-  EXPECT_TRUE(got.empty());
-}
-
-std::vector<Point> Sphere(size_t n, uint64_t seed) {
-  SplitMix64 rng(seed);
-  std::vector<Point> pts;
-  while (pts.size() < n) {
-    const Eigen::Vector3d v(rng.Uniform() * 2 - 1, rng.Uniform() * 2 - 1, rng.Uniform() * 2 - 1);
-    if (v.norm() > 0.1 && v.norm() <= 1) pts.push_back((v.normalized() * 0.2).cast<float>());
-  }
-  return pts;
-}
-
-TEST(Normals, PlaneAndSphere) {
-  Cloud plane;
-  for (int i = 0; i < 50; ++i)
-    for (int j = 0; j < 50; ++j) plane.points.emplace_back(i * 0.01f, j * 0.01f, 0.f);
-  NormalStats s = EstimateNormals(plane, Eigen::Vector3d(0.25, 0.25, -1));
-  EXPECT_EQ(s.degenerate, 0u);
-  for (const Point& n : plane.normals) ASSERT_GT(n.z(), 0.999f);
-
-  Cloud sphere;
-  sphere.points = Sphere(4000, 3);
-  s = EstimateNormals(sphere, Eigen::Vector3d::Zero());
-  EXPECT_EQ(s.degenerate, 0u);
-  size_t good = 0;
-  for (size_t i = 0; i < sphere.size(); ++i) {
-    ASSERT_NEAR(sphere.normals[i].norm(), 1.f, 1e-5f);
-    if (sphere.normals[i].dot(sphere.points[i].normalized()) > 0.98f) ++good;
-  }
-  EXPECT_GT(double(good) / double(sphere.size()), 0.99);
-}
-
-TEST(Normals, Case19DuplicatesAndIdenticalPoints) {
-  // Every point duplicated: same normals as the cloud without copies.
-  Cloud once, twice;
-  once.points = Sphere(2000, 5);
-  twice.points = once.points;
-  twice.points.insert(twice.points.end(), once.points.begin(), once.points.end());
-  EstimateNormals(once, Eigen::Vector3d::Zero());
-  const NormalStats s = EstimateNormals(twice, Eigen::Vector3d::Zero());
-  EXPECT_EQ(s.duplicates, 2000u);
-  for (size_t i = 0; i < once.size(); ++i) {
-    ASSERT_EQ(twice.normals[i], once.normals[i]);
-    ASSERT_EQ(twice.normals[i + 2000], once.normals[i]);
-  }
-  // 10 000 identical points: quick, finite, flagged degenerate.
-  Cloud same;
-  same.points.assign(10000, Point(0.5f, 0.5f, 0.5f));
-  const auto t0 = std::chrono::steady_clock::now();
-  const NormalStats t = EstimateNormals(same, Eigen::Vector3d::Zero());
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
-  EXPECT_EQ(t.duplicates, 9999u);
-  EXPECT_EQ(t.degenerate, 1u);
-  for (const Point& n : same.normals) {
-    ASSERT_TRUE(n.allFinite());
-    ASSERT_NEAR(n.norm(), 1.f, 1e-6f);
-  }
-  // Collinear points and NaNs: still finite unit normals.
-  Cloud line;
-  for (int i = 0; i < 100; ++i) line.points.emplace_back(i * 0.01f, 0.f, 0.f);
-  line.points.emplace_back(std::nanf(""), 0.f, 0.f);
-  const NormalStats l = EstimateNormals(line, Eigen::Vector3d(0, 1, 0));
-  EXPECT_EQ(l.degenerate, 100u);
-  for (const Point& n : line.normals) ASSERT_TRUE(n.allFinite());
 }
 
 }  // namespace

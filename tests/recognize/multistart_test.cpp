@@ -1,6 +1,8 @@
 // The multi-start refinement: the closest-point grid, the turned starts, and ICP from many
 // starts recovering a pose that a single ICP cannot (a mug-like body fits at any turn about its
 // axis; only the small handle tells the turns apart).
+#include "recognize/multistart.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -8,9 +10,9 @@
 #include <random>
 
 #include "core/metrics.h"
-#include "core/nearest.h"
-#include "recognize/closest_grid.h"
-#include "recognize/icp.h"
+#include "geometry/closest_grid.h"
+#include "geometry/neighbours.h"
+#include "geometry/principal_axes.h"
 #include "mug_like.h"
 
 namespace evorec::recognize {
@@ -27,7 +29,7 @@ TEST(ClosestPointGrid, MatchesTheExactNearestPointWithinACell) {
   const std::vector<Point> ref = MugLike(3000, 1);
   const double cell = 0.002;
   const ClosestPointGrid grid(ref, cell, 0.03);
-  const NearestIndex exact(ref);
+  const geometry::KdTree exact(ref);
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> u(-0.08, 0.08);
   int same = 0;
@@ -67,7 +69,7 @@ TEST(PrincipalAxes, LargestVarianceFirst) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0, 1);
   for (int i = 0; i < 2000; ++i) pts.emplace_back(float(0.01 * g(rng)), float(0.05 * g(rng)), float(0.02 * g(rng)));
-  const Eigen::Matrix3d a = PrincipalAxes(pts);
+  const Eigen::Matrix3d a = geometry::PrincipalAxes(pts);
   EXPECT_GT(std::abs(a(1, 0)), 0.99);  // y first
   EXPECT_GT(std::abs(a(2, 1)), 0.99);  // then z
   EXPECT_GT(std::abs(a(0, 2)), 0.99);  // x last
@@ -81,13 +83,14 @@ TEST(MultiStartIcp, RecoversAHandleThatOneIcpLeavesTurnedAway) {
   // The body fits, the handle is a quarter turn away about the mug's axis.
   Pose start = truth;
   start.R = truth.R * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const NearestIndex index(ref);
+  const geometry::KdTree index(ref);
   const IcpResult single = RefineIcp(index, ref, target, start);
   EXPECT_GT(RotationErrorDeg(single.pose, truth), 20.0) << "one ICP was expected to stay stuck";
 
   const ClosestPointGrid grid(ref, 0.002, 0.03);
   std::vector<Pose> starts = {single.pose};
-  const std::vector<Pose> turned = RotatedStarts(single.pose, PrincipalAxes(ref), Centroid(ref), 30.0);
+  const std::vector<Pose> turned =
+      RotatedStarts(single.pose, geometry::PrincipalAxes(ref), Centroid(ref), 30.0);
   starts.insert(starts.end(), turned.begin(), turned.end());
   const IcpResult multi = MultiStartIcp(index, grid, ref, target, starts);
   EXPECT_LT(RotationErrorDeg(multi.pose, truth), 2.0);

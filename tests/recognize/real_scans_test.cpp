@@ -11,10 +11,10 @@
 #include <sstream>
 
 #include "core/metrics.h"
-#include "core/nearest.h"
 #include "fitness/backend.h"
+#include "geometry/neighbours.h"
 #include "io/cloud_io.h"
-#include "recognize/icp.h"
+#include "recognize/multistart.h"
 #include "recognize/recognizer.h"
 
 namespace evorec::recognize {
@@ -100,7 +100,7 @@ TEST(RecognizeRealScans, StanfordBunnyPartialScanAmongSixModels) {
   const Cloud scan = io::ReadCloud((kBunny / "bun045.ply").string());
   const Pose truth = BunnyScanTruth("bun045.ply");
   // The ground truth itself: most scan points lie on the posed model.
-  const NearestIndex index(db.models[0].cloud.points);
+  const geometry::KdTree index(db.models[0].cloud.points);
   const std::vector<Point> probe = Subsample(scan.points, 2000);
   EXPECT_GT(InlierFraction(index, probe, truth, 0.002), 0.8);
 

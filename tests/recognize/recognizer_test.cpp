@@ -1,5 +1,7 @@
 // Small seeded recognitions on synthetic shapes: the right model wins and its pose is accurate;
 // ICP lowers the exact fitness; poses are reported in model-file coordinates.
+#include "recognize/recognizer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,8 +11,7 @@
 #include "core/metrics.h"
 #include "fitness/backend.h"
 #include "optim/encoding.h"
-#include "recognize/icp.h"
-#include "recognize/recognizer.h"
+#include "recognize/multistart.h"
 
 namespace evorec::recognize {
 namespace {
@@ -135,7 +136,7 @@ TEST(Recognizer, TooFewFinitePointsIsBadData) {
 TEST(Icp, LowersTheExactFitnessFromANearbyStart) {
   const io::ModelDatabase db = MakeDb();
   const std::vector<Point>& ref = db.models[0].cloud.points;
-  const NearestIndex index(ref);
+  const geometry::KdTree index(ref);
   const Pose truth = Pose::FromAxisAngle({0.1, -0.2, 0.3}, {0.01, 0.02, -0.01});
   Cloud target = Posed(db.models[0], truth);
   const Pose start = Pose::FromAxisAngle({0.13, -0.17, 0.33}, {0.015, 0.017, -0.005}) ;

@@ -10,11 +10,11 @@
 #include <random>
 
 #include "core/metrics.h"
-#include "core/nearest.h"
 #include "fitness/backend.h"
+#include "geometry/closest_grid.h"
+#include "geometry/neighbours.h"
 #include "mug_like.h"
-#include "recognize/closest_grid.h"
-#include "recognize/icp.h"
+#include "recognize/multistart.h"
 #include "recognize/recognizer.h"
 
 namespace evorec::recognize {
@@ -61,7 +61,7 @@ TEST(UnexplainedFraction, BreaksTheTieOfATurnedHandleUnderACut) {
   ASSERT_GT((truth.R * Eigen::Vector3d::UnitX()).z(), 0.99) << "the handle should point up";
   const std::vector<Point> target = CutTop(Transformed(MugLike(3000, 2), truth), 0.4);
   const Pose wrong = TurnedAboutAxis(truth, M_PI);
-  const NearestIndex ref_index(ref), target_index(target);
+  const geometry::KdTree ref_index(ref), target_index(target);
   // The objective cannot tell them apart: both poses explain every visible point.
   const double f_truth = TargetCentricFitness(ref_index, target, truth);
   const double f_wrong = TargetCentricFitness(ref_index, target, wrong);
@@ -74,7 +74,7 @@ TEST(UnexplainedFraction, BreaksTheTieOfATurnedHandleUnderACut) {
   EXPECT_GT(u_wrong, 0.05);
   // A whole view explains the whole truth (no cut needed).
   const std::vector<Point> whole = Transformed(MugLike(3000, 2), truth);
-  const NearestIndex whole_index(whole);
+  const geometry::KdTree whole_index(whole);
   EXPECT_LT(UnexplainedFraction(whole_index, whole, ref, truth, tau), 0.02);
 }
 
@@ -185,7 +185,7 @@ TEST(Recognizer, TheViewCheckPicksAPoseThatExplainsTheOccludedView) {
   EXPECT_LT(HandleUp(before.pose), 0.0) << "the seeded case no longer ties";
   // Its handle lies where the view shows nothing (poses in model-file coordinates: the database
   // model's centroid is its own, so the same points are posed).
-  const NearestIndex target_index(target.points);
+  const geometry::KdTree target_index(target.points);
   EXPECT_GT(UnexplainedFraction(target_index, target.points, db.models[0].cloud.points, before.pose,
                                 0.005),
             0.05);

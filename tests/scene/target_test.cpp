@@ -8,7 +8,7 @@
 #include <tuple>
 
 #include "core/error.h"
-
+#include "geometry/voxel.h"
 #include "scene/degrade.h"
 #include "scene/mesh_builder.h"
 #include "scene/sampling.h"
@@ -281,7 +281,7 @@ TEST(Target, CloudOnlyModelsGiveASubsetOfTheirPointsAndNoSensor) {
 
 TEST(Degrade, VoxelGridKeepsOnePointPerCell) {
   const Points pts = {{0.001, 0.001, 0.001}, {0.002, 0.003, 0.004}, {0.011, 0, 0}, {-0.001, 0, 0}};
-  const Points out = VoxelDownsample(pts, 0.01);
+  const Points out = geometry::VoxelDownsample(pts, 0.01);
   ASSERT_EQ(out.size(), 3u);
   EXPECT_NEAR(out[1].x(), 0.0015, 1e-12);  // the two points of cell (0,0,0) averaged
 }

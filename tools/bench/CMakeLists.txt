@@ -1,11 +1,11 @@
 # evorec-bench: throughput tables, one source file per table (bench_<name>.cpp), registered in main.cpp.
 add_executable(evorec-bench main.cpp bench_fitness.cpp bench_nearest.cpp)
-target_link_libraries(evorec-bench PRIVATE evorec_fitness CLI11::CLI11)
+target_link_libraries(evorec-bench PRIVATE evorec_fitness evorec_geometry CLI11::CLI11)
 evorec_target(evorec-bench)
 # The device-loop tables, when the resident layer is built.
 if(TARGET evorec_resident)
   target_sources(evorec-bench PRIVATE bench_resident.cpp)
-  target_link_libraries(evorec-bench PRIVATE evorec_resident)
+  target_link_libraries(evorec-bench PRIVATE evorec_resident evorec_search)
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RESIDENT=1)
   if(EVOREC_HAVE_CUDA)  # the card's ceilings, measured beside the device loop
     target_sources(evorec-bench PRIVATE cuda_ceilings.cpp ceilings.cu)

@@ -21,7 +21,7 @@ struct Table {
 };
 /// Tables linked into evorec-bench (each bench_<name>.cpp provides one Make<Name>Table()).
 Table MakeFitnessTable();
-Table MakeNearestTable();  ///< bench_nearest.cpp: NearestIndex against the old hash grid
+Table MakeNearestTable();  ///< bench_nearest.cpp: geometry::KdTree against the old hash grid
 #ifdef EVOREC_BENCH_RESIDENT
 Table MakeResidentTable();  ///< bench_resident.cpp: host loop vs device loop (src/resident)
 #endif

@@ -1,4 +1,4 @@
-// The nearest table of evorec-bench: NearestIndex (kd-tree) against the hash grid with ring
+// The nearest table of evorec-bench: geometry::KdTree against the hash grid with ring
 // search it replaced (kept here, verbatim, as the baseline) on an object-like surface, for
 // queries near it, 1-10 cm off it (a wrong reference's exact fitness) and bounded (ICP).
 #include <algorithm>
@@ -8,13 +8,13 @@
 #include <unordered_map>
 
 #include "bench.h"
-#include "core/nearest.h"
+#include "geometry/neighbours.h"
 
 namespace evorec::bench {
 namespace {
 
-/// The previous NearestIndex: a uniform hash grid of ~4 points per cell, rings grown around
-/// the query's cell until the ring's distance passes the best one (or the bound).
+/// The nearest index before the kd-tree: a uniform hash grid of ~4 points per cell, rings grown
+/// around the query's cell until the ring's distance passes the best one (or the bound).
 class RingGrid {
  public:
   explicit RingGrid(const std::vector<Point>& points) {
@@ -112,9 +112,10 @@ struct Workload {
 };
 
 int Run(const Options& o) {
-  std::printf("## nearest: one nearest neighbour on an object-like surface of %d points, %d queries per "
-              "row, one thread; old = the hash grid with ring search, new = NearestIndex (kd-tree)\n\n",
-              o.points, o.queries);
+  std::printf(
+      "## nearest: one nearest neighbour on an object-like surface of %d points, %d queries per "
+      "row, one thread; old = the hash grid with ring search, new = geometry::KdTree\n\n",
+      o.points, o.queries);
   std::printf("| object | workload | median nearest mm | old us/query | new us/query | new vs old | "
               "found old / new | max rel. diff |\n|---|---|---|---|---|---|---|---|\n");
   for (double size : o.sizes) {
@@ -122,7 +123,7 @@ int Run(const Options& o) {
     const Cloud obj = RandomObject(rng, o.points, size);
     const double diameter = Diameter(obj.points);
     const RingGrid old_index(obj.points);
-    const NearestIndex new_index(obj.points);
+    const geometry::KdTree new_index(obj.points);
     // Near: surface points moved by ~0.3 % of the size. Far: points on the rays from the
     // centroid through surface points whose nearest surface point is 1-10 cm away, inside the
     // object or around it (like a wrong reference's target points under its best pose).
@@ -157,7 +158,7 @@ int Run(const Options& o) {
     char label[64];
     std::snprintf(label, sizeof label, "%.0f cm (d %.1f cm)", size * 100, diameter * 100);
     const double old_build = TimePerCall([&] { RingGrid idx(obj.points); }, o.budget);
-    const double new_build = TimePerCall([&] { NearestIndex idx(obj.points); }, o.budget);
+    const double new_build = TimePerCall([&] { geometry::KdTree idx(obj.points); }, o.budget);
     std::printf("| %s | build the index (ms) | | %.3f | %.3f | %.2fx | | |\n", label, old_build * 1e3,
                 new_build * 1e3, old_build / new_build);
     for (const Workload& w : rows) {

@@ -5,8 +5,8 @@
 // large one (10 x 16 swarms x 64 x 200). Times are end to end: clouds already uploaded, poses on
 // the host; median of --reps runs after one warm-up (fields, uploads, graph capture).
 #include <algorithm>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <sstream>
 
 #include "bench.h"
@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "optim/encoding.h"
 #include "resident/resident.h"
+#include "search/device_search.h"
 
 namespace evorec::bench {
 namespace {
@@ -159,18 +160,21 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
         variants.push_back({"block eval split", o});
       }
       for (const auto& [label, o] : variants) {
-        std::unique_ptr<resident::Engine> e = resident::CreateEngine(o);
+        std::unique_ptr<search::PoseSearch> e = search::CreateDeviceSearch(nullptr, o);
         for (const Cloud& r : sc.refs) e->AddReference(r);
         e->SetTarget(target);
-        Row row{w.name, "device " + e->name() + " " + label};
-        resident::ResidentResult res = e->Run(p, boxes, ref);  // warm-up
+        Row row{w.name, std::string("device ") +
+                            (kind == resident::DeviceKind::kCuda ? "cuda" : "opencl") + " " +
+                            label};
+        search::SearchRequest request{p, boxes, ref, {}, {}};
+        search::SearchResult res = e->Run(request);  // warm-up
         std::vector<double> ms, cpu;
         for (int i = 0; i < (big && cpu_device ? 1 : reps); ++i) {
-          p.seed = 1 + i;
+          request.params.seed = 1 + i;
           const double t0 = Now();
           const std::clock_t c0 = std::clock();
           if (w.new_target) e->SetTarget(target);
-          res = e->Run(p, boxes, ref);
+          res = e->Run(request);
           cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
           ms.push_back(w.new_target ? (Now() - t0) * 1e3 : res.wall_ms);
         }
@@ -178,7 +182,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
         row.cpu_s = Median(cpu);
         row.poses = poses;
         row.lookups = lookups;
-        Score(res.swarms, w.swarms, row);
+        Score(res.run.swarms, w.swarms, row);
         Print(row, c);
       }
     }
@@ -199,27 +203,18 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
         continue;
       }
       if (big && b->name() != "cuda" && !large_on_cpu) continue;
-      for (const Cloud& r : sc.refs) b->AddReference(r);
-      b->SetTarget(target);
-      std::vector<fitness::PoseQuery> q;
-      std::vector<float> v;
-      auto batch = [&](const std::vector<optim::Vec>& x, std::vector<double>& f) {
-        q.resize(x.size());
-        for (size_t i = 0; i < x.size(); ++i) {
-          const Pose pose = optim::DecodeRigid(x[i]);
-          q[i] = Query(pose.R, pose.t, ref[i / size_t(w.population)]);
-        }
-        b->EvaluateTargetCentric(q, v);
-        f.assign(v.begin(), v.end());
-      };
+      const std::unique_ptr<search::PoseSearch> host = search::CreateHostSearch(*b);
+      for (const Cloud& r : sc.refs) host->AddReference(r);
+      host->SetTarget(target);
+      search::SearchRequest request{p, boxes, ref, {}, {}};
       Row row{w.name, "host loop + " + b->name() + " field" + (bo.simd ? "" : " (portable loop)")};
-      optim::RunResult res = optim::Optimize(p, boxes, batch);  // warm-up (fields)
+      search::SearchResult res = host->Run(request);  // warm-up (fields)
       std::vector<double> ms, cpu;
       for (int i = 0; i < (big ? 1 : std::min(reps, 3)); ++i) {
-        p.seed = 1 + i;
+        request.params.seed = 1 + i;
         const double t0 = Now();
         const std::clock_t c0 = std::clock();
-        res = optim::Optimize(p, boxes, batch);
+        res = host->Run(request);
         cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
         ms.push_back((Now() - t0) * 1e3);
       }
@@ -227,7 +222,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       row.cpu_s = Median(cpu);
       row.poses = poses;
       row.lookups = lookups;
-      Score(res.swarms, w.swarms, row);
+      Score(res.run.swarms, w.swarms, row);
       Print(row, c);
     }
   }

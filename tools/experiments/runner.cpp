@@ -16,7 +16,7 @@
 #include "core/metrics.h"
 #include "fitness/backend.h"
 #include "io/cloud_io.h"
-#include "recognize/icp.h"
+#include "recognize/multistart.h"
 #include "recognize/recognizer.h"
 #include "scene/models.h"
 #ifdef EVOREC_HAVE_PCL
@@ -151,11 +151,11 @@ class Worker {
                          (m.symmetric && row.adds_m < kSuccessAddsFraction * m.diameter);
     row.pose_ok = row.correct && pose_ok;
     // The objective at the truth, over the recognizer's subsample of the target.
-    const NearestIndex index(m.cloud.points);
+    const geometry::KdTree index(m.cloud.points);
     const std::vector<Point> seen =
         recognize::Subsample(target.cloud.points, job.max_target_points);
     row.truth_fitness = recognize::TargetCentricFitness(index, seen, truth);
-    const NearestIndex seen_index(seen);
+    const geometry::KdTree seen_index(seen);
     const std::vector<Point> view_points = recognize::Subsample(m.cloud.points, 1000);
     const double tau = recognize::ViewTolerance(m.diameter, row.truth_fitness);
     row.unexplained =

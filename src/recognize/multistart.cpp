@@ -1,18 +1,17 @@
-#include "recognize/icp.h"
+#include "recognize/multistart.h"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
-#include <cstdint>
 
-#include "core/metrics.h"
+#include "geometry/pose_compare.h"
 
 namespace evorec::recognize {
 
-double TargetCentricFitness(const NearestIndex& index, const std::vector<Point>& target,
+double TargetCentricFitness(const NeighbourSearch& index, const std::vector<Point>& target,
                             const Pose& pose) {
   if (target.empty()) return 0.0;
   // Query in the reference's frame: one inverse transform per target point.
@@ -26,7 +25,7 @@ double TargetCentricFitness(const NearestIndex& index, const std::vector<Point>&
   return sum / double(target.size());
 }
 
-double InlierFraction(const NearestIndex& index, const std::vector<Point>& target,
+double InlierFraction(const NeighbourSearch& index, const std::vector<Point>& target,
                       const Pose& pose, double tau) {
   if (target.empty()) return 0.0;
   const Pose inv = pose.Inverse();
@@ -35,51 +34,20 @@ double InlierFraction(const NearestIndex& index, const std::vector<Point>& targe
   return double(inliers) / double(target.size());
 }
 
-IcpResult RefineIcp(const NearestIndex& index, const std::vector<Point>& reference,
-                    const std::vector<Point>& target, const Pose& initial,
-                    const IcpOptions& options) {
-  IcpResult result{initial, TargetCentricFitness(index, target, initial), 0};
-  if (target.size() < 3 || reference.size() < 3) return result;
-  const double max_dist = options.max_correspondence > 0 ? options.max_correspondence : 1e300;
-  Eigen::Matrix3Xd src(3, target.size()), dst(3, target.size());
-  for (int it = 0; it < options.max_iterations; ++it) {
-    const Pose inv = result.pose.Inverse();
-    Eigen::Index n = 0;
-    for (const Point& p : target) {
-      double d2 = 0.0;
-      const int j = index.Nearest(inv * p.cast<double>(), &d2, max_dist);
-      if (j < 0) continue;
-      src.col(n) = reference[j].cast<double>();
-      dst.col(n) = p.cast<double>();
-      ++n;
-    }
-    if (n < 3) break;
-    const Eigen::Matrix4d T = Eigen::umeyama(src.leftCols(n), dst.leftCols(n), false);
-    const Pose candidate = Pose::FromMatrix(T);
-    const double f = TargetCentricFitness(index, target, candidate);
-    result.iterations = it + 1;
-    if (!(f < result.fitness)) break;
-    const double gain = (result.fitness - f) / std::max(result.fitness, 1e-300);
-    result.pose = candidate;
-    result.fitness = f;
-    if (gain < options.min_improvement) break;
-  }
-  return result;
+IcpOptions TargetCentricIcp(int iterations, double min_improvement) {
+  IcpOptions o;
+  o.pairing = geometry::Pairing::kTargetToModel;
+  o.max_iterations = iterations;
+  o.min_improvement = min_improvement;
+  return o;
 }
 
-Eigen::Matrix3d PrincipalAxes(const std::vector<Point>& points) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Point& p : points) mean += p.cast<double>();
-  if (!points.empty()) mean /= double(points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Point& p : points) {
-    const Eigen::Vector3d d = p.cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  Eigen::Matrix3d axes = eig.eigenvectors().rowwise().reverse();  // largest variance first
-  if (!axes.allFinite()) axes.setIdentity();
-  return axes;
+IcpResult RefineIcp(const NeighbourSearch& index, const std::vector<Point>& reference,
+                    const std::vector<Point>& target, const Pose& initial,
+                    const IcpOptions& options) {
+  IcpOptions o = options;
+  o.grid = nullptr;
+  return geometry::Icp({reference, target, &index}, initial, o);
 }
 
 std::vector<Pose> RotatedStarts(const Pose& pose, const Eigen::Matrix3d& axes,
@@ -90,7 +58,8 @@ std::vector<Pose> RotatedStarts(const Pose& pose, const Eigen::Matrix3d& axes,
   for (int a = 0; a < 3; ++a) {
     for (int k = 1; k < steps; ++k) {
       const Eigen::Matrix3d turn =
-          Eigen::AngleAxisd(k * step_deg * M_PI / 180.0, axes.col(a).normalized()).toRotationMatrix();
+          Eigen::AngleAxisd(k * step_deg * M_PI / 180.0, axes.col(a).normalized())
+              .toRotationMatrix();
       // p -> R (turn (p - pivot) + pivot) + t: the pivot keeps its place in the target.
       Pose p;
       p.R = pose.R * turn;
@@ -111,9 +80,8 @@ double RadicalInverse(uint32_t i, uint32_t base) {
   return r;
 }
 
-bool SamePose(const Pose& p, const Pose& q) {
-  return RotationErrorDeg(p, q) < 2.0 && (p.t - q.t).norm() < 2e-3;
-}
+// Converged starts: the same pose twice.
+bool SamePose(const Pose& p, const Pose& q) { return geometry::SamePose(p, q, {2.0, 2e-3}); }
 }  // namespace
 
 std::vector<Eigen::Matrix3d> SpreadRotations(int n) {
@@ -133,12 +101,14 @@ std::vector<Eigen::Matrix3d> SpreadRotations(int n) {
   return out;
 }
 
-std::vector<Pose> CoveringStarts(const std::vector<Point>& reference, const std::vector<Point>& target,
+std::vector<Pose> CoveringStarts(const std::vector<Point>& reference,
+                                 const std::vector<Point>& target,
                                  const std::vector<Eigen::Matrix3d>& rotations) {
   std::vector<Pose> out;
   if (reference.empty() || target.empty()) return out;
   Eigen::Vector3d tc = Eigen::Vector3d::Zero();
-  Eigen::Vector3d tlo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), thi = -tlo;
+  Eigen::Vector3d tlo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()),
+                  thi = -tlo;
   for (const Point& p : target) {
     tc += p.cast<double>();
     tlo = tlo.cwiseMin(p.cast<double>());
@@ -149,7 +119,8 @@ std::vector<Pose> CoveringStarts(const std::vector<Point>& reference, const std:
   std::vector<Eigen::Vector3d> posed(reference.size());
   for (const Eigen::Matrix3d& R : rotations) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()),
+                    hi = -lo;
     for (size_t i = 0; i < reference.size(); ++i) {
       posed[i] = R * reference[i].cast<double>();
       mean += posed[i];
@@ -172,7 +143,8 @@ std::vector<Pose> CoveringStarts(const std::vector<Point>& reference, const std:
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       size_t n = 0;
       for (const Eigen::Vector3d& q : posed) {
-        const bool in = side == 0 ? q[axis] <= lo[axis] + extent[axis] : q[axis] >= hi[axis] - extent[axis];
+        const bool in =
+            side == 0 ? q[axis] <= lo[axis] + extent[axis] : q[axis] >= hi[axis] - extent[axis];
         if (in) sum += q, ++n;
       }
       if (n == 0) continue;
@@ -204,38 +176,15 @@ std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<P
 }
 
 IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& reference,
-                  const std::vector<Point>& target, const Pose& initial, const IcpOptions& options) {
-  IcpResult result{initial, std::numeric_limits<double>::infinity(), 0};
-  if (grid.empty() || target.size() < 3 || reference.size() < 3) return result;
-  Eigen::Matrix3Xd src(3, target.size()), dst(3, target.size());
-  Pose pose = initial;
-  for (int it = 0; it <= options.max_iterations; ++it) {
-    // One pass: the pairs of `pose` give both its fitness and the next step.
-    const Pose inv = pose.Inverse();
-    double sum = 0.0;
-    Eigen::Index n = 0;
-    for (const Point& p : target) {
-      const Eigen::Vector3d q = p.cast<double>();
-      const int j = grid.Nearest(inv * q);
-      const Eigen::Vector3d r = reference[size_t(j)].cast<double>();
-      sum += (pose * r - q).squaredNorm();
-      src.col(n) = r;
-      dst.col(n) = q;
-      ++n;
-    }
-    const double f = sum / double(n);
-    if (!(f < result.fitness)) break;
-    const double gain = (result.fitness - f) / std::max(f, 1e-300);
-    result.pose = pose;
-    result.fitness = f;
-    result.iterations = it;
-    if (it == options.max_iterations || gain < options.min_improvement) break;
-    pose = Pose::FromMatrix(Eigen::umeyama(src.leftCols(n), dst.leftCols(n), false));
-  }
-  return result;
+                  const std::vector<Point>& target, const Pose& initial,
+                  const IcpOptions& options) {
+  if (grid.empty()) return IcpResult{initial, std::numeric_limits<double>::infinity(), 0, 0};
+  IcpOptions o = options;
+  o.grid = &grid;
+  return geometry::Icp({reference, target, nullptr}, initial, o);
 }
 
-std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& index, const ClosestPointGrid& grid,
+std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& index, const ClosestPointGrid& grid,
                                         const std::vector<Point>& reference,
                                         const std::vector<Point>& target,
                                         const std::vector<Pose>& starts,
@@ -247,7 +196,8 @@ std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& index, const Closest
     coarse = target;
   } else {
     const double step = double(target.size()) / double(options.coarse_points);
-    for (size_t i = 0; i < options.coarse_points; ++i) coarse.push_back(target[size_t(double(i) * step)]);
+    for (size_t i = 0; i < options.coarse_points; ++i)
+      coarse.push_back(target[size_t(double(i) * step)]);
   }
   std::vector<IcpResult> runs;
   runs.reserve(starts.size());
@@ -281,7 +231,8 @@ std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& index, const Closest
       score[i] = options.view(runs[i].pose);
       near.push_back(i);
     }
-    std::stable_sort(near.begin(), near.end(), [&](size_t a, size_t b) { return score[a] < score[b]; });
+    std::stable_sort(near.begin(), near.end(),
+                     [&](size_t a, size_t b) { return score[a] < score[b]; });
     pick(near, options.view_polish);
   }
   std::vector<IcpResult> out;
@@ -289,7 +240,8 @@ std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& index, const Closest
     // Grid pairs rank the polished poses (one reference, one grid: the same bias for all).
     IcpResult fine = grid.empty() ? RefineIcp(index, reference, target, p, options.fine)
                                   : GridIcp(grid, reference, target, p, options.fine);
-    if (options.exact && !grid.empty()) fine = RefineIcp(index, reference, target, fine.pose, options.fine);
+    if (options.exact && !grid.empty())
+      fine = RefineIcp(index, reference, target, fine.pose, options.fine);
     out.push_back(fine);
   }
   std::stable_sort(out.begin(), out.end(),
@@ -297,20 +249,22 @@ std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& index, const Closest
   return out;
 }
 
-IcpResult MultiStartIcp(const NearestIndex& index, const ClosestPointGrid& grid,
+IcpResult MultiStartIcp(const NeighbourSearch& index, const ClosestPointGrid& grid,
                         const std::vector<Point>& reference, const std::vector<Point>& target,
                         const std::vector<Pose>& starts, const MultiStartOptions& options) {
   if (starts.empty()) return IcpResult{Pose(), TargetCentricFitness(index, target, Pose()), 0};
   // Rank the polished results on the grid, then (with `exact`) finish only the best.
   MultiStartOptions grid_only = options;
   grid_only.exact = false;
-  const std::vector<IcpResult> all = MultiStartIcpAll(index, grid, reference, target, starts, grid_only);
+  const std::vector<IcpResult> all =
+      MultiStartIcpAll(index, grid, reference, target, starts, grid_only);
   IcpResult best = all.front();
-  if (options.exact && !grid.empty()) best = RefineIcp(index, reference, target, best.pose, options.fine);
+  if (options.exact && !grid.empty())
+    best = RefineIcp(index, reference, target, best.pose, options.fine);
   return best;
 }
 
-double UnexplainedFraction(const NearestIndex& target_index, const std::vector<Point>& target,
+double UnexplainedFraction(const NeighbourSearch& target_index, const std::vector<Point>& target,
                            const std::vector<Point>& reference, const Pose& pose, double tau) {
   if (reference.empty() || target.empty()) return 0.0;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());

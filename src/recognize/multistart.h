@@ -1,45 +1,41 @@
-// Point-to-point ICP that descends the paper's target-centric fitness: every target point is
-// paired with its nearest posed reference point, so each step lowers F(T, M(R)) exactly.
+// The recognizer's refinement on the geometry layer's ICP, which descends the paper's
+// target-centric fitness (every target point paired with its nearest posed reference point):
+// starts from the search, from turns about the principal axes and from covering poses, screened
+// and polished on closest-point-grid pairs, finished on exact ones.
 #pragma once
 #include <functional>
 #include <vector>
 
 #include "core/cloud.h"
-#include "core/nearest.h"
 #include "core/pose.h"
-#include "recognize/closest_grid.h"
+#include "geometry/closest_grid.h"
+#include "geometry/icp.h"
+#include "geometry/neighbours.h"
 
 namespace evorec::recognize {
 
-struct IcpOptions {
-  int max_iterations = 30;
-  double min_improvement = 1e-4;  ///< relative fitness gain below which iteration stops
-  /// Pairs farther than this (m) are ignored (0 = keep all, the exact fitness).
-  double max_correspondence = 0.0;
-};
+using geometry::ClosestPointGrid;
+using geometry::IcpOptions;
+using geometry::IcpResult;
+using geometry::NeighbourSearch;
 
-struct IcpResult {
-  Pose pose;           ///< reference -> target
-  double fitness = 0;  ///< mean squared nearest distance of target points at `pose`
-  int iterations = 0;
-};
+/// Target-centric point-to-point ICP options: `iterations` steps at most, stopping when the
+/// fitness falls by less than `min_improvement` of it.
+IcpOptions TargetCentricIcp(int iterations = 30, double min_improvement = 1e-4);
 
 /// Mean over target points of the squared distance to the nearest point of `pose`(reference);
 /// `reference_index` indexes the reference in its own frame.
-double TargetCentricFitness(const NearestIndex& reference_index, const std::vector<Point>& target,
-                            const Pose& pose);
+double TargetCentricFitness(const NeighbourSearch& reference_index,
+                            const std::vector<Point>& target, const Pose& pose);
 
 /// The fraction of target points within `tau` of the posed reference.
-double InlierFraction(const NearestIndex& reference_index, const std::vector<Point>& target,
+double InlierFraction(const NeighbourSearch& reference_index, const std::vector<Point>& target,
                       const Pose& pose, double tau);
 
-/// Refines `initial` (reference -> target).
-IcpResult RefineIcp(const NearestIndex& reference_index, const std::vector<Point>& reference,
+/// Refines `initial` (reference -> target) on exact pairs (geometry::Icp, target to model).
+IcpResult RefineIcp(const NeighbourSearch& reference_index, const std::vector<Point>& reference,
                     const std::vector<Point>& target, const Pose& initial,
-                    const IcpOptions& options = {});
-
-/// Principal axes of `points` about their centroid: unit columns, largest variance first.
-Eigen::Matrix3d PrincipalAxes(const std::vector<Point>& points);
+                    const IcpOptions& options = TargetCentricIcp());
 
 /// `pose` turned about the reference's principal axes (`axes`, in the reference frame, through
 /// `pivot`, a reference-frame point that stays put) by every multiple of `step_deg` below 360:
@@ -51,7 +47,8 @@ std::vector<Pose> RotatedStarts(const Pose& pose, const Eigen::Matrix3d& axes,
 /// ICP whose pairs come from `grid` (approximate nearest points, one lookup each). The fitness
 /// it returns is over those pairs: an upper bound of the exact one, for ranking starts.
 IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& reference,
-                  const std::vector<Point>& target, const Pose& initial, const IcpOptions& options = {});
+                  const std::vector<Point>& target, const Pose& initial,
+                  const IcpOptions& options = TargetCentricIcp());
 
 /// `n` rotations spread evenly over SO(3) (a Halton sequence through Shoemake's uniform
 /// quaternions), the identity first; deterministic.
@@ -62,20 +59,21 @@ std::vector<Eigen::Matrix3d> SpreadRotations(int n);
 /// the posed reference outreaches the target along an axis by more than 10 % (the paper's
 /// occlusion cuts everything beyond a plane normal to an axis), also the reference's slab of the
 /// target's extent at either end of that axis goes on the target's centroid.
-std::vector<Pose> CoveringStarts(const std::vector<Point>& reference, const std::vector<Point>& target,
+std::vector<Pose> CoveringStarts(const std::vector<Point>& reference,
+                                 const std::vector<Point>& target,
                                  const std::vector<Eigen::Matrix3d>& rotations);
 
 /// The `keep` best distinct results (by grid fitness) of short grid ICP runs from `starts` on
 /// `target` (subsample it first): a cheap screen of many starts.
 std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<Point>& reference,
                                const std::vector<Point>& target, const std::vector<Pose>& starts,
-                               int keep, const IcpOptions& options = {10, 1e-3, 0.0});
+                               int keep, const IcpOptions& options = TargetCentricIcp(10, 1e-3));
 
 struct MultiStartOptions {
-  IcpOptions coarse{20, 1e-3, 0.0};  ///< the short ICP run from every start (on the grid)
-  size_t coarse_points = 500;        ///< target subsample of the coarse runs
-  int polish = 3;                    ///< distinct best coarse results refined by `fine`
-  IcpOptions fine;                   ///< grid ICP on the whole target (then the exact ICP)
+  IcpOptions coarse = TargetCentricIcp(20, 1e-3);  ///< the short run from every start (grid)
+  size_t coarse_points = 500;                      ///< target subsample of the coarse runs
+  int polish = 3;                        ///< distinct best coarse results refined by `fine`
+  IcpOptions fine = TargetCentricIcp();  ///< grid ICP on the whole target (then the exact ICP)
   /// Finish the best polished result with the exact ICP and return its exact fitness; false
   /// returns the grid ICP's pose and fitness (the caller refines the few that matter).
   bool exact = true;
@@ -92,14 +90,15 @@ struct MultiStartOptions {
 /// empty), then ICP on the whole target from the `polish` best distinct coarse results; returns
 /// the best (with `exact`, after the exact ICP, with its exact fitness over all of `target`).
 /// Deterministic: the same starts give the same answer.
-IcpResult MultiStartIcp(const NearestIndex& reference_index, const ClosestPointGrid& grid,
+IcpResult MultiStartIcp(const NeighbourSearch& reference_index, const ClosestPointGrid& grid,
                         const std::vector<Point>& reference, const std::vector<Point>& target,
                         const std::vector<Pose>& starts, const MultiStartOptions& options = {});
 
 /// The same runs, but every polished result (at most `options.polish` distinct poses, best
 /// first by their fitness; with `exact`, each finished by the exact ICP): the alternatives a
 /// partial view cannot tell apart by the target-centric fitness alone.
-std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& reference_index, const ClosestPointGrid& grid,
+std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& reference_index,
+                                        const ClosestPointGrid& grid,
                                         const std::vector<Point>& reference,
                                         const std::vector<Point>& target,
                                         const std::vector<Pose>& starts,
@@ -112,7 +111,7 @@ std::vector<IcpResult> MultiStartIcpAll(const NearestIndex& reference_index, con
 /// to one axis cut away: each of the six cuts (beyond the target's extent minus `tau` along ±x,
 /// ±y, ±z) and no cut are tried and the one that excuses the most missing points counts.
 /// 0 = the view is fully explained; the truth scores near 0 under such a cut.
-double UnexplainedFraction(const NearestIndex& target_index, const std::vector<Point>& target,
+double UnexplainedFraction(const NeighbourSearch& target_index, const std::vector<Point>& target,
                            const std::vector<Point>& reference, const Pose& pose, double tau);
 
 }  // namespace evorec::recognize

@@ -1,0 +1,68 @@
+// The host loop: optim::Optimize with every generation's poses evaluated on the backend.
+#include <algorithm>
+#include <chrono>
+
+#include "optim/encoding.h"
+#include "search/pose_search.h"
+
+namespace evorec::search {
+namespace {
+
+class HostSearch final : public PoseSearch {
+ public:
+  explicit HostSearch(fitness::Backend& backend) : backend_(backend) {}
+  std::string name() const override { return "host"; }
+  int AddReference(const Cloud& reference) override { return backend_.AddReference(reference); }
+  void SetTarget(const Cloud& target) override { backend_.SetTarget(target); }
+
+  SearchResult Run(const SearchRequest& r) override {
+    SearchResult out;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (r.objective)
+      out.run = optim::Optimize(r.params, r.boxes, SwarmBatch(r), r.progress);
+    else
+      out.run = optim::Optimize(r.params, r.boxes, TargetCentricBatch(r), r.progress);
+    out.wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out.best.reserve(out.run.swarms.size());
+    for (const optim::SwarmResult& s : out.run.swarms)
+      out.best.push_back(optim::DecodeRigid(s.best_x));
+    return out;
+  }
+
+ private:
+  // Rows of the batch are box-major, `population` per box.
+  optim::BatchFitness TargetCentricBatch(const SearchRequest& r) {
+    const size_t pop = size_t(std::max(1, r.params.population));
+    return [this, &r, pop](const std::vector<optim::Vec>& x, std::vector<double>& f) {
+      queries_.resize(x.size());
+      for (size_t i = 0; i < x.size(); ++i)
+        queries_[i] = fitness::QueryFor(r.swarm_reference[i / pop], optim::DecodeRigid(x[i]));
+      backend_.EvaluateTargetCentric(queries_, values_);
+      f.assign(values_.begin(), values_.end());
+    };
+  }
+  // The rows of the swarms still running, each with its swarm's index.
+  optim::SwarmBatchFitness SwarmBatch(const SearchRequest& r) {
+    return [this, &r](const std::vector<optim::Vec>& x, const std::vector<int>& swarm,
+                      std::vector<double>& f) {
+      queries_.resize(x.size());
+      for (size_t i = 0; i < x.size(); ++i)
+        queries_[i] =
+            fitness::QueryFor(r.swarm_reference[size_t(swarm[i])], optim::DecodeRigid(x[i]));
+      r.objective(queries_, f);
+    };
+  }
+
+  fitness::Backend& backend_;
+  std::vector<fitness::PoseQuery> queries_;
+  std::vector<float> values_;
+};
+
+}  // namespace
+
+std::unique_ptr<PoseSearch> CreateHostSearch(fitness::Backend& backend) {
+  return std::make_unique<HostSearch>(backend);
+}
+
+}  // namespace evorec::search

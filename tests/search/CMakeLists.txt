@@ -1,0 +1,1 @@
+evorec_test(test_search SOURCES pose_search_test.cpp LIBS evorec_search)

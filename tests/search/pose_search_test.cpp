@@ -1,0 +1,142 @@
+// PoseSearch: the host loop is optim::Optimize over the backend (same bits as writing the loop
+// by hand), custom objectives see each swarm's reference, and the factory falls back to the host
+// loop with a reason, or runs the device loop where there is one (OpenCL here, CUDA on the GPU).
+#include "search/pose_search.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.h"
+#include "optim/encoding.h"
+
+namespace evorec::search {
+namespace {
+
+Cloud Blob(unsigned seed, Eigen::Vector3d axes) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  Cloud c;
+  for (int i = 0; i < 600; ++i)
+    c.points.push_back(
+        Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized().cwiseProduct(axes).cast<float>());
+  return c;
+}
+
+struct Fixture {
+  std::unique_ptr<fitness::Backend> backend;
+  std::vector<Cloud> refs = {Blob(1, {0.05, 0.03, 0.02}), Blob(2, {0.04, 0.04, 0.01})};
+  Cloud target;
+  SearchRequest request;
+  explicit Fixture(fitness::BackendKind kind) {
+    fitness::BackendOptions bo;
+    bo.kind = kind;
+    backend = fitness::CreateBackend(bo);
+    Pose truth = Pose::FromAxisAngle({0.2, -0.1, 0.3}, {0.01, -0.02, 0.015});
+    for (const Point& p : refs[0].points)
+      target.points.push_back((truth * p.cast<double>()).cast<float>());
+    request.params = optim::Params::Defaults(optim::Method::kPsoGlobal);
+    request.params.population = 16;
+    request.params.generations = 15;
+    request.params.seed = 5;
+    request.boxes.assign(4, optim::RigidBox(0.1));
+    request.swarm_reference = {0, 0, 1, 1};
+  }
+};
+
+TEST(PoseSearch, HostLoopIsOptimizeOverTheBackend) {
+  Fixture f(fitness::BackendKind::kCpu);
+  const std::unique_ptr<PoseSearch> s = CreateHostSearch(*f.backend);
+  EXPECT_EQ(s->name(), "host");
+  for (const Cloud& r : f.refs) s->AddReference(r);
+  s->SetTarget(f.target);
+  const SearchResult got = s->Run(f.request);
+  EXPECT_FALSE(got.device_loop);
+  // The loop by hand.
+  std::vector<fitness::PoseQuery> q;
+  std::vector<float> v;
+  const optim::RunResult want = optim::Optimize(
+      f.request.params, f.request.boxes,
+      [&](const std::vector<optim::Vec>& x, std::vector<double>& out) {
+        q.resize(x.size());
+        for (size_t i = 0; i < x.size(); ++i)
+          q[i] = fitness::QueryFor(f.request.swarm_reference[i / 16], optim::DecodeRigid(x[i]));
+        f.backend->EvaluateTargetCentric(q, v);
+        out.assign(v.begin(), v.end());
+      });
+  ASSERT_EQ(got.run.swarms.size(), 4u);
+  ASSERT_EQ(got.best.size(), 4u);
+  for (size_t s_i = 0; s_i < 4; ++s_i) {
+    EXPECT_EQ(got.run.swarms[s_i].best_f, want.swarms[s_i].best_f);
+    EXPECT_EQ(got.run.swarms[s_i].best_x, want.swarms[s_i].best_x);
+    EXPECT_EQ(got.best[s_i].t, optim::DecodeRigid(want.swarms[s_i].best_x).t);
+  }
+  EXPECT_EQ(got.run.evaluations, want.evaluations);
+  // Reference 0 is the one posed into the target: its swarms fit far better.
+  EXPECT_LT(std::min(got.run.swarms[0].best_f, got.run.swarms[1].best_f),
+            std::min(got.run.swarms[2].best_f, got.run.swarms[3].best_f));
+}
+
+TEST(PoseSearch, CustomObjectiveSeesEachSwarmsReference) {
+  Fixture f(fitness::BackendKind::kCpu);
+  const std::unique_ptr<PoseSearch> s = CreateHostSearch(*f.backend);
+  for (const Cloud& r : f.refs) s->AddReference(r);
+  s->SetTarget(f.target);
+  size_t calls = 0, wrong = 0;
+  // Distance of the pose's translation from a reference-specific point.
+  f.request.objective = [&](const std::vector<fitness::PoseQuery>& qs, std::vector<double>& out) {
+    ++calls;
+    out.resize(qs.size());
+    for (size_t i = 0; i < qs.size(); ++i) {
+      wrong += qs[i].reference != 0 && qs[i].reference != 1;
+      const double goal = qs[i].reference == 0 ? 0.05 : -0.05;
+      out[i] = std::pow(qs[i].t[0] - goal, 2) + std::pow(qs[i].t[1], 2) + std::pow(qs[i].t[2], 2);
+    }
+  };
+  const SearchResult r = s->Run(f.request);
+  EXPECT_GT(calls, 0u);
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_NEAR(r.best[0].t.x(), 0.05, 0.01);
+  EXPECT_NEAR(r.best[3].t.x(), -0.05, 0.01);
+}
+
+TEST(PoseSearch, FactoryFallsBackWithAReasonOrRunsOnTheDevice) {
+  Fixture cpu(fitness::BackendKind::kCpu);
+  PoseSearchOptions o;
+  o.params = cpu.request.params;
+  std::string note = "x";
+  EXPECT_EQ(CreatePoseSearch(*cpu.backend, o, &note)->name(), "host");
+  EXPECT_TRUE(note.empty());  // not asked for
+  o.device_loop = true;
+  EXPECT_EQ(CreatePoseSearch(*cpu.backend, o, &note)->name(), "host");
+  EXPECT_NE(note.find("host loop"), std::string::npos);
+
+  std::unique_ptr<Fixture> dev;
+  try {
+    dev = std::make_unique<Fixture>(fitness::BackendKind::kOpenCL);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no OpenCL device: " << e.what();
+  }
+  const std::unique_ptr<PoseSearch> s = CreatePoseSearch(*dev->backend, o, &note);
+  if (s->name() != "device") GTEST_SKIP() << note;
+  for (const Cloud& r : dev->refs) s->AddReference(r);
+  s->SetTarget(dev->target);
+  const SearchResult r = s->Run(dev->request);
+  EXPECT_TRUE(r.device_loop);
+  ASSERT_EQ(r.best.size(), 4u);
+  const std::unique_ptr<PoseSearch> host = CreateHostSearch(*cpu.backend);
+  for (const Cloud& ref : cpu.refs) host->AddReference(ref);
+  host->SetTarget(cpu.target);
+  const SearchResult h = host->Run(cpu.request);
+  for (size_t i = 0; i < 4; ++i) {  // the same search on another device: the same basin
+    EXPECT_TRUE(std::isfinite(r.run.swarms[i].best_f));
+    EXPECT_NEAR(r.run.swarms[i].best_f, h.run.swarms[i].best_f,
+                0.2 * h.run.swarms[i].best_f + 1e-6);
+  }
+  // The backend holds the references too (the caller's exact ranking runs there).
+  EXPECT_EQ(dev->backend->AddReference(dev->refs[0]), 2);
+}
+
+}  // namespace
+}  // namespace evorec::search
