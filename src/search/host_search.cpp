@@ -50,7 +50,7 @@ class HostSearch final : public PoseSearch {
       for (size_t i = 0; i < x.size(); ++i)
         queries_[i] =
             fitness::QueryFor(r.swarm_reference[size_t(swarm[i])], optim::DecodeRigid(x[i]));
-      r.objective(queries_, f);
+      r.objective(queries_, swarm, f);
     };
   }
 

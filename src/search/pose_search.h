@@ -16,10 +16,11 @@
 
 namespace evorec::search {
 
-/// A custom objective (host loop only): the value of each pose query, lower is better. Without
-/// one the search minimises the backend's target-centric fitness.
-using Objective =
-    std::function<void(const std::vector<fitness::PoseQuery>& queries, std::vector<double>& f)>;
+/// A custom objective (host loop only): the value f[k] of pose query k, which belongs to swarm
+/// swarm[k] (running swarms only, as optim::SwarmBatchFitness); lower is better. Without one the
+/// search minimises the backend's target-centric fitness.
+using Objective = std::function<void(const std::vector<fitness::PoseQuery>& queries,
+                                     const std::vector<int>& swarm, std::vector<double>& f)>;
 
 struct SearchRequest {
   optim::Params params;

@@ -85,11 +85,12 @@ TEST(PoseSearch, CustomObjectiveSeesEachSwarmsReference) {
   s->SetTarget(f.target);
   size_t calls = 0, wrong = 0;
   // Distance of the pose's translation from a reference-specific point.
-  f.request.objective = [&](const std::vector<fitness::PoseQuery>& qs, std::vector<double>& out) {
+  f.request.objective = [&](const std::vector<fitness::PoseQuery>& qs,
+                            const std::vector<int>& swarm, std::vector<double>& out) {
     ++calls;
     out.resize(qs.size());
     for (size_t i = 0; i < qs.size(); ++i) {
-      wrong += qs[i].reference != 0 && qs[i].reference != 1;
+      wrong += qs[i].reference != f.request.swarm_reference[size_t(swarm[i])];
       const double goal = qs[i].reference == 0 ? 0.05 : -0.05;
       out[i] = std::pow(qs[i].t[0] - goal, 2) + std::pow(qs[i].t[1], 2) + std::pow(qs[i].t[2], 2);
     }
