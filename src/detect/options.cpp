@@ -66,6 +66,12 @@ void ValidateOptions(const DetectOptions& o) {
           o.refine.spin_candidates, "0 .. 64");
   Require(std::isfinite(o.refine.spin_margin) && o.refine.spin_margin >= 0, "--spin-margin",
           o.refine.spin_margin, ">= 0");
+  Require(std::isfinite(o.verify.segment_angle) && o.verify.segment_angle >= 0 &&
+              o.verify.segment_angle <= 90,
+          "--segment-angle", o.verify.segment_angle, "degrees in [0, 90]");
+  Require(std::isfinite(o.verify.max_incidence) && o.verify.max_incidence > 0 &&
+              o.verify.max_incidence <= 90,
+          "--max-incidence", o.verify.max_incidence, "degrees in (0, 90]");
   Require(o.threads >= 0 && o.threads <= 4096, "--threads", o.threads, "0 (all cores) .. 4096");
   Require(o.models.search_points >= 10, "--search-points", double(o.models.search_points), ">= 10");
   Require(o.models.verify_points >= 10, "--verify-points", double(o.models.verify_points), ">= 10");

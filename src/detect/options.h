@@ -24,8 +24,8 @@ struct GeneratorInput {
   std::vector<double> diameters;
   double tau = 0.0;      ///< verification truncation (m)
   double spacing = 0.0;  ///< median scene point spacing (m)
-  Eigen::Vector3d offset =
-      Eigen::Vector3d::Zero();             ///< the working frame's origin in the scene's frame
+  /// the working frame's origin in the scene's frame
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> centroids;  ///< each model's centroid in its file frame
   int round = 0;
 };
@@ -62,13 +62,13 @@ struct ModelOptions {
 struct ProposeOptions {
   optim::Params search = DefaultSearch();  ///< per-swarm optimizer parameters (seed is overridden)
   int swarms_per_seed = 3;                 ///< independent swarms per (model, seed position)
-  int max_seeds_per_cluster =
-      32;  ///< grid seeds per (model, cluster) for clusters larger than the model
+  /// grid seeds per (model, cluster) for clusters larger than the model
+  int max_seeds_per_cluster = 32;
   double search_tau_factor = 2.5;  ///< the swarms' truncation is this times tau (wider basins)
-  double min_cluster_fraction =
-      0.35;  ///< a model is not seeded on clusters smaller than this fraction of its diameter
-  bool axis_proposals =
-      false;  ///< also propose each model with its principal axes along a model-sized cluster's
+  /// a model is not seeded on clusters smaller than this fraction of its diameter
+  double min_cluster_fraction = 0.35;
+  /// also propose each model with its principal axes along a model-sized cluster's
+  bool axis_proposals = false;
   HypothesisGenerator generator;  ///< when set, replaces the swarm search (see HypothesisGenerator)
   std::string generator_name;     ///< reported as the method, e.g. "fpfh-gc"
 
@@ -78,15 +78,15 @@ struct ProposeOptions {
 /// Refine: ICP and the local moves tried around each proposal.
 struct RefineOptions {
   bool icp = true;  ///< refine hypotheses with point-to-point ICP
-  int spin_steps =
-      11;  ///< turns tried about each principal axis of a well-placed hypothesis (0 = off)
+  /// turns tried about each principal axis of a well-placed hypothesis (0 = off)
+  int spin_steps = 11;
   int spin_candidates = 3;  ///< best turns (by the search objective) refined by ICP and verified
-  double spin_margin =
-      0.05;  ///< a turn is a candidate when its objective is at most this worse than the pose's
+  /// a turn is a candidate when its objective is at most this worse than the pose's
+  double spin_margin = 0.05;
   int slide_steps = 6;  ///< shifts tried each way along each principal axis, up to 0.75 x the model
                         ///< radius (0 = off)
-  bool polish =
-      false;  ///< fine ICP with the verification model before the thresholds (near misses)
+  /// fine ICP with the verification model before the thresholds (near misses)
+  bool polish = false;
 };
 
 /// Verify: the evidence terms and the acceptance thresholds.
@@ -96,18 +96,30 @@ struct VerifyOptions {
   double min_expected_fraction = 0.2;  ///< expected (visible, unoccluded) / visible points
   size_t min_inliers = 25;             ///< absolute evidence floor
   double clutter_radius_tau = 2.5;     ///< clutter probe radius, in units of tau (0 = off)
-  double clutter_weight =
-      1.0;  ///< score penalty per unexplained nearby scene point, relative to explained ones
+  /// score penalty per unexplained nearby scene point, relative to explained ones
+  double clutter_weight = 1.0;
   /// Unexplained nearby points / explained ones above which a hypothesis is rejected (a small
   /// box on a face or the head of a larger object). 0.12: chosen on the even scenes of
   /// detect_experiment, checked on the odd ones (docs/results/detect.md).
   double max_clutter_fraction = 0.12;
+  /// Smooth-surface segments (region growing, neighbours' normals within this angle, degrees)
+  /// weigh the clutter: an unexplained nearby point counts by the share of the hypothesis'
+  /// explained points on its segment, so a touching neighbour's surface barely counts; 0 = off.
+  /// Off by default: 30 found one more of 38 pile instances at the true poses but cost 2 false
+  /// positives on the 48 clutter scenes (docs/results/detect-piles.md).
+  double segment_angle = 0.0;
+  /// Model points seen at more than this incidence (degrees between the normal and the ray to
+  /// the sensor) are not expected: real scanners lose grazing returns, and counting them made
+  /// correct poses in piles free-space violators. 85 (was 90, every facing point): on the true
+  /// poses of the piles' odd seeds 90 / 85 / 80 / 75 accept 102 / 103 / 103 / 105 of 118, but
+  /// 80 and below let an FPFH mallet onto a box (tests/baseline; docs/results/detect-piles.md).
+  double max_incidence = 85.0;
 };
 
 /// Select: conflicts between hypotheses, explain-away rounds, the instance limit.
 struct SelectOptions {
-  double max_overlap =
-      0.3;  ///< shared scene points / the smaller set above which two hypotheses conflict
+  /// shared scene points / the smaller set above which two hypotheses conflict
+  double max_overlap = 0.3;
   int max_instances = 0;  ///< 0 = no limit
   int max_rounds = 2;     ///< explain-away rounds
 };
@@ -123,8 +135,8 @@ struct DetectOptions {
                      ///< scene spacing
   double time_budget_ms = 0.0;  ///< 0 = none
   uint64_t seed = 1;
-  bool keep_rejected =
-      false;  ///< fill DetectResult::rejected with every refined hypothesis (diagnostics)
+  /// fill DetectResult::rejected with every refined hypothesis (diagnostics)
+  bool keep_rejected = false;
   /// CPU threads for the per-hypothesis refinement (ICP, verification, turns); 0 = all cores.
   /// The detections do not depend on it: each hypothesis is refined on its own and the
   /// results are merged in a fixed order (the selection and explain-away stay sequential).

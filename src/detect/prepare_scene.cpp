@@ -7,6 +7,7 @@
 
 #include "detect/preprocess.h"
 #include "detect/stages.h"
+#include "geometry/normals.h"
 #include "geometry/voxel.h"
 
 namespace evorec::detect::stages {
@@ -134,6 +135,17 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
   ctx.clutter_radius = o.verify.clutter_radius_tau * ws.tau;
   ctx.clutter_weight = o.verify.clutter_weight;
   ctx.labels = &ws.labels;
+  ctx.min_facing = std::cos(o.verify.max_incidence * M_PI / 180.0);
+  if (o.verify.segment_angle > 0) {
+    Cloud oriented = ws.objects;
+    geometry::NormalOptions no;
+    no.k = 12;
+    no.viewpoint = ws.viewpoint;
+    geometry::EstimateNormals(oriented, no);
+    ws.segments = SmoothSegments(oriented.points, oriented.normals, ws.cluster_tolerance,
+                                 o.verify.segment_angle);
+    ctx.segments = &ws.segments;
+  }
   ws.quick_ctx = ctx;
   ws.quick_ctx.clutter_radius = 0;
   // The search uses a wider truncation than verification: wider basins let the swarms find

@@ -199,4 +199,29 @@ std::vector<std::vector<int>> EuclideanClusters(const std::vector<Point>& points
   return clusters;
 }
 
+std::vector<int> SmoothSegments(const std::vector<Point>& points, const std::vector<Point>& normals,
+                                double radius, double max_angle_deg) {
+  std::vector<int> label(points.size(), -1);
+  if (points.empty()) return label;
+  const GridIndex grid(points, radius);
+  const float min_cos = float(std::cos(max_angle_deg * M_PI / 180.0));
+  std::vector<int> frontier, near;
+  int next = 0;
+  for (size_t s = 0; s < points.size(); ++s) {
+    if (label[s] >= 0) continue;
+    label[s] = next;
+    frontier.assign(1, int(s));
+    while (!frontier.empty()) {
+      const int i = frontier.back();
+      frontier.pop_back();
+      grid.Radius(points[size_t(i)].cast<double>(), radius, near);
+      for (int j : near)
+        if (label[size_t(j)] < 0 && std::abs(normals[size_t(i)].dot(normals[size_t(j)])) >= min_cos)
+          label[size_t(j)] = next, frontier.push_back(j);
+    }
+    ++next;
+  }
+  return label;
+}
+
 }  // namespace evorec::detect

@@ -49,4 +49,10 @@ size_t StatisticalOutlierRemoval(Cloud& cloud, int k = 16, double std_mul = 1.0)
 std::vector<std::vector<int>> EuclideanClusters(const std::vector<Point>& points, double tolerance,
                                                 size_t min_points);
 
+/// Smooth-surface segments by region growing: neighbours within `radius` whose normals differ
+/// by less than `max_angle_deg` (either orientation) share a segment, so a crease or a depth
+/// step between two touching objects separates them. One label per point, 0-based.
+std::vector<int> SmoothSegments(const std::vector<Point>& points, const std::vector<Point>& normals,
+                                double radius, double max_angle_deg);
+
 }  // namespace evorec::detect

@@ -62,8 +62,9 @@ struct WorkingScene {
   std::optional<GridIndex> grid;  ///< over objects, cells of tau (verification, explain-away)
   std::optional<geometry::GridSearch> nearest;  ///< over objects, cells of tau (ICP)
   std::vector<int> labels;                      ///< connected component of each object point
-  VerifyContext ctx, quick_ctx;                 ///< full verification; without the clutter probe
-  fitness::ReferenceCentricOptions search;      ///< the swarms' (and turns') fitness
+  std::vector<int> segments;     ///< smooth-surface segment of each object point (or empty)
+  VerifyContext ctx, quick_ctx;  ///< full verification; without the clutter probe
+  fitness::ReferenceCentricOptions search;  ///< the swarms' (and turns') fitness
 };
 
 /// What one explain-away round works on.

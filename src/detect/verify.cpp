@@ -54,7 +54,8 @@ Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
     });
     if (normals) {
       const Eigen::Vector3d n = pose.R * model.normals[i].cast<double>();
-      if (n.dot(ctx.viewpoint - q) <= 0) continue;
+      const Eigen::Vector3d ray = ctx.viewpoint - q;
+      if (n.dot(ray) <= ctx.min_facing * ray.norm()) continue;
     }
     ++e.visible;
     if (j >= 0) {
@@ -85,14 +86,35 @@ Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
       std::sort(mine.begin(), mine.end());
       mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
     }
+    // A touching neighbour is not a misfit: with smooth-surface segments, an unexplained point
+    // weighs the share of the hypothesis' own explained points that lie on its segment. A box
+    // posed on a face of a larger box explains mostly that face, whose rest then counts in
+    // full; a neighbour's surface, of which the hypothesis explains a contact strip, barely.
+    std::vector<std::pair<int, double>> share;  // (segment, explained share), by segment
+    if (ctx.segments) {
+      std::vector<int> segs;
+      for (int j : e.explained) segs.push_back((*ctx.segments)[size_t(j)]);
+      std::sort(segs.begin(), segs.end());
+      for (size_t a = 0, b = 0; a < segs.size(); a = b) {
+        while (b < segs.size() && segs[b] == segs[a]) ++b;
+        share.emplace_back(segs[a], double(b - a) / double(segs.size()));
+      }
+    }
+    auto weight = [&](int k) {
+      if (!ctx.segments) return 1.0;
+      const int s = (*ctx.segments)[size_t(k)];
+      const auto it = std::lower_bound(share.begin(), share.end(), std::make_pair(s, -1.0));
+      return it != share.end() && it->first == s ? it->second : 0.0;
+    };
     Marks& shell = shell_marks;
     shell.Begin(ctx.scene->size());
-    size_t clutter = 0;
+    double clutter = 0;
     for (const Point& p : shell_model->points)
       ctx.grid->ForEachWithin(pose * p.cast<double>(), ctx.clutter_radius, [&](int k, double) {
         if (!shell.Insert(k) || explained.Has(k)) return;
-        if (ctx.labels && !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(k)])) return;
-        ++clutter;
+        if (ctx.labels && !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(k)]))
+          return;
+        clutter += weight(k);
       });
     e.clutter = clutter;
     e.clutter_fraction = double(e.clutter) / double(std::max<size_t>(1, e.explained.size()));
@@ -105,17 +127,21 @@ Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
   e.fitness = sum_rho / double(expected);
   e.rmse = e.inliers ? std::sqrt(sum_in2 / double(e.inliers)) : 0.0;
   e.inlier_fraction = double(e.inliers) / double(expected);
-  e.score = std::clamp((sum_w - double(e.free_space)) / double(expected) -
-                           ctx.clutter_weight * e.clutter_fraction, 0.0, 1.0);
+  e.score = std::clamp(
+      (sum_w - double(e.free_space)) / double(expected) - ctx.clutter_weight * e.clutter_fraction,
+      0.0, 1.0);
   return e;
 }
 
 size_t Overlap(const std::vector<int>& a, const std::vector<int>& b) {
   size_t n = 0;
   for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
-    if (a[i] < b[j]) ++i;
-    else if (b[j] < a[i]) ++j;
-    else ++n, ++i, ++j;
+    if (a[i] < b[j])
+      ++i;
+    else if (b[j] < a[i])
+      ++j;
+    else
+      ++n, ++i, ++j;
   }
   return n;
 }

@@ -21,9 +21,11 @@ struct Evidence {
   double fitness = 0.0;   ///< mean min(d^2, tau^2) over the expected points (visible - occluded)
   double rmse = 0.0;      ///< over the inliers (m)
   double inlier_fraction = 0.0;  ///< inliers / expected
-  size_t clutter = 0;     ///< unexplained scene points within clutter_radius of the posed model
+  double clutter = 0;  ///< unexplained scene points within clutter_radius of the posed model
+                       ///< (weighted by segment, see VerifyContext::segments)
   double clutter_fraction = 0.0;  ///< clutter / explained scene points
-  double score = 0.0;     ///< in [0, 1]: sum over inliers of (1 - d^2/tau^2) / expected, minus the free-space fraction and clutter_weight * clutter_fraction
+  double score = 0.0;  ///< in [0, 1]: sum over inliers of (1 - d^2/tau^2) / expected, minus the
+                       ///< free-space fraction and clutter_weight * clutter_fraction
   std::vector<int> explained;  ///< scene points within tau of the posed model, sorted
 };
 
@@ -33,9 +35,17 @@ struct VerifyContext {
   const RangeImage* range = nullptr;          ///< full observed scene; null without a known sensor
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   double tau = 0.01;
-  double clutter_radius = 0.025;  ///< m; 0 disables the clutter term
-  const std::vector<int>* labels = nullptr;  ///< connected component of each scene point: clutter counts only the explained points' components
+  double clutter_radius = 0.025;             ///< m; 0 disables the clutter term
+  const std::vector<int>* labels = nullptr;  ///< connected component of each scene point: clutter
+                                             ///< counts only the explained points' components
   double clutter_weight = 0.5;
+  /// A model point is expected to be seen when the cosine between its normal and the ray to
+  /// the sensor exceeds this: scanners return nothing at grazing incidence, so such points
+  /// are neither evidence nor free-space violations.
+  double min_facing = 0.0;
+  /// Smooth-surface segment of each scene point (SmoothSegments); null = every unexplained
+  /// nearby point is clutter, else it weighs its segment's share of the explained points.
+  const std::vector<int>* segments = nullptr;
 };
 
 /// Evaluates `model` (with normals) under `pose` against the context's scene.

@@ -4,14 +4,19 @@
 // Environment: METHODS=pso,fpfh (default pso), FIRST=scene index to start at, DIAG=1 (why each
 // miss and false positive happened), SPLIT=odd|even (only odd / even scene indices: held-out
 // halves for calibration), THREADS=n (refinement threads, default all cores), DUMP=1 (every
-// detection in full precision), and the option overrides read below.
+// detection in full precision), and the option overrides read below. PILES=DIR (a
+// tools/scene/make_piles.sh folder): its scans instead (scene index = manifest row, seed 2 rows
+// per pile), the models from DIR/models, MINVIS the visibility that makes an instance relevant.
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
+#include <fstream>
+
 #include "clutter_fixture.h"
+#include "io/cloud_io.h"
 #include "fitness/backend.h"
 #ifdef EVOREC_HAVE_FPFH_DETECT
 #include "baseline/fpfh_detect.h"
@@ -105,19 +110,46 @@ int main(int argc, char** argv) {
   bo.kind = backend_name == "cuda" ? fitness::BackendKind::kCuda
             : backend_name == "opencl" ? fitness::BackendKind::kOpenCL
             : backend_name == "auto" ? fitness::BackendKind::kAuto : fitness::BackendKind::kCpu;
-  const auto& db = detect::testing::BuiltinDatabase();
+  const char* piles = std::getenv("PILES");
+  std::vector<std::string> scans;  // "cloud,truth" relative to PILES
+  if (piles) {
+    std::ifstream in(std::string(piles) + "/manifest.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      if (f.size() >= 6) scans.push_back(f[4] + "," + f[5]);
+    }
+  }
+  const io::ModelDatabase pile_db =
+      piles ? io::LoadModelDatabase(std::string(piles) + "/models") : io::ModelDatabase();
+  const auto& db = piles ? pile_db : detect::testing::BuiltinDatabase();
   const auto models = detect::testing::SceneModels();
   std::vector<Totals> totals(methods.size());
   const int first = std::getenv("FIRST") ? std::atoi(std::getenv("FIRST")) : 0;
   for (int s = first; s < first + scenes; ++s) {
-    if ((split == "odd" && s % 2 == 0) || (split == "even" && s % 2 == 1)) continue;
+    const int key = piles ? s / 2 + 1 : s;  // piles: split by seed (two scans per pile)
+    if ((split == "odd" && key % 2 == 0) || (split == "even" && key % 2 == 1)) continue;
     scene::ClutterOptions co;
     co.seed = uint64_t(1000 + s);
     co.objects = size_t(min_objects + s % (max_objects - min_objects + 1));
     co.points = points;
     co.plane = true;
     co.noise = 0.001;
-    const scene::Scene sc = scene::MakeClutter(models, co);
+    scene::Scene sc;
+    if (piles) {
+      if (size_t(s) >= scans.size()) break;
+      const std::string cloud = scans[size_t(s)].substr(0, scans[size_t(s)].find(','));
+      const std::string gt = scans[size_t(s)].substr(cloud.size() + 1);
+      sc.cloud = io::ReadCloud(std::string(piles) + "/" + cloud);
+      std::ifstream tin(std::string(piles) + "/" + gt);
+      sc.truth = nlohmann::ordered_json::parse(tin);
+      co.objects = sc.truth["objects"].size();
+    } else {
+      sc = scene::MakeClutter(models, co);
+    }
     const auto truth = detect::testing::TruthObjects(sc.truth);
     for (size_t mi = 0; mi < methods.size(); ++mi) {
       const std::string& method = methods[mi];
@@ -136,6 +168,8 @@ int main(int argc, char** argv) {
       o.verify.min_inlier_fraction = Env("MININL", o.verify.min_inlier_fraction);
       o.propose.search_tau_factor = Env("STAU", o.propose.search_tau_factor);
       o.select.max_overlap = Env("OVERLAP", o.select.max_overlap);
+      o.verify.segment_angle = Env("SEGANGLE", o.verify.segment_angle);
+      o.verify.max_incidence = Env("INCIDENCE", o.verify.max_incidence);
       if (std::getenv("ROUNDS")) o.select.max_rounds = std::atoi(std::getenv("ROUNDS"));
       if (std::getenv("SPINK")) o.refine.spin_candidates = std::atoi(std::getenv("SPINK"));
       if (std::getenv("SPIN")) o.refine.spin_steps = std::atoi(std::getenv("SPIN"));
@@ -177,7 +211,7 @@ int main(int argc, char** argv) {
       const detect::DetectResult r = detect::Detect(db, sc.cloud, o, *backend);
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       const double cpu_ms = 1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC;
-      const auto t = detect::testing::Evaluate(db, truth, r.detections);
+      const auto t = detect::testing::Evaluate(db, truth, r.detections, Env("MINVIS", 0.4));
       Totals& T = totals[mi];
       T.cpu_ms += cpu_ms, T.max_cpu_ms = std::max(T.max_cpu_ms, cpu_ms);
       ++T.scenes, T.total_ms += ms, T.max_ms = std::max(T.max_ms, ms);
@@ -223,7 +257,7 @@ int main(int argc, char** argv) {
             if (!used[i] && r.detections[i].model == to.model &&
                 detect::testing::PoseError(m, r.detections[i].pose, to.pose) < 0.1 * m.diameter)
               used[i] = hit = true;
-          if (!hit && to.visible_fraction >= 0.4) DiagnoseMiss(db, to, r);
+          if (!hit && to.visible_fraction >= Env("MINVIS", 0.4)) DiagnoseMiss(db, to, r);
         }
         for (size_t i = 0; i < r.detections.size(); ++i)
           if (!used[i]) DiagnoseFalse(db, truth, r.detections[i]);

@@ -1,9 +1,10 @@
 // Preprocessing filters on synthetic clouds with known answers.
+#include "detect/preprocess.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "detect/preprocess.h"
 #include "core/random.h"
 
 namespace evorec::detect {
@@ -93,6 +94,35 @@ TEST(Preprocess, ClustersSeparateTwoBlobs) {
   ASSERT_EQ(clusters.size(), 2u);
   EXPECT_EQ(clusters[0].size(), 100u);
   EXPECT_EQ(clusters[1].size(), 50u);
+}
+
+// A cylinder (radius 5 cm, axis z) standing on a table, and a box face tangent to it: the crease
+// at the table separates the side from the table, the curved side is one segment, and the
+// tangent face (a smooth contact) joins it.
+TEST(Preprocess, SmoothSegmentsSplitCreasesAndFollowCurvedSurfaces) {
+  std::vector<Point> pts, normals;
+  for (int i = 0; i < 60; ++i)  // table z = 0, x, y in [-0.15, 0.15)
+    for (int j = 0; j < 60; ++j)
+      pts.emplace_back(-0.15f + 0.005f * i, -0.15f + 0.005f * j, 0.0f),
+          normals.emplace_back(0, 0, 1);
+  const size_t table = pts.size();
+  for (int a = 0; a < 120; ++a)  // the cylinder's side, up to 10 cm, 2.6 mm around
+    for (int k = 1; k < 20; ++k) {
+      const double t = 2 * M_PI * a / 120;
+      pts.emplace_back(0.05 * std::cos(t), 0.05 * std::sin(t), 0.005 * k);
+      normals.emplace_back(std::cos(t), std::sin(t), 0.0);
+    }
+  const size_t side = pts.size();
+  for (int j = 0; j < 20; ++j)  // a box face x = 0.05, touching the cylinder at y = 0
+    for (int k = 1; k < 20; ++k)
+      pts.emplace_back(0.05f, -0.05f + 0.005f * j, 0.005f * k), normals.emplace_back(1, 0, 0);
+  const std::vector<int> label = SmoothSegments(pts, normals, 0.008, 30.0);
+  ASSERT_EQ(label.size(), pts.size());
+  for (size_t i = 1; i < table; ++i) EXPECT_EQ(label[i], label[0]);
+  for (size_t i = table + 1; i < side; ++i) ASSERT_EQ(label[i], label[table]) << i;
+  EXPECT_NE(label[table], label[0]);
+  for (size_t i = side; i < pts.size(); ++i) EXPECT_EQ(label[i], label[table]);
+  EXPECT_EQ(SmoothSegments({}, {}, 0.01, 30.0).size(), 0u);
 }
 
 }  // namespace
