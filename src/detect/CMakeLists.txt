@@ -3,11 +3,11 @@ set(_detect_sources grid_index.cpp preprocess.cpp range_image.cpp)
 set(_detect_libs evorec_core evorec_geometry)
 # The detector needs the io, fitness and optim layers; until they exist only the
 # preprocessing part is built, so the tree keeps compiling while the layers land.
-if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim
+if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET evorec_search
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/detector.cpp)
   list(APPEND _detect_sources options.cpp prepare_scene.cpp prepare_models.cpp propose.cpp refine.cpp
        verify.cpp select.cpp detector.cpp labels.cpp)
-  list(APPEND _detect_libs evorec_io evorec_fitness evorec_optim)
+  list(APPEND _detect_libs evorec_io evorec_fitness evorec_optim evorec_search)
 endif()
 add_library(evorec_detect ${_detect_sources})
 target_link_libraries(evorec_detect PUBLIC ${_detect_libs})

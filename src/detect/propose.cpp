@@ -11,6 +11,7 @@
 #include "detect/stages.h"
 #include "geometry/principal_axes.h"
 #include "optim/encoding.h"
+#include "search/pose_search.h"
 
 namespace evorec::detect::stages {
 namespace {
@@ -121,37 +122,30 @@ bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const Wo
   optim::Params params = o.propose.search;
   params.seed = o.seed + 0x9E3779B97F4A7C15ULL * uint64_t(round.index);
   params.time_budget_ms = o.time_budget_ms > 0 ? round.left_ms : 0.0;
-  std::vector<fitness::PoseQuery> queries;
   std::vector<float> fit;
   std::vector<uint32_t> inl;
   const double search_tau2 = ws.search_tau * ws.search_tau;
-  const optim::SwarmBatchFitness batch = [&](const std::vector<optim::Vec>& x,
-                                             const std::vector<int>& swarm,
-                                             std::vector<double>& f) {
-    queries.resize(x.size());
-    for (size_t k = 0; k < x.size(); ++k)
-      queries[k] = fitness::QueryFor(slots[box_slot[swarm[k]]].reference, optim::DecodeRigid(x[k]));
+  search::SearchRequest request;
+  request.params = params;
+  request.boxes = boxes;
+  for (int k : box_slot) request.swarm_reference.push_back(slots[size_t(k)].reference);
+  // Mean truncated distance of the visible points, minus the share of the model that lies on
+  // the scene: a pose showing only a sliver of the model must not win by fitting it.
+  request.objective = [&](const std::vector<fitness::PoseQuery>& queries,
+                          const std::vector<int>& swarm, std::vector<double>& f) {
     run.backend.EvaluateReferenceCentric(queries, ws.search, fit, inl);
-    f.resize(x.size());
-    // Mean truncated distance of the visible points, minus the share of the model that lies
-    // on the scene: a pose showing only a sliver of the model must not win by fitting it.
-    for (size_t k = 0; k < x.size(); ++k) {
-      const double n = double(slots[box_slot[swarm[k]]].search.size());
+    f.resize(queries.size());
+    for (size_t k = 0; k < queries.size(); ++k) {
+      const double n = double(slots[size_t(box_slot[size_t(swarm[k])])].search.size());
       f[k] = double(fit[k]) / search_tau2 - double(inl[k]) / n;
     }
   };
-  optim::RunResult result;
-  try {
-    // The budget also cuts the scene's distance field and a CPU batch, within the search only.
-    const ScopedRunDeadline scoped(Deadline(params.time_budget_ms));
-    result = optim::Optimize(params, boxes, batch, [&](int g, double best) {
-      if (run.progress) run.progress(round.index, g, best);
-    });
-  } catch (const DeadlinePassed&) {  // before the first generation: nothing to propose
-    res.timing.search += MsSince(round.started);
-    res.status = optim::Status::kTimeout;
-    return false;
-  }
+  request.progress = [&](int g, double best) {
+    if (run.progress) run.progress(round.index, g, best);
+  };
+  // The host loop: the reference-centric objective has no device-loop counterpart yet.
+  const search::SearchResult found = search::CreateHostSearch(run.backend)->Run(request);
+  const optim::RunResult& result = found.run;
   res.evaluations += result.evaluations;
   res.generations += result.generations;
   res.rounds = round.index + 1;
@@ -168,7 +162,7 @@ bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const Wo
   });
   for (size_t s_i : order) {
     const optim::Vec& x = result.swarms[s_i].best_x;
-    Pose pose = optim::DecodeRigid(x);
+    Pose pose = found.best[s_i];
     pose.t = Eigen::Vector3d(x[3], x[4], x[5]);
     out.push_back({box_slot[s_i], pose});
   }

@@ -1,5 +1,6 @@
 set(_detect_tests preprocess_test.cpp grid_index_test.cpp)
-if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET evorec_scene
+if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET evorec_search
+   AND TARGET evorec_scene
    AND EXISTS ${PROJECT_SOURCE_DIR}/src/detect/detector.cpp)
   list(APPEND _detect_tests detector_test.cpp real_data_test.cpp verify_test.cpp)
   # The recall/precision/time experiment (not a test): build it with --target detect_experiment.
