@@ -3,6 +3,19 @@
 // status "timeout". The JSON's timing_ms (total - load) is the run's own clock.
 #include "cli_fixture.h"
 
+// Under AddressSanitizer one detect generation takes seconds (it polls the deadline between
+// generations), so there only the 1 ms case runs; the release suite checks every budget.
+#if defined(__SANITIZE_ADDRESS__)
+#define EVOREC_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define EVOREC_UNDER_ASAN 1
+#endif
+#endif
+#ifndef EVOREC_UNDER_ASAN
+#define EVOREC_UNDER_ASAN 0
+#endif
+
 namespace evorec::clitest {
 namespace {
 
@@ -47,7 +60,9 @@ TEST_F(Budget, Case33DetectStopsWithinTheBudget) {
   // At 1 ms no round starts, so "the best so far" is no detection (exit 0, status timeout);
   // with more, what the scene's distance field and the swarms reach depends on the machine, and
   // the swarms may stagnate (end early, status ok) before the budget.
-  for (double budget : {1.0, 500.0, 1500.0})
+  const std::vector<double> budgets =
+      EVOREC_UNDER_ASAN ? std::vector<double>{1.0} : std::vector<double>{1.0, 500.0, 1500.0};
+  for (double budget : budgets)
     Within({EvorecBin(), "detect", "--models", in_->db, "--scene", in_->target, "--backend", "cpu",
             "--time-budget-ms", std::to_string(budget), "--generations", "100000"},
            budget, false, budget > 1.0);
