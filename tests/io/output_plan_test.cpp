@@ -13,16 +13,11 @@
 
 namespace evorec::io {
 namespace {
+using testing::FilesIn;
 using testing::Slurp;
 using testing::TempDir;
 using testing::Throws;
 using testing::WriteBytes;
-
-size_t FilesIn(const std::string& dir) {
-  size_t n = 0;
-  for (auto& e : std::filesystem::directory_iterator(dir)) (void)e, ++n;
-  return n;
-}
 
 TEST(OutputPlan, AcceptsDistinctWritableOutputsAndCreatesNothing) {
   TempDir dir;
