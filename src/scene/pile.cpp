@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "core/error.h"
 #include "scene/mesh_builder.h"
@@ -145,8 +146,10 @@ std::vector<Eigen::Vector3d> SceneCorners(const Table& t) {
   return c;
 }
 
-Viewpoint ChooseView(const Table& t, PileSensor sensor, const DepthCameraParams& cam, Rng& rng) {
-  const double az = rng.Uniform(0, 2 * M_PI), el = rng.Uniform(15, 45) * M_PI / 180;
+Viewpoint ChooseView(const Table& t, const PileOptions& o, const DepthCameraParams& cam, Rng& rng) {
+  const PileSensor sensor = o.sensor;
+  const double az = rng.Uniform(0, 2 * M_PI),
+               el = rng.Uniform(o.elevation_min_deg, o.elevation_max_deg) * M_PI / 180;
   double distance = sensor == PileSensor::kLaser ? rng.Uniform(0.6, 0.8) : rng.Uniform(1.0, 1.25);
   Viewpoint v;
   v.look_at = Eigen::Vector3d(t.centre.x(), t.centre.y(), 0.03);
@@ -194,11 +197,22 @@ std::vector<SurfaceCount> MeasureSurfaces(const std::vector<PileItem>& items,
   return out;
 }
 
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 void CheckOptions(const std::vector<SceneModel>& models, const PileOptions& o) {
   if (o.objects < 1 || o.objects > 30)
     Fail(ExitCode::kUsage, "--objects " + std::to_string(o.objects) + ": expected 1 .. 30");
   if (o.distractors > 30)
     Fail(ExitCode::kUsage, "--distractors " + std::to_string(o.distractors) + ": expected 0 .. 30");
+  if (!(o.elevation_min_deg >= 5 && o.elevation_min_deg <= o.elevation_max_deg &&
+        o.elevation_max_deg <= 85))
+    Fail(ExitCode::kUsage, "--elevation " + Num(o.elevation_min_deg) + " " +
+                               Num(o.elevation_max_deg) +
+                               ": expected 5 <= MIN <= MAX <= 85 degrees");
   if (models.empty()) Fail(ExitCode::kDataErr, "--models: the database holds no model");
   for (const SceneModel& m : models)
     if (m.mesh.faces.empty())
@@ -228,7 +242,7 @@ Scene MakePile(const std::vector<SceneModel>& models, const PileOptions& o) {
   caster.Add(table.mesh_vertices, table.faces, uint32_t(items.size()));
   caster.Build();
   const DepthCameraParams camera;
-  const Viewpoint view = ChooseView(table, o.sensor, camera, view_rng);
+  const Viewpoint view = ChooseView(table, o, camera, view_rng);
   Scan scan;
   std::vector<SurfaceCount> surfaces;
   if (o.sensor == PileSensor::kLaser) {

@@ -16,6 +16,10 @@ struct PileOptions {
   size_t objects = 5;      ///< modelled instances (distinct models while the database has enough)
   size_t distractors = 0;  ///< boxes, cylinders, spheres and convex blobs with no model
   PileSensor sensor = PileSensor::kDepthCamera;
+  /// The sensor's elevation above the table, drawn uniformly: a lower sensor sees more of the
+  /// objects in front of one another (8-15 degrees hides about twice as many below half).
+  double elevation_min_deg = 15.0;
+  double elevation_max_deg = 45.0;
   std::string cloud_name;  ///< recorded as "cloud" in the truth
   std::string models_ref;  ///< recorded as "models"
 };

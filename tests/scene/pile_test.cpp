@@ -46,6 +46,44 @@ std::vector<Eigen::Vector3d> SurfacePoints(const SceneModel& m, const Pose& p) {
   return out;
 }
 
+double MeanVisible(const Scene& s) {
+  double sum = 0;
+  for (const auto& o : s.truth["objects"]) sum += o["visible_fraction"].get<double>();
+  return sum / double(s.truth["objects"].size());
+}
+
+// A lower sensor sees the objects in front of one another: less of each is visible.
+TEST(Pile, ALowerSensorHidesMore) {
+  double open = 0, crowded = 0;
+  for (uint64_t seed : {2, 5, 8}) {
+    PileOptions o;
+    o.seed = seed;
+    o.objects = 6;
+    o.distractors = 2;
+    o.sensor = PileSensor::kLaser;
+    open += MeanVisible(MakePile(AllBuiltins(), o));
+    o.elevation_min_deg = 8, o.elevation_max_deg = 15;
+    crowded += MeanVisible(MakePile(AllBuiltins(), o));
+  }
+  EXPECT_LT(crowded, open - 0.2) << "15-45 deg " << open / 3 << ", 8-15 deg " << crowded / 3;
+}
+
+TEST(Pile, BadElevationsAreUsageErrors) {
+  for (auto set : {+[](PileOptions& o) { o.elevation_min_deg = std::nan(""); },
+                   +[](PileOptions& o) { o.elevation_min_deg = 2; },
+                   +[](PileOptions& o) { o.elevation_min_deg = 50, o.elevation_max_deg = 40; },
+                   +[](PileOptions& o) { o.elevation_max_deg = 90; }}) {
+    PileOptions o;
+    set(o);
+    try {
+      MakePile(AllBuiltins(), o);
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::kUsage) << e.what();
+    }
+  }
+}
+
 TEST(Pile, SameSeedSameBytesOtherSeedOtherPile) {
   for (PileSensor s : {PileSensor::kLaser, PileSensor::kDepthCamera}) {
     const Scene a = Pile(3, s), b = Pile(3, s), c = Pile(4, s);

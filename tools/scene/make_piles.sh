@@ -3,7 +3,9 @@
 # Usage: tools/scene/make_piles.sh OUT_DIR [N]        (N defaults to 100)
 #   Environment: EVOREC_SCENE (default build/tools/scene/evorec-scene),
 #                STANFORD (default: shared/data/tombari-retrieval/models beside or above the
-#                checkout; "none" to leave them out)
+#                checkout; "none" to leave them out),
+#                ELEVATION ("MIN MAX" degrees of the sensor above the table, default "15 45";
+#                "8 15" gives the heavier occlusion of a low viewpoint)
 # Writes OUT_DIR/models (the built-in set, plus the six Stanford models by absolute path when
 # their folder exists), OUT_DIR/piles/pile_SEED_{laser,depth-camera}.{pcd,json} and
 # OUT_DIR/manifest.csv (seed, sensor, objects, distractors, cloud, truth, points, seconds).
@@ -15,6 +17,7 @@ out=${1:?usage: make_piles.sh OUT_DIR [N]}
 n=${2:-100}
 tool=${EVOREC_SCENE:-$root/build/tools/scene/evorec-scene}
 stanford=${STANFORD:-}
+read -r el_min el_max <<< "${ELEVATION:-15 45}"
 if [ -z "$stanford" ]; then
   for d in "$root/../shared/data" "$root/../../shared/data"; do
     [ -d "$d/tombari-retrieval/models" ] && { stanford="$d/tombari-retrieval/models"; break; }
@@ -50,7 +53,7 @@ for ((s = 1; s <= n; ++s)); do
     stem="piles/pile_${s}_${sensor}"
     start=$(date +%s.%N)
     "$tool" -q pile --models "$out/models" --objects "$objects" --distractors "$distractors" \
-      --sensor "$sensor" --seed "$s" --out "$out/$stem.pcd" --truth "$out/$stem.json" --force
+      --sensor "$sensor" --elevation "$el_min" "$el_max" --seed "$s" --out "$out/$stem.pcd" --truth "$out/$stem.json" --force
     seconds=$(printf '%.3f' "$(echo "$(date +%s.%N) - $start" | bc)")
     points=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['points'])" "$out/$stem.json")
     echo "$s,$sensor,$objects,$distractors,$stem.pcd,$stem.json,$points,$seconds" >> "$manifest"

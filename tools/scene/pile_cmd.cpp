@@ -20,6 +20,10 @@ CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::s
   cmd->add_option("--sensor", a.sensor, "laser|depth-camera")
       ->capture_default_str()
       ->check(CLI::IsMember({"laser", "depth-camera"}));
+  cmd->add_option("--elevation", a.elevation,
+                  "Sensor elevation above the table, MIN MAX degrees (lower hides more)")
+      ->expected(2)
+      ->capture_default_str();
   cmd->add_option("--seed", a.options.seed, "Random seed (same seed, same bytes)")
       ->capture_default_str()
       ->check(CLI::Validator([](std::string& v) { return SeedProblem(v); }, "SEED"));
@@ -30,7 +34,7 @@ CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::s
   cmd->footer(
       "Bodies fall from random poses into a bin that is then taken away, onto the table (z = 0)\n"
       "and onto each other, and settle (Bullet, convex hulls). One sensor, at a random azimuth\n"
-      "15-45 degrees above the table, ray casts the meshes.\n"
+      "and an elevation drawn from --elevation, ray casts the meshes.\n"
       "laser: angular grid, 0.1-0.5 mm range noise, fewer returns at grazing angles "
       "(unorganized).\n"
       "depth-camera: 640 x 480 pinhole, axial noise growing with depth, disparity quantisation,\n"
@@ -46,6 +50,8 @@ CLI::App* AddPileCommand(CLI::App& app, PileArgs& a, std::string& models, std::s
 
 scene::PileOptions PileOptionsOf(const PileArgs& a) {
   scene::PileOptions o = a.options;
+  o.elevation_min_deg = a.elevation[0];
+  o.elevation_max_deg = a.elevation[1];
   o.sensor = a.sensor == "laser" ? scene::PileSensor::kLaser : scene::PileSensor::kDepthCamera;
   return o;
 }

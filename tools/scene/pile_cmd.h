@@ -2,6 +2,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 #include "scene/pile.h"
 
@@ -10,6 +11,7 @@ namespace evorec::scene_tool {
 struct PileArgs {
   scene::PileOptions options;
   std::string sensor = "depth-camera";
+  std::vector<double> elevation{15.0, 45.0};  ///< degrees, MIN MAX
 };
 
 /// Adds `pile` to app; the shared --models/--out/--truth/--force land in the given strings.
