@@ -27,8 +27,8 @@ cudaError_t EvorecSearchInit(const EvorecSearchState& st, int particles, cudaStr
 
 cudaError_t EvorecSearchEval(const float* buf, const unsigned long long* texs, const evorec_job* tmpl, int merge,
                              const EvorecSearchState& st, float* partial, int blocks, cudaStream_t stream) {
-  evorec_search_eval<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, texs, tmpl, merge, st.cfg, st.ref, st.running,
-                                                          st.pose, partial);
+  evorec_search_eval<<<blocks, EVOREC_BLOCK, 0, stream>>>(buf, texs, tmpl, merge, st.cfg, st.coef, st.ref,
+                                                          st.running, st.pose, partial);
   return cudaGetLastError();
 }
 

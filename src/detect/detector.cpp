@@ -67,7 +67,7 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
                                  "': the database holds no model; expected "
                                  "model files (PLY, PCD, OBJ, STL, XYZ) or a models.json");
   DetectResult res;
-  Run run{o, backend, res, t0, progress};
+  Run run{o, backend, res, t0, progress, {}};
   Eigen::Vector3d vp;
   if (!FilterScene(input, o.scene, res, &vp)) {
     res.timing.total = res.timing.prepare = MsSince(t0);

@@ -9,6 +9,7 @@
 #include "core/deadline.h"
 #include "core/interrupt.h"
 #include "detect/stages.h"
+#include "detect/swarm_search.h"
 #include "geometry/principal_axes.h"
 #include "optim/encoding.h"
 #include "search/pose_search.h"
@@ -143,8 +144,8 @@ bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const Wo
   request.progress = [&](int g, double best) {
     if (run.progress) run.progress(round.index, g, best);
   };
-  // The host loop: the reference-centric objective has no device-loop counterpart yet.
-  const search::SearchResult found = search::CreateHostSearch(run.backend)->Run(request);
+  request.scene = fitness::SceneObjective{ws.search, search_tau2};  // the same, for the device loop
+  const search::SearchResult found = SwarmSearch(run, params).Run(request);
   const optim::RunResult& result = found.run;
   res.evaluations += result.evaluations;
   res.generations += result.generations;

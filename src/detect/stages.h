@@ -9,6 +9,7 @@
 //   FinalSelect -> the best non-conflicting set over every round.
 #pragma once
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@
 #include "detect/verify.h"
 #include "fitness/backend.h"
 #include "geometry/neighbours.h"
+
+namespace evorec::search {
+class PoseSearch;
+}
 
 namespace evorec::detect::stages {
 
@@ -88,6 +93,7 @@ struct Run {
   DetectResult& res;
   Clock::time_point t0;
   const DetectProgress& progress;
+  std::shared_ptr<search::PoseSearch> swarm_search;  ///< made by SwarmSearch (swarm_search.h)
   bool OverBudget() const { return o.time_budget_ms > 0 && MsSince(t0) > o.time_budget_ms; }
 };
 

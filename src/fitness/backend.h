@@ -42,6 +42,15 @@ struct ReferenceCentricOptions {
   float viewpoint[3] = {0, 0, 0};
 };
 
+/// A search objective over the reference-centric fitness (the detector's): per pose,
+/// f = F / divisor - inliers / N_R, with F and inliers from EvaluateReferenceCentric(options) and
+/// N_R all points of the posed reference, so a pose showing a sliver of the model cannot win by
+/// fitting it. The host loop and the device loop (src/resident) both evaluate it.
+struct SceneObjective {
+  ReferenceCentricOptions options;
+  double divisor = 1.0;  ///< usually tau^2, making F / divisor a share in [0, 1]
+};
+
 /// Where fields are computed: auto = on the device for GPUs (brute force, fast there), on the
 /// host for CPU devices (kd-tree); host/device force one.
 enum class FieldBuild { kAuto, kHost, kDevice };
@@ -88,6 +97,8 @@ class Backend {
   virtual void ClearReferences() = 0;
   /// Sets the cloud the references are matched against (the target, or the scene).
   virtual void SetTarget(const Cloud& target) = 0;
+  /// Points of uploaded reference `reference` (0 when there is none of that index).
+  virtual size_t ReferencePoints(int reference) const = 0;
 
   /// Paper §4.1: F = (1/N_T) sum_{p in T} min_{q in R'} ||p - q||^2, one value per query.
   virtual void EvaluateTargetCentric(const std::vector<PoseQuery>& queries,

@@ -27,6 +27,9 @@ class BackendBase : public Backend {
   int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
   void ClearReferences() override { layout_.ClearReferences(); }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
+  size_t ReferencePoints(int reference) const override {
+    return size_t(layout_.ReferencePoints(reference));
+  }
   void EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
   void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness,
                                   const std::vector<float>* inlier_distance = nullptr,

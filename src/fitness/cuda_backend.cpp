@@ -77,9 +77,9 @@ bool CudaBackend::BuildOnDevice(const FieldInfo& info, int points) const {
   return static_cast<double>(info.bytes / 4) * points <= 4e11;  // about 0.1 s of brute force
 }
 
-const cu::Buffer<float>& CudaBackend::SyncTargetCentric(bool* moved) {
+const cu::Buffer<float>& CudaBackend::SyncFields(bool reference_centric, bool* moved) {
   context_.MakeCurrent();
-  PrepareFields(false);
+  PrepareFields(reference_centric);
   const bool m = Upload();
   if (m) DropTextures();
   BuildPendingFields();

@@ -21,10 +21,10 @@ class CudaBackend final : public BackendBase {
 
   device::cuda::Context& context() { return context_; }
   device::cuda::Stream& stream() { return stream_; }
-  /// For the device loop: the target-centric fields made, everything uploaded and the fields
-  /// the device builds built (queued on stream()); the buffer then holds layout(). `moved`: it
-  /// was reallocated.
-  const device::cuda::Buffer<float>& SyncTargetCentric(bool* moved = nullptr);
+  /// For the device loop: the fields of one direction made (target-centric: the references';
+  /// reference-centric: the target's), everything uploaded and the fields the device builds
+  /// built (queued on stream()); the buffer then holds layout(). `moved`: it was reallocated.
+  const device::cuda::Buffer<float>& SyncFields(bool reference_centric, bool* moved = nullptr);
 
  protected:
   void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,

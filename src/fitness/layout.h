@@ -20,6 +20,10 @@ class Layout {
   void ClearReferences();
   void SetTarget(const Cloud& target);
   size_t references() const { return refs_.size(); }
+  /// Points of reference `r` (0 for an index not uploaded).
+  int ReferencePoints(int r) const {
+    return r >= 0 && r < int(refs_.size()) ? refs_[size_t(r)].count : 0;
+  }
   bool has_target() const { return target_.count > 0; }
 
   /// A field whose space is reserved (zeros) in the buffer, for the device to compute.

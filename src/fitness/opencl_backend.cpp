@@ -86,8 +86,8 @@ bool OpenClBackend::BuildOnDevice(const FieldInfo& info, int points) const {
   return context_.gpu() && static_cast<double>(info.bytes / 4) * points <= 4e11;
 }
 
-const cl::Buffer<float>& OpenClBackend::SyncTargetCentric(bool* moved) {
-  PrepareFields(false);
+const cl::Buffer<float>& OpenClBackend::SyncFields(bool reference_centric, bool* moved) {
+  PrepareFields(reference_centric);
   const bool m = Upload();
   BuildPendingFields();
   if (moved) *moved = m;

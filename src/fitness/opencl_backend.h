@@ -20,9 +20,10 @@ class OpenClBackend final : public BackendBase {
 
   device::cl::Context& context() { return context_; }
   device::cl::Queue& queue() { return queue_; }
-  /// For the device loop: the target-centric fields made, everything uploaded and the fields
-  /// the device builds built; the buffer then holds layout(). `moved`: it was reallocated.
-  const device::cl::Buffer<float>& SyncTargetCentric(bool* moved = nullptr);
+  /// For the device loop: the fields of one direction made (target-centric: the references';
+  /// reference-centric: the target's), everything uploaded and the fields the device builds
+  /// built; the buffer then holds layout(). `moved`: it was reallocated.
+  const device::cl::Buffer<float>& SyncFields(bool reference_centric, bool* moved = nullptr);
 
  protected:
   void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,

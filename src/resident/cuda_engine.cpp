@@ -39,7 +39,7 @@ struct Offsets {
     for (size_t* a : {&pf, &fi, &cri, &tfp, &tcrp}) *a = w.Add(N * D);
     for (size_t* a : {&best, &stag, &running}) *a = w.Add(S * I);
     pose = w.Add(N * 12 * sizeof(float));
-    partial = w.Add(r.blocks() * sizeof(float));
+    partial = w.Add(r.partial_floats() * sizeof(float));
     counter = w.Add(S * I);
     work_bytes = w.total();
     Arena o;
@@ -73,10 +73,10 @@ class CudaEngine final : public EngineBase {
  private:
   struct Key {
     int swarms = -1, population = 0, generations = 0, chunks = 0, refs = 0;
-    bool fused = false;
+    bool fused = false, scene = false;
     bool operator==(const Key& k) const {
       return swarms == k.swarms && population == k.population && generations == k.generations &&
-             chunks == k.chunks && refs == k.refs && fused == k.fused;
+             chunks == k.chunks && refs == k.refs && fused == k.fused && scene == k.scene;
     }
   };
   void DropTextures() {
@@ -86,7 +86,7 @@ class CudaEngine final : public EngineBase {
     tex_bytes_ = 0;
   }
   bool Textures(const HostRun& r, const float* buf);
-  void Enqueue(const HostRun& r, const Offsets& o, const float* buf, bool fused);
+  void Enqueue(const HostRun& r, const Offsets& o, const float* buf, bool fused, bool texture);
 
   fitness::CudaBackend& cuda_;
   cu::Context& ctx_;
@@ -153,7 +153,7 @@ bool CudaEngine::Textures(const HostRun& r, const float* buf) {
 void CudaEngine::Execute(const HostRun& r, RawResult& out) {
   const Offsets o(r);
   bool moved = false;
-  const float* buf = cuda_.SyncTargetCentric(&moved).get();
+  const float* buf = cuda_.SyncFields(r.scene, &moved).get();
   const std::string hint = "fewer swarms or particles, or a larger field voxel";
   moved = in_.Grow(ctx_, o.in_bytes, "the run's inputs", hint) || moved;
   moved = work_.Grow(ctx_, o.work_bytes, "the swarm state", hint) || moved;
@@ -164,7 +164,10 @@ void CudaEngine::Execute(const HostRun& r, RawResult& out) {
   pin_out_.Reserve(o.out_bytes, &pm);
   moved = moved || pm;
   if (moved) DropTextures();  // made from a buffer that moved
-  if (options_.texture && Textures(r, buf)) moved = true;
+  // The scene objective samples the one target field through the buffer (its queries are a
+  // model's few hundred points: one block per particle either way).
+  const bool texture = options_.texture && !r.scene;
+  if (texture && Textures(r, buf)) moved = true;
   std::memcpy(h + o.cfg, r.cfg.data(), r.cfg.size() * sizeof(int));
   std::memcpy(h + o.coef, r.coef.data(), r.coef.size() * sizeof(double));
   std::memcpy(h + o.ref, r.ref.data(), r.ref.size() * sizeof(int));
@@ -173,29 +176,29 @@ void CudaEngine::Execute(const HostRun& r, RawResult& out) {
   std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
   auto* tmpl = reinterpret_cast<evorec_job*>(h + o.tmpl);
   std::copy(r.tmpl.begin(), r.tmpl.end(), tmpl);
-  for (size_t k = 0; options_.texture && k < r.tmpl.size(); ++k) {
+  for (size_t k = 0; texture && k < r.tmpl.size(); ++k) {
     tmpl[k].texture = static_cast<int>(k);
     tmpl[k].texture_scale = options_.texture_half ? tmpl[k].voxel * tmpl[k].voxel : 1.0f;
   }
   // auto, as measured on an H100 (tools/bench/NOTES-resident.md): texture lookups are fastest
   // split; the portable lookups fused while a generation fits two waves of blocks.
   const bool fused = options_.launch == EngineOptions::Launch::kFused ||
-                     (options_.launch == EngineOptions::Launch::kAuto && !options_.texture &&
+                     (options_.launch == EngineOptions::Launch::kAuto && !texture &&
                       r.blocks() <= 2 * size_t(wave_blocks_));
   const Key key{r.swarms, r.population, r.generations, r.chunks, static_cast<int>(r.tmpl.size()),
-                fused};
+                fused,    r.scene};
   if (moved || !(key == key_)) {
     graph_.Reset();
     key_ = Key{};
   }
   if (options_.graph) {
     if (!graph_.ready()) {
-      graph_.Capture(stream_, [&] { Enqueue(r, o, buf, fused); });
+      graph_.Capture(stream_, [&] { Enqueue(r, o, buf, fused, texture); });
       key_ = key;
     }
     graph_.Launch(stream_);
   } else {
-    Enqueue(r, o, buf, fused);
+    Enqueue(r, o, buf, fused, texture);
   }
   stream_.Synchronize("the device loop (cudaStreamSynchronize)");
   const char* ph = pin_out_.data();
@@ -212,18 +215,20 @@ void CudaEngine::Execute(const HostRun& r, RawResult& out) {
   if (r.keep_population) {
     const size_t N = r.particles();
     out.cand.resize(N * 6);
-    out.partial.resize(r.blocks());
+    out.partial.resize(r.partial_floats());
     const size_t cand = r.cfg[2] == 2 ? o.tr : o.x;
     stream_.CopyAsync(out.cand.data(), work_.get() + cand, N * 6 * sizeof(double),
                       cudaMemcpyDeviceToHost, "cudaMemcpyAsync (population)");
-    stream_.CopyAsync(out.partial.data(), work_.get() + o.partial, r.blocks() * sizeof(float),
-                      cudaMemcpyDeviceToHost, "cudaMemcpyAsync (population fitness)");
+    stream_.CopyAsync(out.partial.data(), work_.get() + o.partial,
+                      r.partial_floats() * sizeof(float), cudaMemcpyDeviceToHost,
+                      "cudaMemcpyAsync (population fitness)");
     stream_.Synchronize("cudaMemcpyAsync (population)");
   }
 }
 
 /// The whole run on the stream: inputs up, init, generations, results down.
-void CudaEngine::Enqueue(const HostRun& r, const Offsets& o, const float* buf, bool fused) {
+void CudaEngine::Enqueue(const HostRun& r, const Offsets& o, const float* buf, bool fused,
+                         bool texture) {
   char* in = in_.get();
   char* w = work_.get();
   char* ob = out_.get();
@@ -255,12 +260,12 @@ void CudaEngine::Enqueue(const HostRun& r, const Offsets& o, const float* buf, b
   st.hist = at(ob, o.hist, st.hist);
   st.gens_run = at(ob, o.gens_run, st.gens_run);
   const auto* tmpl = reinterpret_cast<const evorec_job*>(in + o.tmpl);
-  const unsigned long long* texs = options_.texture ? tex_handles_.get() : nullptr;
+  const unsigned long long* texs = texture ? tex_handles_.get() : nullptr;
   auto* partial = reinterpret_cast<float*>(w + o.partial);
   auto* counter = reinterpret_cast<int*>(w + o.counter);
   // Merged chunks per eval block: as measured on an H100 (tools/bench/NOTES-resident.md), with
   // textures 2 on a generation of one wave (the paper's), 8 on one of many waves (the large one).
-  const int merge = !options_.texture                       ? 1
+  const int merge = !texture                                ? 1
                     : options_.tex_merge > 0                ? options_.tex_merge
                     : r.blocks() > 8 * size_t(wave_blocks_) ? 8
                                                             : 2;

@@ -13,11 +13,52 @@ namespace evorec::resident {
 namespace {
 
 // The EVOREC_CFG_* / EVOREC_COEF_* indices of kernels_cl/search.cl.
-enum Cfg { kSwarms, kPop, kMethod, kAdaptive, kGens, kSeedLo, kSeedHi, kChunks, kStagnation, kCfgCount };
-enum Coef { kOmega, kPhi1, kPhi2, kVmax, kF, kCr, kOmegaStart, kOmegaEnd, kThreshold, kCoefCount };
+enum Cfg {
+  kSwarms,
+  kPop,
+  kMethod,
+  kAdaptive,
+  kGens,
+  kSeedLo,
+  kSeedHi,
+  kChunks,
+  kStagnation,
+  kScene,
+  kVisibility,
+  kCfgCount
+};
+enum Coef {
+  kOmega,
+  kPhi1,
+  kPhi2,
+  kVmax,
+  kF,
+  kCr,
+  kOmegaStart,
+  kOmegaEnd,
+  kThreshold,
+  kTau2,
+  kDivisor,
+  kViewX,
+  kViewY,
+  kViewZ,
+  kCoefCount
+};
 
 void Check(bool ok, const std::string& message) {
   if (!ok) Fail(ExitCode::kUsage, "device loop: " + message);
+}
+
+// The scene objective of particle k from its partials, as evorec_search_step_swarm absorbs it.
+double SceneValue(const std::vector<float>& partial, size_t k, const HostRun& run, double points) {
+  float sum = 0.0f, counted = 0.0f, inliers = 0.0f;
+  for (int c = 0; c < run.chunks; ++c) {
+    const float* v = partial.data() + (k * run.chunks + c) * EVOREC_PARTIAL;
+    sum += v[0], counted += v[1], inliers += v[2];
+  }
+  const float tau2 = static_cast<float>(run.coef[kTau2]);
+  const float fit = counted > 0.0f ? sum / counted : tau2;  // as evorec_reduce
+  return double(fit) / run.coef[kDivisor] - double(inliers) / points;
 }
 
 }  // namespace
@@ -31,7 +72,8 @@ bool Supports(const optim::Params& params, std::string* why) {
 }
 
 HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box>& boxes,
-                            const std::vector<int>& swarm_reference, bool keep_population) {
+                            const std::vector<int>& swarm_reference, bool keep_population,
+                            const fitness::SceneObjective* scene) {
   std::string why;
   const bool supported = Supports(p, &why);
   Check(supported, why + "; hint: use the host loop (optim::Optimize)");
@@ -45,12 +87,20 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
                                                     std::to_string(swarm_reference.size()) + " for " +
                                                     std::to_string(boxes.size()) + " boxes");
   Check(layout().has_target(), "no target set; hint: call SetTarget first");
+  if (scene) {
+    const float tau = scene->options.tau;
+    Check(tau > 0 && std::isfinite(tau),
+          "the scene objective's tau must be a positive distance, got " + std::to_string(tau));
+    Check(scene->divisor > 0 && std::isfinite(scene->divisor),
+          "the scene objective's divisor must be positive, got " + std::to_string(scene->divisor));
+  }
   const int n_refs = static_cast<int>(layout().references());
   HostRun run;
   run.swarms = static_cast<int>(boxes.size());
   run.population = p.population;
   run.generations = p.generations;
   run.keep_population = keep_population;
+  run.scene = scene != nullptr;
   for (size_t s = 0; s < boxes.size(); ++s) {
     const int r = swarm_reference[s];
     Check(r >= 0 && r < n_refs, "box " + std::to_string(s) + " names reference " + std::to_string(r) + ", but " +
@@ -66,12 +116,14 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
     }
   }
   Check(run.particles() < (size_t(1) << 24), "swarms x population must stay below 2^24");
-  // One identity query per reference gives each reference's job geometry.
-  backend_.PrepareFields(false);
+  // One identity query per reference gives each reference's job geometry (the scene objective:
+  // its points and normals over the target's field; the kernels pose them forward).
+  backend_.PrepareFields(run.scene);
   std::vector<fitness::PoseQuery> queries(n_refs);
   for (int r = 0; r < n_refs; ++r) queries[r].reference = r;
   int max_query = 0;
-  layout().MakeJobs(queries, false, false, run.tmpl, max_query);
+  layout().MakeJobs(queries, run.scene, run.scene && scene->options.visibility, run.tmpl,
+                    max_query);
   run.chunks = (max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
   Check(run.blocks() < (size_t(1) << 31), "too many particles x target chunks for one launch");
   run.cfg.assign(kCfgCount, 0);
@@ -84,6 +136,8 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   run.cfg[kSeedHi] = static_cast<int>(static_cast<uint32_t>(p.seed >> 32));
   run.cfg[kChunks] = run.chunks;
   run.cfg[kStagnation] = p.stagnation_generations;
+  run.cfg[kScene] = run.scene ? 1 : 0;
+  run.cfg[kVisibility] = run.scene && scene->options.visibility ? 1 : 0;
   run.coef.assign(kCoefCount, 0.0);
   run.coef[kOmega] = p.omega;
   run.coef[kPhi1] = p.phi1;
@@ -94,14 +148,23 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   run.coef[kOmegaStart] = p.omega_start;
   run.coef[kOmegaEnd] = p.omega_end;
   run.coef[kThreshold] = p.fitness_threshold;
+  if (run.scene) {
+    const float tau = scene->options.tau;
+    run.coef[kTau2] = double(tau * tau);  // the float tau^2 the backend truncates at
+    run.coef[kDivisor] = scene->divisor;
+    run.coef[kViewX] = scene->options.viewpoint[0];
+    run.coef[kViewY] = scene->options.viewpoint[1];
+    run.coef[kViewZ] = scene->options.viewpoint[2];
+  }
   return run;
 }
 
 ResidentResult EngineBase::Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
-                               const std::vector<int>& swarm_reference, bool keep_population) {
+                               const std::vector<int>& swarm_reference, bool keep_population,
+                               const fitness::SceneObjective* scene) {
   ResidentResult result;
   if (boxes.empty()) return result;
-  const HostRun run = Prepare(params, boxes, swarm_reference, keep_population);
+  const HostRun run = Prepare(params, boxes, swarm_reference, keep_population, scene);
   const auto t0 = std::chrono::steady_clock::now();
   RawResult raw;
   Execute(run, raw);
@@ -124,9 +187,13 @@ ResidentResult EngineBase::Run(const optim::Params& params, const std::vector<op
     result.population_f.resize(n);
     for (size_t k = 0; k < n; ++k) {
       for (int d = 0; d < optim::kDim; ++d) result.population[k][d] = raw.cand[k * optim::kDim + d];
+      const double count = run.tmpl[run.ref[k / run.population]].query_count;
+      if (run.scene) {
+        result.population_f[k] = SceneValue(raw.partial, k, run, count);
+        continue;
+      }
       float sum = 0.0f;
       for (int c = 0; c < run.chunks; ++c) sum += raw.partial[k * run.chunks + c];
-      const double count = run.tmpl[run.ref[k / run.population]].query_count;
       result.population_f[k] = static_cast<float>(sum / count);
     }
   }

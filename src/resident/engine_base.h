@@ -20,8 +20,12 @@ struct HostRun {
   std::vector<int> per;        ///< swarms x 6
   std::vector<evorec_job> tmpl;  ///< one job per reference (geometry; the pose comes per particle)
   bool keep_population = false;
+  /// The scene objective: reference points posed forward into the target's field, partials of
+  /// EVOREC_PARTIAL floats (sum, counted, inliers) per block instead of one.
+  bool scene = false;
   size_t particles() const { return size_t(swarms) * population; }
   size_t blocks() const { return particles() * chunks; }
+  size_t partial_floats() const { return blocks() * (scene ? EVOREC_PARTIAL : 1); }
 };
 
 /// What an engine reads back (real values widened to double).
@@ -29,7 +33,7 @@ struct RawResult {
   std::vector<double> res_x, res_f, hist;  ///< swarms x 6, swarms, swarms x (generations + 1)
   std::vector<int> gens_run;               ///< last generation each swarm absorbed
   std::vector<double> cand;                ///< keep_population: particles x 6
-  std::vector<float> partial;              ///< keep_population: particles x chunks
+  std::vector<float> partial;              ///< keep_population: HostRun::partial_floats()
 };
 
 /// An engine runs on a fitness backend's device context over the clouds and fields uploaded
@@ -43,7 +47,8 @@ class EngineBase : public Engine {
   int AddReference(const Cloud& reference) override { return backend_.AddReference(reference); }
   void SetTarget(const Cloud& target) override { backend_.SetTarget(target); }
   ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
-                     const std::vector<int>& swarm_reference, bool keep_population) override;
+                     const std::vector<int>& swarm_reference, bool keep_population,
+                     const fitness::SceneObjective* scene) override;
 
  protected:
   /// Has the backend upload what changed, runs the whole search, fills out.
@@ -61,7 +66,8 @@ class EngineBase : public Engine {
 
  private:
   HostRun Prepare(const optim::Params& params, const std::vector<optim::Box>& boxes,
-                  const std::vector<int>& swarm_reference, bool keep_population);
+                  const std::vector<int>& swarm_reference, bool keep_population,
+                  const fitness::SceneObjective* scene);
 };
 
 /// Offsets of sub-arrays packed into one allocation, each aligned to 256 bytes.

@@ -122,12 +122,12 @@ void OpenClEngine::Allocate(const HostRun& r) {
   reals(res_f_, S, "the results");
   reals(hist_, S * G1, "the results");
   pose_.Grow(ctx_, N * 12, "the poses", hint);
-  partial_.Grow(ctx_, r.blocks(), "the partial sums", hint);
+  partial_.Grow(ctx_, r.partial_floats(), "the partial sums", hint);
 }
 
 void OpenClEngine::Execute(const HostRun& r, RawResult& out) {
   const size_t S = r.swarms, N = r.particles(), G1 = r.generations + 1;
-  const cl::Buffer<float>& buf = cl_.SyncTargetCentric();
+  const cl::Buffer<float>& buf = cl_.SyncFields(r.scene);
   Allocate(r);
   cfg_.Write(q_, r.cfg.data(), r.cfg.size());
   WriteReal(coef_, r.coef);
@@ -146,11 +146,11 @@ void OpenClEngine::Execute(const HostRun& r, RawResult& out) {
     SetState(*fused_,
              fused_->Args(1, buf.get(), no_textures, tmpl_.get(), partial_.get(), counter_.get()));
   } else if (rows_) {
-    eval_->Args(0, buf.get(), tmpl_.get(), cfg_.get(), ref_.get(), running_.get(), pose_.get(),
-                partial_.get());
-  } else {
-    eval_->Args(0, buf.get(), no_textures, tmpl_.get(), 1, cfg_.get(), ref_.get(), running_.get(),
+    eval_->Args(0, buf.get(), tmpl_.get(), cfg_.get(), coef_.get(), ref_.get(), running_.get(),
                 pose_.get(), partial_.get());
+  } else {
+    eval_->Args(0, buf.get(), no_textures, tmpl_.get(), 1, cfg_.get(), coef_.get(), ref_.get(),
+                running_.get(), pose_.get(), partial_.get());
   }
   if (!fused) {
     step_->Args(1, tmpl_.get(), partial_.get());
@@ -177,8 +177,8 @@ void OpenClEngine::Execute(const HostRun& r, RawResult& out) {
   gens_run_.Read(q_, out.gens_run.data(), S);
   if (r.keep_population) {
     out.cand = ReadReal(r.cfg[2] == 2 ? tr_ : x_, N * 6);
-    out.partial.resize(r.blocks());
-    partial_.Read(q_, out.partial.data(), r.blocks());
+    out.partial.resize(r.partial_floats());
+    partial_.Read(q_, out.partial.data(), r.partial_floats());
   }
 }
 

@@ -53,7 +53,7 @@ struct ResidentResult {
 };
 
 /// The device loop on a fitness backend's device context, over the references, target and
-/// fields uploaded there (target-centric field fitness).
+/// fields uploaded there (target-centric field fitness, or a fitness::SceneObjective).
 class Engine {
  public:
   virtual ~Engine() = default;
@@ -64,9 +64,12 @@ class Engine {
   /// Sets the backend's target, the cloud the references are fitted to.
   virtual void SetTarget(const Cloud& target) = 0;
   /// Runs params over boxes; swarm s fits reference swarm_reference[s]. keep_population also
-  /// returns the last generation's points and values (for tests).
+  /// returns the last generation's points and values (for tests). With `scene`, the swarms
+  /// minimise that reference-centric objective over the target's field (the detector's) instead
+  /// of the target-centric fitness.
   virtual ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
-                             const std::vector<int>& swarm_reference, bool keep_population = false) = 0;
+                             const std::vector<int>& swarm_reference, bool keep_population = false,
+                             const fitness::SceneObjective* scene = nullptr) = 0;
   /// Bytes held on the device (the backend's clouds and fields, swarm state).
   virtual size_t DeviceBytes() const = 0;
 };

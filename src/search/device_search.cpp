@@ -27,13 +27,14 @@ class DeviceSearch final : public PoseSearch {
   }
   void SetTarget(const Cloud& target) override { engine_->SetTarget(target); }
   SearchResult Run(const SearchRequest& r) override {
-    if (r.objective) {  // only the target-centric fitness runs on the device; same backend
+    if (r.objective && !r.scene) {  // the device runs the target-centric and scene objectives
       if (!host_) Fail(ExitCode::kUsage, "device search: a custom objective needs a backend");
       return host_->Run(r);
     }
     optim::Params params = r.params;
     params.time_budget_ms = 0;  // the device runs its generations (CreatePoseSearch checked it)
-    resident::ResidentResult dev = engine_->Run(params, r.boxes, r.swarm_reference);
+    resident::ResidentResult dev =
+        engine_->Run(params, r.boxes, r.swarm_reference, false, r.scene ? &*r.scene : nullptr);
     SearchResult out;
     out.run.swarms = std::move(dev.swarms);
     out.run.generations = dev.generations;

@@ -18,7 +18,7 @@ class HostSearch final : public PoseSearch {
   SearchResult Run(const SearchRequest& r) override {
     SearchResult out;
     const auto t0 = std::chrono::steady_clock::now();
-    if (r.objective)
+    if (r.objective || r.scene)
       out.run = optim::Optimize(r.params, r.boxes, SwarmBatch(r), r.progress);
     else
       out.run = optim::Optimize(r.params, r.boxes, TargetCentricBatch(r), r.progress);
@@ -50,13 +50,26 @@ class HostSearch final : public PoseSearch {
       for (size_t i = 0; i < x.size(); ++i)
         queries_[i] =
             fitness::QueryFor(r.swarm_reference[size_t(swarm[i])], optim::DecodeRigid(x[i]));
-      r.objective(queries_, swarm, f);
+      if (r.objective)
+        r.objective(queries_, swarm, f);
+      else
+        Scene(*r.scene, f);
     };
+  }
+  // fitness::SceneObjective of queries_ (each query's reference gives N_R).
+  void Scene(const fitness::SceneObjective& scene, std::vector<double>& f) {
+    backend_.EvaluateReferenceCentric(queries_, scene.options, values_, inliers_);
+    f.resize(queries_.size());
+    for (size_t k = 0; k < queries_.size(); ++k) {
+      const double n = double(backend_.ReferencePoints(queries_[k].reference));
+      f[k] = double(values_[k]) / scene.divisor - double(inliers_[k]) / n;
+    }
   }
 
   fitness::Backend& backend_;
   std::vector<fitness::PoseQuery> queries_;
   std::vector<float> values_;
+  std::vector<uint32_t> inliers_;
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 #pragma once
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,10 @@
 
 namespace evorec::search {
 
-/// A custom objective (host loop only): the value f[k] of pose query k, which belongs to swarm
-/// swarm[k] (running swarms only, as optim::SwarmBatchFitness); lower is better. Without one the
-/// search minimises the backend's target-centric fitness.
+/// A custom objective (host loop only; the device loop runs SearchRequest::scene): the value f[k]
+/// of pose query k, which belongs to swarm swarm[k] (running swarms only, as
+/// optim::SwarmBatchFitness); lower is better. Without one the search minimises the backend's
+/// target-centric fitness.
 using Objective = std::function<void(const std::vector<fitness::PoseQuery>& queries,
                                      const std::vector<int>& swarm, std::vector<double>& f)>;
 
@@ -26,7 +28,11 @@ struct SearchRequest {
   optim::Params params;
   std::vector<optim::Box> boxes;     ///< one per swarm (rigid encoding: optim::RigidBox)
   std::vector<int> swarm_reference;  ///< per box: the reference its swarm fits
-  Objective objective;               ///< empty: target-centric fitness
+  Objective objective;               ///< empty: target-centric fitness (or `scene`)
+  /// The reference-centric objective over the target (the detector's). The device loop runs it
+  /// on the device (and then ignores `objective`); the host loop runs it when `objective` is
+  /// empty, so a caller may pass its own host version of it as `objective`.
+  std::optional<fitness::SceneObjective> scene;
   optim::Progress progress;          ///< host loop: every generation; device loop: once, at the end
 };
 

@@ -102,6 +102,95 @@ TEST(PoseSearch, CustomObjectiveSeesEachSwarmsReference) {
   EXPECT_NEAR(r.best[3].t.x(), -0.05, 0.01);
 }
 
+// A reference with normals (the scene objective's visibility test needs them).
+Cloud WithNormals(const Cloud& c) {
+  Cloud out = c;
+  for (const Point& p : c.points) out.normals.push_back(p.normalized());
+  return out;
+}
+
+fitness::SceneObjective SceneOf(const Eigen::Vector3f& viewpoint) {
+  fitness::SceneObjective o;
+  o.options.tau = 0.01f;
+  o.options.visibility = true;
+  for (int a = 0; a < 3; ++a) o.options.viewpoint[a] = viewpoint[a];
+  o.divisor = 0.01 * 0.01;
+  return o;
+}
+
+TEST(PoseSearch, SceneObjectiveOnTheHostIsTheDetectorsFormula) {
+  Fixture f(fitness::BackendKind::kCpu);
+  for (const Cloud& r : f.refs) f.backend->AddReference(WithNormals(r));
+  f.backend->SetTarget(f.target);
+  const std::unique_ptr<PoseSearch> s = CreateHostSearch(*f.backend);
+  SearchRequest scene = f.request;
+  scene.params.population = 32;
+  scene.params.generations = 60;
+  scene.scene = SceneOf({0.0f, 0.0f, -1.0f});
+  const SearchResult got = s->Run(scene);
+  // The same objective written out as a custom one (the detector's propose stage).
+  SearchRequest custom = scene;
+  custom.scene.reset();
+  std::vector<float> fit;
+  std::vector<uint32_t> inl;
+  custom.objective = [&](const std::vector<fitness::PoseQuery>& q, const std::vector<int>&,
+                         std::vector<double>& out) {
+    f.backend->EvaluateReferenceCentric(q, scene.scene->options, fit, inl);
+    out.resize(q.size());
+    for (size_t k = 0; k < q.size(); ++k)
+      out[k] = double(fit[k]) / scene.scene->divisor -
+               double(inl[k]) / double(f.refs[size_t(q[k].reference)].size());
+  };
+  const SearchResult want = s->Run(custom);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(got.run.swarms[i].best_f, want.run.swarms[i].best_f);
+    EXPECT_EQ(got.run.swarms[i].best_x, want.run.swarms[i].best_x);
+  }
+  EXPECT_LT(got.run.swarms[0].best_f, -0.2);  // reference 0 lies in the target: inliers
+}
+
+TEST(PoseSearch, SceneObjectiveRunsOnTheDeviceLoop) {
+  std::unique_ptr<Fixture> dev;
+  try {
+    dev = std::make_unique<Fixture>(fitness::BackendKind::kOpenCL);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no OpenCL device: " << e.what();
+  }
+  PoseSearchOptions o;
+  o.params = dev->request.params;
+  o.device_loop = true;
+  std::string note;
+  const std::unique_ptr<PoseSearch> s = CreatePoseSearch(*dev->backend, o, &note);
+  if (s->name() != "device") GTEST_SKIP() << note;
+  for (const Cloud& r : dev->refs) dev->backend->AddReference(WithNormals(r));
+  dev->backend->SetTarget(dev->target);
+  Fixture cpu(fitness::BackendKind::kCpu);
+  for (const Cloud& r : cpu.refs) cpu.backend->AddReference(WithNormals(r));
+  cpu.backend->SetTarget(cpu.target);
+  SearchRequest r = dev->request;
+  r.params.population = 32;
+  r.params.generations = 60;
+  r.scene = SceneOf({0.0f, 0.0f, -1.0f});
+  bool host_objective_called = false;
+  r.objective = [&](const std::vector<fitness::PoseQuery>&, const std::vector<int>&,
+                    std::vector<double>&) {
+    host_objective_called = true;  // the device loop runs `scene` instead
+  };
+  const SearchResult got = s->Run(r);
+  EXPECT_TRUE(got.device_loop);
+  EXPECT_FALSE(host_objective_called);
+  r.objective = nullptr;
+  const SearchResult h = CreateHostSearch(*cpu.backend)->Run(r);
+  // One search on two devices (rounding steers single swarms apart): per reference, the device's
+  // best swarm does as well as the host's (tests/resident checks the values themselves).
+  for (int ref = 0; ref < 2; ++ref) {
+    const double d = std::min(got.run.swarms[2 * ref].best_f, got.run.swarms[2 * ref + 1].best_f);
+    const double w = std::min(h.run.swarms[2 * ref].best_f, h.run.swarms[2 * ref + 1].best_f);
+    EXPECT_TRUE(std::isfinite(d));
+    EXPECT_LE(d, w + 0.05) << "reference " << ref;
+  }
+}
+
 TEST(PoseSearch, FactoryFallsBackWithAReasonOrRunsOnTheDevice) {
   Fixture cpu(fitness::BackendKind::kCpu);
   PoseSearchOptions o;
