@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "detect/preprocess.h"
@@ -61,6 +62,7 @@ void Report(const std::vector<Hypothesis>& accepted, std::vector<Hypothesis>& re
 DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const DetectOptions& o,
                     fitness::Backend& backend, const DetectProgress& progress) {
   const auto t0 = Clock::now();
+  const double cpu0 = CpuMs();
   ValidateOptions(o);
   if (db.models.empty())
     Fail(ExitCode::kDataErr, "models '" + db.folder +
@@ -68,6 +70,10 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
                                  "model files (PLY, PCD, OBJ, STL, XYZ) or a models.json");
   DetectResult res;
   Run run{o, backend, res, t0, progress, {}};
+  // The CPU fitness batches and the distance-field builds poll the run's deadline: a batch
+  // that takes seconds (a sanitizer build, a slow machine) stops within one pose of it.
+  const ScopedRunDeadline deadline(Deadline(o.time_budget_ms));
+  DetectTiming& tm = res.timing;
   Eigen::Vector3d vp;
   if (!FilterScene(input, o.scene, res, &vp)) {
     res.timing.total = res.timing.prepare = MsSince(t0);
@@ -76,8 +82,11 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
   const std::vector<double> diameters = ModelDiameters(db);
   WorkingScene ws;
   PrepareScene(vp, diameters, run, ws);
+  ws.ctx.cpu_ns = ws.quick_ctx.cpu_ns = &ws.verify_ns;
+  tm.prepare_scene = MsSince(t0);
   const std::vector<Slot> slots = PrepareModels(db, diameters, o, backend);
-  res.timing.prepare = MsSince(t0);
+  tm.prepare = MsSince(t0);
+  tm.prepare_models = tm.prepare - tm.prepare_scene;
 
   std::vector<bool> taken(ws.objects.size(), false);
   std::vector<Hypothesis> accepted, rejected, pool;
@@ -87,22 +96,37 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     Round round;
     if (!StartRound(index, ws, taken, run, round)) break;
     std::vector<Proposal> proposals;
-    if (!Propose(round, slots, ws, run, proposals)) break;
+    const double cpu_search = CpuMs();
+    bool proposed = false;
+    try {
+      proposed = Propose(round, slots, ws, run, proposals);
+    } catch (const DeadlinePassed&) {  // the round's distance field was cut short
+      res.status = optim::Status::kTimeout;
+      res.timing.search += MsSince(round.started);
+    }
+    tm.search_cpu += CpuMs() - cpu_search;
+    if (!proposed) break;
     const auto t_refine = Clock::now();
     const double cpu_refine = CpuMs();
     std::vector<Hypothesis> refined = Refine(round, proposals, slots, ws, run, rejected);
     for (Hypothesis& h : refined) Judge(h, o.verify);
+    const auto t_select = Clock::now();
+    const double cpu_select = CpuMs();
     const size_t fresh =
         SelectRound(index, std::move(refined), slots, ws, o, taken, accepted, rejected, pool);
-    res.timing.refine += MsSince(t_refine);
-    res.timing.refine_cpu += CpuMs() - cpu_refine;
+    tm.select += MsSince(t_select);
+    tm.select_cpu += CpuMs() - cpu_select;
+    tm.refine += MsSince(t_refine);
+    tm.refine_cpu += CpuMs() - cpu_refine;
     if (fresh == 0 || res.status == optim::Status::kTimeout) break;
   }
   std::vector<Hypothesis> lost;  // passed a round but lost the final selection
   accepted = FinalSelect(std::move(pool), o.select, lost);
   if (res.status != optim::Status::kInterrupted)
     Report(accepted, rejected, lost, slots, db, ws, run);
-  res.timing.total = MsSince(t0);
+  tm.verify_cpu = 1e-6 * double(ws.verify_ns.load());
+  tm.total = MsSince(t0);
+  tm.total_cpu = CpuMs() - cpu0;
   return res;
 }
 

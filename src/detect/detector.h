@@ -39,9 +39,14 @@ struct Detection {
   std::string rejected;
 };
 
+/// Where the time went, per stage. Wall milliseconds, and process CPU milliseconds (every
+/// thread) for the stages that run on several; verify_cpu is the part of refine and select
+/// spent in verification (summed over the threads that verified).
 struct DetectTiming {
-  double prepare = 0, search = 0, refine = 0, total = 0;  ///< milliseconds (wall)
-  double refine_cpu = 0;  ///< CPU time of the refine stage, every thread (ms)
+  double prepare = 0, search = 0, refine = 0, total = 0;     ///< prepare = scene + models
+  double prepare_scene = 0, prepare_models = 0, select = 0;  ///< select is inside refine
+  double refine_cpu = 0;  ///< CPU time of the refine stage with select, every thread (ms)
+  double search_cpu = 0, select_cpu = 0, verify_cpu = 0, total_cpu = 0;
 };
 
 struct DetectResult {

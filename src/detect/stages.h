@@ -8,6 +8,7 @@
 //     Select  -> cross-model conflicts, the final ICP and explain-away
 //   FinalSelect -> the best non-conflicting set over every round.
 #pragma once
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -67,8 +68,9 @@ struct WorkingScene {
   std::optional<GridIndex> grid;  ///< over objects, cells of tau (verification, explain-away)
   std::optional<geometry::GridSearch> nearest;  ///< over objects, cells of tau (ICP)
   std::vector<int> labels;                      ///< connected component of each object point
-  std::vector<int> segments;     ///< smooth-surface segment of each object point (or empty)
-  VerifyContext ctx, quick_ctx;  ///< full verification; without the clutter probe
+  std::vector<int> segments;          ///< smooth-surface segment of each object point (or empty)
+  VerifyContext ctx, quick_ctx;       ///< full verification; without the clutter probe
+  std::atomic<int64_t> verify_ns{0};  ///< CPU time in Verify (DetectTiming::verify_cpu)
   fitness::ReferenceCentricOptions search;  ///< the swarms' (and turns') fitness
 };
 

@@ -3,6 +3,8 @@
 // either way, so mutual occlusion does not lower a correct hypothesis' score.
 #include "detect/verify.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -31,10 +33,14 @@ struct Marks {
 };
 thread_local Marks explained_marks, shell_marks;
 
-}  // namespace
+int64_t ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return int64_t(ts.tv_sec) * 1000000000 + int64_t(ts.tv_nsec);
+}
 
-Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
-                const Cloud* shell_model) {
+Evidence Evaluate(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
+                  const Cloud* shell_model) {
   Evidence e;
   const double tau2 = ctx.tau * ctx.tau;
   const bool normals = model.has_normals();
@@ -130,6 +136,17 @@ Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
   e.score = std::clamp(
       (sum_w - double(e.free_space)) / double(expected) - ctx.clutter_weight * e.clutter_fraction,
       0.0, 1.0);
+  return e;
+}
+
+}  // namespace
+
+Evidence Verify(const Cloud& model, const Pose& pose, const VerifyContext& ctx,
+                const Cloud* shell_model) {
+  if (!ctx.cpu_ns) return Evaluate(model, pose, ctx, shell_model);
+  const int64_t t0 = ThreadCpuNs();
+  Evidence e = Evaluate(model, pose, ctx, shell_model);
+  ctx.cpu_ns->fetch_add(ThreadCpuNs() - t0, std::memory_order_relaxed);
   return e;
 }
 

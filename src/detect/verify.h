@@ -1,6 +1,8 @@
 // Hypothesis verification: how well a posed model explains the scene, with visibility,
 // robust truncation, occlusion and free-space reasoning, all on the CPU in double precision.
 #pragma once
+#include <atomic>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -46,6 +48,8 @@ struct VerifyContext {
   /// Smooth-surface segment of each scene point (SmoothSegments); null = every unexplained
   /// nearby point is clutter, else it weighs its segment's share of the explained points.
   const std::vector<int>* segments = nullptr;
+  /// When set, every Verify call adds its thread's CPU time (ns) here (the stage profile).
+  std::atomic<int64_t>* cpu_ns = nullptr;
 };
 
 /// Evaluates `model` (with normals) under `pose` against the context's scene.

@@ -204,6 +204,30 @@ TEST(Detector, SameDetectionsForAnyThreadCount) {
   ExpectAllFound(sc, four);
 }
 
+// --time-budget-ms is polled inside the CPU fitness batch, not only between generations: here
+// one generation is 20 000 particles x 4000 model points per swarm (seconds in a release build,
+// far longer under a sanitizer), and the search still ends soon after its 200 ms budget, with
+// status timeout.
+TEST(Detector, TimeBudgetStopsInsideAFitnessBatch) {
+  const scene::Scene sc = Clutter(11, 2, {"box_cube"});
+  io::ModelDatabase db;
+  db.folder = testing::BuiltinDatabase().folder;
+  db.models.push_back(*testing::BuiltinDatabase().Find("box_cube"));
+  DetectOptions o = Options();
+  o.propose.search.population = 20000;
+  o.propose.search.generations = 1000;
+  o.propose.swarms_per_seed = 1;
+  o.models.search_points = 4000;
+  o.time_budget_ms = 200;
+  auto backend = Cpu();
+  const DetectResult r = Detect(db, sc.cloud, o, *backend);
+  EXPECT_EQ(r.status, optim::Status::kTimeout);
+  EXPECT_LE(r.generations, 1);
+  // The search stage (field build and the cut batch) ends near the budget; the refinement of
+  // what it gave (about one hypothesis per cluster) comes after and depends on the machine.
+  EXPECT_LT(r.timing.search, o.time_budget_ms + 1000.0) << "total " << r.timing.total;
+}
+
 TEST(Detector, NewOptionsAreValidated) {
   DetectOptions o;
   o.verify.max_clutter_fraction = -1;

@@ -22,7 +22,7 @@ if(TARGET evorec_recognize AND TARGET evorec_scene)
 endif()
 # The detection table (time and peak memory vs models, points, instances), when the detector is built.
 if(TARGET evorec_detect AND TARGET evorec_scene AND EXISTS ${PROJECT_SOURCE_DIR}/src/detect/detector.cpp)
-  target_sources(evorec-bench PRIVATE bench_detect.cpp)
+  target_sources(evorec-bench PRIVATE bench_detect.cpp bench_detect_scene.cpp)
   target_link_libraries(evorec-bench PRIVATE evorec_detect evorec_scene evorec_io nlohmann_json::nlohmann_json)
   target_include_directories(evorec-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/detect)  # clutter_fixture.h
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_DETECT=1)
