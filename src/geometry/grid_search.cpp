@@ -1,6 +1,7 @@
 // GridSearch: points sorted into cubic cells; a query grows Chebyshev rings of cells around its
 // own cell (clipped to the occupied box) until the ring's inner distance passes the answer.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -10,7 +11,8 @@
 namespace evorec::geometry {
 namespace {
 
-constexpr int64_t kAxisCells = int64_t(1) << 20;  // 21 bits per axis in a key
+constexpr int64_t kAxisCells = int64_t(1) << 20;   // 21 bits per axis in a key
+constexpr int64_t kDenseCells = int64_t(1) << 16;  // dense arrays up to max(this, 16 x points)
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 uint64_t Key(int64_t x, int64_t y, int64_t z) {
@@ -74,24 +76,43 @@ GridSearch::GridSearch(const std::vector<Point>& points, double cell, double per
     if (cells <= max_cells) break;
     cell_ *= 1.26;
   }
-  std::vector<std::pair<uint64_t, uint32_t>> by_key(pts.size());
+  std::vector<std::array<int64_t, 3>> coords(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
-    int64_t c[3];
+    int64_t* c = coords[i].data();
     CellOf(pts[i], c);
     for (int a = 0; a < 3; ++a) lo_[a] = i ? std::min(lo_[a], c[a]) : c[a];
     for (int a = 0; a < 3; ++a) hi_[a] = i ? std::max(hi_[a], c[a]) : c[a];
-    by_key[i] = {Key(c[0], c[1], c[2]), uint32_t(i)};
+  }
+  double cells = 1.0;
+  for (int a = 0; a < 3; ++a) dims_[a] = hi_[a] - lo_[a] + 1, cells *= double(dims_[a]);
+  // A dense cell array (one offset per cell of the occupied box) when it stays small: a query
+  // then reads each column of cells as one run of slots instead of hashing every cell.
+  dense_ = cells <= double(std::max<int64_t>(kDenseCells, 16 * int64_t(pts.size())));
+  std::vector<std::pair<uint64_t, uint32_t>> by_key(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const int64_t* c = coords[i].data();
+    by_key[i] = {dense_ ? uint64_t(Linear(c[0], c[1], c[2])) : Key(c[0], c[1], c[2]), uint32_t(i)};
   }
   std::sort(by_key.begin(), by_key.end());  // by cell, then by index
   xyz_.resize(pts.size());
   ids_.resize(pts.size());
+  if (dense_) start_.assign(size_t(cells) + 1, 0);
   for (size_t s = 0; s < by_key.size(); ++s) {
     xyz_[s] = pts[by_key[s].second];
     ids_[s] = ids[by_key[s].second];
+    if (dense_) {
+      ++start_[by_key[s].first + 1];
+      continue;
+    }
     if (s == 0 || by_key[s].first != by_key[s - 1].first)
       cells_[by_key[s].first] = {uint32_t(s), uint32_t(s)};
     cells_[by_key[s].first].second = uint32_t(s + 1);
   }
+  for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+}
+
+int64_t GridSearch::Linear(int64_t x, int64_t y, int64_t z) const {
+  return ((x - lo_[0]) * dims_[1] + (y - lo_[1])) * dims_[2] + (z - lo_[2]);
 }
 
 void GridSearch::CellOf(const Eigen::Vector3d& q, int64_t c[3]) const {
@@ -106,9 +127,25 @@ void GridSearch::CellOf(const Eigen::Vector3d& q, int64_t c[3]) const {
 
 template <typename Fn>
 void GridSearch::VisitCell(int64_t x, int64_t y, int64_t z, Fn&& fn) const {
+  if (dense_) {
+    const int64_t c = Linear(x, y, z);
+    for (uint32_t s = start_[size_t(c)], end = start_[size_t(c) + 1]; s < end; ++s) fn(s);
+    return;
+  }
   const auto it = cells_.find(Key(x, y, z));
   if (it == cells_.end()) return;
   for (uint32_t s = it->second.first; s < it->second.second; ++s) fn(s);
+}
+
+template <typename Fn>
+void GridSearch::VisitColumn(int64_t x, int64_t y, int64_t z0, int64_t z1, Fn&& fn) const {
+  if (!dense_) {
+    for (int64_t z = z0; z <= z1; ++z) VisitCell(x, y, z, fn);
+    return;
+  }
+  // The column's cells are consecutive: their slots are one run, in the same order.
+  const int64_t c = Linear(x, y, z0);
+  for (uint32_t s = start_[size_t(c)], end = start_[size_t(c + z1 - z0) + 1]; s < end; ++s) fn(s);
 }
 
 template <typename Fn>
@@ -119,7 +156,7 @@ void GridSearch::VisitRing(const int64_t c[3], int64_t r, Fn&& fn) const {
   for (int64_t x = x0; x <= x1; ++x)
     for (int64_t y = y0; y <= y1; ++y) {
       if (std::abs(x - c[0]) == r || std::abs(y - c[1]) == r) {
-        for (int64_t z = z0; z <= z1; ++z) VisitCell(x, y, z, fn);
+        if (z0 <= z1) VisitColumn(x, y, z0, z1, fn);
       } else {  // inside the ring's x-y square only its two z faces
         if (c[2] - r >= z0 && c[2] - r <= z1) VisitCell(x, y, c[2] - r, fn);
         if (r > 0 && c[2] + r >= z0 && c[2] + r <= z1) VisitCell(x, y, c[2] + r, fn);
@@ -191,13 +228,13 @@ void GridSearch::Radius(const Eigen::Vector3d& q, double radius,
   CellOf(q - Eigen::Vector3d::Constant(radius), lo);
   CellOf(q + Eigen::Vector3d::Constant(radius), hi);
   for (int a = 0; a < 3; ++a) lo[a] = std::max(lo[a], lo_[a]), hi[a] = std::min(hi[a], hi_[a]);
+  if (lo[2] > hi[2]) return;
   for (int64_t x = lo[0]; x <= hi[0]; ++x)
     for (int64_t y = lo[1]; y <= hi[1]; ++y)
-      for (int64_t z = lo[2]; z <= hi[2]; ++z)
-        VisitCell(x, y, z, [&](uint32_t s) {
-          const double d = SquaredDistance(q, xyz_[s]);
-          if (d <= r2) out.push_back({ids_[s], d});
-        });
+      VisitColumn(x, y, lo[2], hi[2], [&](uint32_t s) {
+        const double d = SquaredDistance(q, xyz_[s]);
+        if (d <= r2) out.push_back({ids_[s], d});
+      });
   std::sort(out.begin(), out.end());
 }
 

@@ -70,7 +70,8 @@ class KdTree final : public NeighbourSearch {
   std::unique_ptr<Tree> tree_;
 };
 
-/// A uniform grid of cubic cells (hash of occupied cells; points stored in cell order). Queries
+/// A uniform grid of cubic cells (a dense cell array over the occupied box, or a hash of the
+/// occupied cells when that box is large; points stored in cell order). Queries
 /// grow rings of cells around the query's cell, clipped to the occupied box, until no unvisited
 /// cell can hold a nearer point: exact for any bound, cost growing with distance / cell.
 class GridSearch final : public NeighbourSearch {
@@ -85,6 +86,8 @@ class GridSearch final : public NeighbourSearch {
   void Radius(const Eigen::Vector3d& q, double radius, std::vector<Neighbour>& out) const override;
   size_t size() const override { return xyz_.size(); }
   double cell() const { return cell_; }
+  /// Whether the cells are a dense array over the occupied box (else a hash of occupied cells).
+  bool dense() const { return dense_; }
 
  private:
   /// Calls fn(slot) for every point of the cells at Chebyshev ring `r` around `c`, clipped to
@@ -93,18 +96,26 @@ class GridSearch final : public NeighbourSearch {
   void VisitRing(const int64_t c[3], int64_t r, Fn&& fn) const;
   template <typename Fn>
   void VisitCell(int64_t x, int64_t y, int64_t z, Fn&& fn) const;
+  /// VisitCell for z0..z1 in turn (one run of slots when dense).
+  template <typename Fn>
+  void VisitColumn(int64_t x, int64_t y, int64_t z0, int64_t z1, Fn&& fn) const;
   /// Rings from the first that reaches the occupied box until `done(reach)` says no point
   /// beyond `reach` (metres) can matter or the box is covered.
   template <typename Fn, typename Done>
   void GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done) const;
   void CellOf(const Eigen::Vector3d& q, int64_t c[3]) const;
+  /// Dense: the cell's position in start_ (x slowest, z fastest).
+  int64_t Linear(int64_t x, int64_t y, int64_t z) const;
 
   double cell_ = 1.0;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   int64_t lo_[3] = {0, 0, 0}, hi_[3] = {-1, -1, -1};  ///< occupied cell range per axis
   std::vector<Eigen::Vector3d> xyz_;                  ///< points in cell order (slots)
   std::vector<int> ids_;                              ///< slot -> the caller's index
-  std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> cells_;  ///< key -> slots
+  bool dense_ = false;
+  int64_t dims_[3] = {0, 0, 0};  ///< hi_ - lo_ + 1
+  std::vector<uint32_t> start_;  ///< dense: cell c holds slots [start_[c], start_[c + 1])
+  std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> cells_;  ///< sparse: key -> slots
 };
 
 enum class SearchKind { kKdTree, kGrid };

@@ -197,6 +197,38 @@ INSTANTIATE_TEST_SUITE_P(
                            }}),
     [](const ::testing::TestParamInfo<Kind>& info) { return info.param.name; });
 
+// The grid's two cell layouts (a dense array over a compact box, a hash over a long thin one)
+// give the brute force's answers, radius and k-nearest lists in its order.
+TEST(GridSearch, DenseAndHashedCellsMatchBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1), jitter(-0.002, 0.002);
+  std::vector<Point> compact = Surface(rng, 3000), line;
+  for (int i = 0; i < 5000; ++i) {  // the box's cells are capped at 64 x, dense ones at 16 x
+    const double s = u(rng);
+    line.push_back(Eigen::Vector3f(float(s + jitter(rng)), float(s + jitter(rng)), float(s)));
+  }
+  const GridSearch dense(compact, 0.01), hashed(line, 0.001);
+  EXPECT_TRUE(dense.dense());
+  EXPECT_FALSE(hashed.dense());
+  for (const auto* cfg : {&compact, &line}) {
+    const std::vector<Point>& pts = *cfg;
+    const GridSearch& s = cfg == &compact ? dense : hashed;
+    std::vector<Neighbour> got;
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d q = pts[size_t(k) * 7 % pts.size()].cast<double>() +
+                                Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)) * 10.0;
+      for (double bound : {0.005, 0.03, NeighbourSearch::kUnbounded}) {
+        const std::vector<Neighbour> all = Brute(pts, q, bound);
+        ExpectNearest(s, pts, q, bound, all, "nearest");
+        s.KNearest(q, 5, got, bound);
+        ExpectSame(got, {all.begin(), all.begin() + long(std::min<size_t>(5, all.size()))}, "knn");
+      }
+      s.Radius(q, 0.02, got);
+      ExpectSame(got, Brute(pts, q, 0.02), "radius");
+    }
+  }
+}
+
 TEST(KdTree, Moves) {
   const std::vector<Point> pts = {{0, 0, 0}, {1, 0, 0}};
   KdTree index(pts);
