@@ -3,6 +3,7 @@
 #include "detect/detector.h"
 
 #include <algorithm>
+#include <future>
 
 #include "core/deadline.h"
 #include "core/error.h"
@@ -80,13 +81,20 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     return res;
   }
   const std::vector<double> diameters = ModelDiameters(db);
+  // The models are prepared beside the scene (independent; the scene stage uses no backend),
+  // so prepare_scene + prepare_models may exceed prepare.
+  auto models = std::async(std::launch::async, [&] {
+    const auto start = Clock::now();
+    std::vector<Slot> s = PrepareModels(db, diameters, o, backend);
+    tm.prepare_models = MsSince(start);
+    return s;
+  });
   WorkingScene ws;
   PrepareScene(vp, diameters, run, ws);
   ws.ctx.cpu_ns = ws.quick_ctx.cpu_ns = &ws.verify_ns;
   tm.prepare_scene = MsSince(t0);
-  const std::vector<Slot> slots = PrepareModels(db, diameters, o, backend);
+  const std::vector<Slot> slots = models.get();
   tm.prepare = MsSince(t0);
-  tm.prepare_models = tm.prepare - tm.prepare_scene;
 
   std::vector<bool> taken(ws.objects.size(), false);
   std::vector<Hypothesis> accepted, rejected, pool;

@@ -1,7 +1,9 @@
 // Stage "prepare models": every model centred on its centroid, with normals, sampled for the
-// search (uploaded to the fitness backend once) and for verification, and its principal axes.
+// search (uploaded to the fitness backend once) and for verification, and its principal axes;
+// the models on `threads` threads (each on its own, so the slots do not depend on the count).
 #include <algorithm>
 
+#include "core/parallel.h"
 #include "detect/preprocess.h"
 #include "detect/stages.h"
 #include "geometry/normals.h"
@@ -18,8 +20,9 @@ std::vector<double> ModelDiameters(const io::ModelDatabase& db) {
 
 std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<double>& diameters,
                                 const DetectOptions& o, fitness::Backend& backend) {
-  std::vector<Slot> slots;
-  for (size_t m = 0; m < db.models.size(); ++m) {
+  // Each model on its own thread (normals and samples), uploaded in the database's order.
+  std::vector<Slot> slots(db.models.size());
+  ParallelFor(db.models.size(), o.threads, [&](size_t m) {
     Cloud mc = db.models[m].cloud;
     if (!mc.has_normals()) {
       geometry::NormalOptions no;
@@ -28,7 +31,7 @@ std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<d
       no.away_from = Centroid(mc.points);
       geometry::EstimateNormals(mc, no);
     }
-    Slot slot;
+    Slot& slot = slots[m];
     slot.model = int(m);
     slot.centroid = db.models[m].centroid;
     const Cloud centred = Translated(mc, slot.centroid);
@@ -38,9 +41,8 @@ std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<d
     for (const Point& p : centred.points) slot.radius = std::max(slot.radius, double(p.norm()));
     slot.diameter = diameters[m];
     slot.axes = geometry::PrincipalAxes(slot.verify.points);
-    slot.reference = backend.AddReference(slot.search);
-    slots.push_back(std::move(slot));
-  }
+  });
+  for (Slot& slot : slots) slot.reference = backend.AddReference(slot.search);
   return slots;
 }
 
