@@ -116,7 +116,13 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     if (!proposed) break;
     const auto t_refine = Clock::now();
     const double cpu_refine = CpuMs();
-    std::vector<Hypothesis> refined = Refine(round, proposals, slots, ws, run, rejected);
+    std::vector<Hypothesis> refined;
+    try {  // a generator's round evaluates its first fitness (and builds the field) here
+      refined = Refine(round, proposals, slots, ws, run, rejected);
+    } catch (const DeadlinePassed&) {
+      res.status = optim::Status::kTimeout;
+      break;
+    }
     for (Hypothesis& h : refined) Judge(h, o.verify);
     const auto t_select = Clock::now();
     const double cpu_select = CpuMs();

@@ -2,6 +2,9 @@
 // least 40 % visible found with ADD(-S) < 0.1 d, no false positives; noise only -> nothing.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "clutter_fixture.h"
 #include "core/error.h"
 #include "core/random.h"
@@ -226,6 +229,34 @@ TEST(Detector, TimeBudgetStopsInsideAFitnessBatch) {
   // The search stage (field build and the cut batch) ends near the budget; the refinement of
   // what it gave (about one hypothesis per cluster) comes after and depends on the machine.
   EXPECT_LT(r.timing.search, o.time_budget_ms + 1000.0) << "total " << r.timing.total;
+}
+
+// A generator (the FPFH path) that outlasts the budget: the round's first fitness batch, in the
+// refinement, then meets a passed deadline while building the scene's distance field, and the
+// detection ends with status timeout instead of an escaped exception.
+TEST(Detector, TimeBudgetPassedInAGeneratorRoundIsATimeout) {
+  const scene::Scene sc = Clutter(31, 3);
+  const auto& db = testing::BuiltinDatabase();
+  const auto truth = testing::TruthObjects(sc.truth);
+  DetectOptions o = Options();
+  o.time_budget_ms = 20;
+  o.propose.generator = [&](const GeneratorInput& in) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::vector<PoseHypothesis> out;
+    for (const auto& t : truth) {
+      const int k = int(db.Find(t.model) - db.models.data());
+      PoseHypothesis h;
+      h.model = k;
+      h.pose.R = t.pose.R;
+      h.pose.t = t.pose.R * in.centroids[size_t(k)] + t.pose.t - in.offset;
+      out.push_back(h);
+    }
+    return out;
+  };
+  auto backend = Cpu();
+  DetectResult r;
+  EXPECT_NO_THROW(r = Detect(db, sc.cloud, o, *backend));
+  EXPECT_EQ(r.status, optim::Status::kTimeout);
 }
 
 TEST(Detector, NewOptionsAreValidated) {
