@@ -1,31 +1,18 @@
 // A binary BVH (median split on the widest centroid axis, <= 4 triangles a leaf), traversed
-// near child first with a shrinking t_max; Moller-Trumbore for the triangles.
+// near child first with a shrinking t_max; geometry::RayTriangle for the triangles.
 #include "scene/raycast.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
+#include "geometry/ray_triangle.h"
+
 namespace evorec::scene {
 namespace {
 
 constexpr uint32_t kLeafSize = 4;
 constexpr double kMinT = 1e-9;
-
-double Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, const Eigen::Vector3d& a,
-                 const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
-  const Eigen::Vector3d p = dir.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-24) return -1.0;
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = o - a;
-  const double u = s.dot(p) * inv;
-  if (u < 0.0 || u > 1.0) return -1.0;
-  const Eigen::Vector3d q = s.cross(e1);
-  const double v = dir.dot(q) * inv;
-  if (v < 0.0 || u + v > 1.0) return -1.0;
-  return e2.dot(q) * inv;
-}
 
 // Slab test; the boxes are float, padded outward by their own rounding.
 bool BoxHit(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const Eigen::Vector3d& o,
@@ -137,23 +124,26 @@ void RayCaster::Traverse(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, d
   }
 }
 
+RayHit RayCaster::HitOn(uint32_t tri, double t, const Eigen::Vector3d& dir) const {
+  RayHit h;
+  h.t = t;
+  h.owner = tris_[tri].owner;
+  h.normal = tris_[tri].e1.cross(tris_[tri].e2).normalized();
+  if (h.normal.dot(dir) > 0) h.normal = -h.normal;
+  return h;
+}
+
 RayHit RayCaster::Nearest(const Eigen::Vector3d& o, const Eigen::Vector3d& dir,
                           double t_max) const {
-  RayHit h;
   double limit = t_max;
   uint32_t best = kNoOwner;
   Traverse(o, dir, &limit, [&](uint32_t i) {
     const Tri& t = tris_[i];
-    const double d = Intersect(o, dir, t.a, t.e1, t.e2);
+    const double d = geometry::RayTriangle(o, dir, t.a, t.e1, t.e2);
     if (d > kMinT && d < limit) limit = d, best = i;
     return true;
   });
-  if (best == kNoOwner) return h;
-  h.t = limit;
-  h.owner = tris_[best].owner;
-  h.normal = tris_[best].e1.cross(tris_[best].e2).normalized();
-  if (h.normal.dot(dir) > 0) h.normal = -h.normal;
-  return h;
+  return best == kNoOwner ? RayHit{} : HitOn(best, limit, dir);
 }
 
 RayHit RayCaster::NearestAndMet(const Eigen::Vector3d& o, const Eigen::Vector3d& dir,
@@ -163,19 +153,13 @@ RayHit RayCaster::NearestAndMet(const Eigen::Vector3d& o, const Eigen::Vector3d&
   uint32_t best = kNoOwner;
   Traverse(o, dir, &limit, [&](uint32_t i) {
     const Tri& t = tris_[i];
-    const double d = Intersect(o, dir, t.a, t.e1, t.e2);
+    const double d = geometry::RayTriangle(o, dir, t.a, t.e1, t.e2);
     if (d <= kMinT) return true;
     (*met)[t.owner] = 1;
     if (d < nearest) nearest = d, best = i;
     return true;
   });
-  RayHit h;
-  if (best == kNoOwner) return h;
-  h.t = nearest;
-  h.owner = tris_[best].owner;
-  h.normal = tris_[best].e1.cross(tris_[best].e2).normalized();
-  if (h.normal.dot(dir) > 0) h.normal = -h.normal;
-  return h;
+  return best == kNoOwner ? RayHit{} : HitOn(best, nearest, dir);
 }
 
 bool RayCaster::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double t_max,
@@ -185,7 +169,7 @@ bool RayCaster::Blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, do
   Traverse(o, dir, &limit, [&](uint32_t i) {
     const Tri& t = tris_[i];
     if (only != kNoOwner && t.owner != only) return true;
-    const double d = Intersect(o, dir, t.a, t.e1, t.e2);
+    const double d = geometry::RayTriangle(o, dir, t.a, t.e1, t.e2);
     blocked = d > kMinT && d < t_max;
     return !blocked;
   });

@@ -49,6 +49,8 @@ class RayCaster {
   };
   void BuildNode(uint32_t id, uint32_t first, uint32_t count, std::vector<Eigen::Vector3d>& centres,
                  int depth);
+  /// The hit on triangle `tri` at distance t, its normal facing the ray.
+  RayHit HitOn(uint32_t tri, double t, const Eigen::Vector3d& dir) const;
   template <typename Visit>
   void Traverse(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double* t_max,
                 Visit visit) const;

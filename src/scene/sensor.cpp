@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "geometry/ray_triangle.h"
 
 namespace evorec::scene {
 namespace {
@@ -16,22 +17,6 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kMaxEdgeAngle = 1.5 * kDeg;
 constexpr int kMaxSplitDepth = 12;
 constexpr int kMaxStraddleDepth = 6;
-
-// Moller-Trumbore: distance along the unit ray dir from o to the triangle, or -1.
-double RayHit(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, const Eigen::Vector3d& a,
-              const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
-  const Eigen::Vector3d p = dir.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-18) return -1.0;
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = o - a;
-  const double u = s.dot(p) * inv;
-  if (u < 0.0 || u > 1.0) return -1.0;
-  const Eigen::Vector3d q = s.cross(e1);
-  const double v = dir.dot(q) * inv;
-  if (v < 0.0 || u + v > 1.0) return -1.0;
-  return e2.dot(q) * inv;
-}
 
 }  // namespace
 
@@ -129,7 +114,7 @@ Occlusion SensorImage::Query(const Eigen::Vector3d& p, uint32_t owner) const {
   for (uint32_t id : bins_[size_t(bin)]) {
     const Triangle& t = triangles_[id];
     if ((t.owner == owner ? out.by_self : out.by_other)) continue;
-    const double hit = RayHit(sensor_.origin, dir, t.a, t.e1, t.e2);
+    const double hit = geometry::RayTriangle(sensor_.origin, dir, t.a, t.e1, t.e2);
     if (hit > 0.0 && hit < limit) (t.owner == owner ? out.by_self : out.by_other) = true;
     if (out.by_self && out.by_other) break;
   }

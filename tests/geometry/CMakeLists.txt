@@ -1,1 +1,2 @@
-evorec_test(test_geometry SOURCES neighbours_test.cpp icp_test.cpp shapes_test.cpp normals_test.cpp LIBS evorec_geometry)
+evorec_test(test_geometry SOURCES neighbours_test.cpp icp_test.cpp shapes_test.cpp normals_test.cpp
+            ray_triangle_test.cpp LIBS evorec_geometry)
