@@ -170,6 +170,7 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
   m.name = e.name;
   m.file = ModelPath(folder, e);
   m.symmetric = e.symmetric;
+  m.scale = e.scale;
   FileContents contents = ReadAny(m.file);
   for (const std::string& w : contents.info.warnings) warnings->push_back(w);
   const uint64_t seed = NameSeed(options.seed, e.name);

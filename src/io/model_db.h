@@ -11,6 +11,7 @@ struct Model {
   std::string name;
   std::string file;        ///< path as loaded
   bool symmetric = false;
+  double scale = 1.0;      ///< metres per unit of the file (models.json "units"); `cloud` is already scaled
   Cloud cloud;             ///< in the model file's frame (metres; origin + points), finite points only, with normals
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< in the model file's frame (cloud.origin folded in), double
 

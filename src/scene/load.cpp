@@ -17,6 +17,11 @@ std::vector<SceneModel> LoadSceneModels(const std::string& dir) {
     s.symmetric = m.symmetric;
     if (io::FileHasFaces(m.file)) {
       s.mesh = io::ReadMesh(m.file);
+      // The file is in models.json's "units"; the database's cloud was scaled the same way.
+      if (m.scale != 1.0) {
+        for (Point& p : s.mesh.vertices) p = (p.cast<double>() * m.scale).cast<float>();
+        s.mesh.origin *= m.scale;
+      }
     } else {
       s.mesh.vertices = m.cloud.points;
       s.mesh.origin = m.cloud.origin;
