@@ -158,22 +158,12 @@ bool ParseWide(const char* b, const char* e, long double* out) {
 #endif
 }
 
-void AppendFloat(std::string* out, float v) {
-  char buf[32];
-  if (std::isnan(v)) {
-    out->append("nan");
-    return;
-  }
-#if EVOREC_FLOAT_CHARCONV
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out->append(buf, r.ptr);
-#else
-  std::snprintf(buf, sizeof buf, "%.9g", double(v));  // 9 digits round-trip any float
-  out->append(buf);
-#endif
-}
+namespace {
 
-void AppendDouble(std::string* out, double v) {
+// Shortest round-trip text (to_chars), or `digits` significant digits (enough to round-trip T)
+// where <charconv> has no floating point.
+template <typename T>
+void AppendReal(std::string* out, T v, [[maybe_unused]] int digits) {
   char buf[40];
   if (std::isnan(v)) {
     out->append("nan");
@@ -183,9 +173,14 @@ void AppendDouble(std::string* out, double v) {
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   out->append(buf, r.ptr);
 #else
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, "%.*g", digits, double(v));
   out->append(buf);
 #endif
 }
+
+}  // namespace
+
+void AppendFloat(std::string* out, float v) { AppendReal(out, v, 9); }
+void AppendDouble(std::string* out, double v) { AppendReal(out, v, 17); }
 
 }  // namespace evorec::io::detail

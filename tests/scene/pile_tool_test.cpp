@@ -1,47 +1,17 @@
 // `evorec-scene pile`: the same files for the same seed, the organized PCD, bad options.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "tool_test_util.h"
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
+namespace evorec::scene::testing {
 namespace {
 
-namespace fs = std::filesystem;
-
-int RunTool(const std::string& args) {
-  const std::string tool = std::string(EVOREC_BINARY_DIR) + "/tools/scene/evorec-scene";
-  const int rc = std::system((tool + " -q " + args + " 2>/dev/null").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class PileTool : public ::testing::Test {
+class PileTool : public ToolDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("evorec_pile_tool_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    ASSERT_EQ(RunTool("models --out " + (dir_ / "models").string()), 0);
-    models_ = " --models " + (dir_ / "models").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  PileTool() : ToolDirTest("pile_tool") {}
   std::string Out(const std::string& stem, const std::string& sub = "") {
     fs::create_directories(dir_ / sub);
     return " --out " + (dir_ / sub / (stem + ".pcd")).string() + " --truth " +
            (dir_ / sub / (stem + ".json")).string();
   }
-  fs::path dir_;
-  std::string models_;
 };
 
 TEST_F(PileTool, TwoRunsWriteTheSameBytes) {
@@ -72,3 +42,4 @@ TEST_F(PileTool, BadOptionsExit64) {
 }
 
 }  // namespace
+}  // namespace evorec::scene::testing

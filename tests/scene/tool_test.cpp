@@ -1,42 +1,12 @@
 // The evorec-scene binary: files byte-identical for the same seed, refusal to overwrite.
-#include <gtest/gtest.h>
+#include "tool_test_util.h"
 
-#include <cstdlib>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
+namespace evorec::scene::testing {
 namespace {
 
-namespace fs = std::filesystem;
-
-std::string ToolPath() { return std::string(EVOREC_BINARY_DIR) + "/tools/scene/evorec-scene"; }
-
-int RunTool(const std::string& args) {
-  const int rc = std::system((ToolPath() + " -q " + args + " 2>/dev/null").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class ToolCli : public ::testing::Test {
+class ToolCli : public ToolDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("evorec_scene_tool_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    ASSERT_EQ(RunTool("models --out " + (dir_ / "models").string()), 0);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  ToolCli() : ToolDirTest("scene_tool") {}
 };
 
 TEST_F(ToolCli, ModelsRefuseToOverwriteWithoutForce) {
@@ -47,7 +17,7 @@ TEST_F(ToolCli, ModelsRefuseToOverwriteWithoutForce) {
 }
 
 TEST_F(ToolCli, TargetAndClutterFilesAreByteIdenticalForTheSameSeed) {
-  const std::string m = " --models " + (dir_ / "models").string();
+  const std::string& m = models_;
   for (const char* tag : {"a", "b"}) {
     const fs::path d = dir_ / tag;
     fs::create_directories(d);
@@ -64,7 +34,7 @@ TEST_F(ToolCli, TargetAndClutterFilesAreByteIdenticalForTheSameSeed) {
 }
 
 TEST_F(ToolCli, BadOptionsAreUsageErrors) {
-  const std::string m = " --models " + (dir_ / "models").string();
+  const std::string& m = models_;
   const std::string out = " --out " + (dir_ / "x.pcd").string() + " --truth " + (dir_ / "x.json").string();
   EXPECT_EQ(RunTool("target" + m + " --model nope" + out), 64);
   EXPECT_EQ(RunTool("target" + m + " --model mug --occlusion 1.5" + out), 64);
@@ -87,3 +57,4 @@ TEST_F(ToolCli, BadOptionsAreUsageErrors) {
 }
 
 }  // namespace
+}  // namespace evorec::scene::testing
