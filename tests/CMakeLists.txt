@@ -1,8 +1,21 @@
 # Tests mirror src/: tests/<layer>/ tests src/<layer>/.
 # evorec_test(NAME SOURCES... LIBS ...) builds one GoogleTest binary and registers its tests.
+# EVOREC_UNITY_TESTS compiles each test binary's C++ sources as one translation unit: gtest,
+# Eigen and the std headers are parsed, and their templates instantiated, once per binary (a clean
+# build is faster; an edit recompiles the whole binary, so it is off for day-to-day builds).
+# tools/ci_sanitize.sh turns it on: names at namespace scope (anonymous namespaces included)
+# must then be unique among the sources of one test binary.
+option(EVOREC_UNITY_TESTS "Compile each test binary as one unity translation unit" OFF)
+# Options appended to the test binaries' compile lines (after the build type's flags, so "-O1"
+# wins over -O2): CI's sanitizer build compiles the test code, not the code under test, at -O1.
+set(EVOREC_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options of the test binaries")
 function(evorec_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  if(EVOREC_UNITY_TESTS)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
+  target_compile_options(${name} PRIVATE ${EVOREC_TEST_COMPILE_OPTIONS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     EVOREC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

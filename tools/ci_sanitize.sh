@@ -14,8 +14,13 @@ JOBS=${JOBS:-$(nproc)}
 start=$(date +%s)
 
 mkdir -p "$BUILD"
+# Build time: -g1 (line tables, all that ASan/UBSan reports symbolize) instead of RelWithDebInfo's
+# -g, whose variable tracking was about a third of each compile; the test code (not the code under
+# test) at -O1; each test binary one unity translation unit; nothing that no test runs here
+# (evorec-soak, evorec-bench's throughput tables).
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEVOREC_SANITIZE=ON \
-  -DEVOREC_PCL=OFF -DEVOREC_CUDA=OFF -DEVOREC_OPENCL=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DEVOREC_UNITY_TESTS=ON -DEVOREC_TEST_COMPILE_OPTIONS=-O1 -DEVOREC_PCL=OFF -DEVOREC_CUDA=OFF -DEVOREC_OPENCL=ON \
   ${EVOREC_SKIP_LAYERS:+-DEVOREC_SKIP_LAYERS="$EVOREC_SKIP_LAYERS"} >"$BUILD/configure.log" 2>&1 \
   || { cat "$BUILD/configure.log"; exit 1; }
 cmake --build "$BUILD" -j"$JOBS"

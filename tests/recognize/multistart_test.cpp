@@ -21,12 +21,12 @@ namespace {
 using test::Transformed;
 
 // The multi-start tests' mug: 9 cm tall, a 1.2 x 1.2 x 4 cm handle.
-std::vector<Point> MugLike(int n, uint64_t seed) {
+std::vector<Point> SmallHandleMug(int n, uint64_t seed) {
   return test::MugLike(n, seed, {0.09, 0.7, 0.15, 0.012, 0.04});
 }
 
 TEST(ClosestPointGrid, MatchesTheExactNearestPointWithinACell) {
-  const std::vector<Point> ref = MugLike(3000, 1);
+  const std::vector<Point> ref = SmallHandleMug(3000, 1);
   const double cell = 0.002;
   const ClosestPointGrid grid(ref, cell, 0.03);
   const geometry::KdTree exact(ref);
@@ -76,8 +76,8 @@ TEST(PrincipalAxes, LargestVarianceFirst) {
 }
 
 TEST(MultiStartIcp, RecoversAHandleThatOneIcpLeavesTurnedAway) {
-  const std::vector<Point> ref = MugLike(3000, 4);
-  const std::vector<Point> scan = MugLike(2000, 5);  // other samples of the same surface
+  const std::vector<Point> ref = SmallHandleMug(3000, 4);
+  const std::vector<Point> scan = SmallHandleMug(2000, 5);  // other samples of the same surface
   const Pose truth = Pose::FromAxisAngle({0.4, 1.1, -0.3}, {0.01, -0.02, 0.015});
   const std::vector<Point> target = Transformed(scan, truth);
   // The body fits, the handle is a quarter turn away about the mug's axis.

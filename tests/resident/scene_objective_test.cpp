@@ -17,7 +17,7 @@
 namespace evorec::resident {
 namespace {
 
-constexpr float kVoxel = 0.002f;
+constexpr float kFieldVoxel = 0.002f;
 
 // n points with outward normals on a lumpy ellipsoid about `size` m across.
 Cloud Lumpy(std::mt19937& rng, int n, double size) {
@@ -92,7 +92,7 @@ std::unique_ptr<fitness::Backend> Backend(fitness::BackendKind kind, const Scene
   fitness::BackendOptions bo;
   bo.kind = kind;
   bo.strategy = fitness::Strategy::kField;
-  bo.field_voxel = kVoxel;
+  bo.field_voxel = kFieldVoxel;
   std::unique_ptr<fitness::Backend> b = fitness::CreateBackend(bo);
   for (const Cloud& r : s.refs) b->AddReference(r);
   b->SetTarget(s.scene);

@@ -1,9 +1,19 @@
 # evorec-bench: throughput tables, one source file per table (bench_<name>.cpp), registered in main.cpp.
-add_executable(evorec-bench main.cpp bench_fitness.cpp bench_nearest.cpp)
+add_executable(evorec-bench main.cpp)
 target_link_libraries(evorec-bench PRIVATE evorec_fitness evorec_geometry CLI11::CLI11)
 evorec_target(evorec-bench)
+# Under the sanitizers only the detect table is built: bench_detect_quick (tests/detect) is the
+# only run of evorec-bench there, and the other tables are throughput numbers ASan would distort.
+set(_bench_all ON)
+if(EVOREC_SANITIZE)
+  set(_bench_all OFF)
+endif()
+if(_bench_all)
+  target_sources(evorec-bench PRIVATE bench_fitness.cpp bench_nearest.cpp)
+  target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_KERNELS=1)
+endif()
 # The device-loop tables, when the resident layer is built.
-if(TARGET evorec_resident)
+if(_bench_all AND TARGET evorec_resident)
   target_sources(evorec-bench PRIVATE bench_resident.cpp)
   target_link_libraries(evorec-bench PRIVATE evorec_resident evorec_search)
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RESIDENT=1)
@@ -15,7 +25,7 @@ if(TARGET evorec_resident)
   endif()
 endif()
 # The recognition-latency table, when the recognizer and the scene generator are built.
-if(TARGET evorec_recognize AND TARGET evorec_scene)
+if(_bench_all AND TARGET evorec_recognize AND TARGET evorec_scene)
   target_sources(evorec-bench PRIVATE bench_recognize.cpp)
   target_link_libraries(evorec-bench PRIVATE evorec_recognize evorec_scene evorec_io)
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RECOGNIZE=1)

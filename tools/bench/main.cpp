@@ -16,7 +16,11 @@ int main(int argc, char** argv) {
   CLI::App app{"evorec-bench: throughput tables of the evorec kernels"};
   bool quick = false;
   app.add_flag("--quick", quick, "small sizes and short timings (a smoke run)");
-  std::vector<Table> tables = {MakeFitnessTable(), MakeNearestTable()};
+  std::vector<Table> tables;
+#ifdef EVOREC_BENCH_KERNELS
+  tables.push_back(MakeFitnessTable());
+  tables.push_back(MakeNearestTable());
+#endif
 #ifdef EVOREC_BENCH_RESIDENT
   tables.push_back(MakeResidentTable());
 #endif
