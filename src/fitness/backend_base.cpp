@@ -25,7 +25,12 @@ void BackendBase::Evaluate(const std::vector<PoseQuery>& queries, bool reference
   };
   if (interrupted()) return;
   params.field = strategy_ == Strategy::kField && !exact;
-  if (params.field) PrepareFields(reference_centric);
+  // The CPU's reference-centric field is exact only out to the truncation's reach (the same
+  // answers, most of the build's time saved); GPU texture paths keep exact fields.
+  if (params.field)
+    PrepareFields(reference_centric, reference_centric && kind() == BackendKind::kCpu
+                                         ? std::sqrt(double(params.tau2))
+                                         : 0.0);
   // Jobs grouped by reference, so consecutive jobs (threads, blocks) share one cloud's field in
   // the caches; results go back to the caller's order. Batches usually come grouped already.
   std::vector<size_t> order(queries.size());

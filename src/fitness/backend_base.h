@@ -46,7 +46,10 @@ class BackendBase : public Backend {
   const Layout& layout() const { return layout_; }
   /// Makes the fields the next evaluation needs (target-centric: the references'), leaving the
   /// ones this backend's device builds reserved for it.
-  void PrepareFields(bool reference_centric) { layout_.EnsureFields(reference_centric, &BackendBase::Policy, this); }
+  /// `tau` > 0: the truncation of a reference-centric evaluation (Layout::EnsureFields).
+  void PrepareFields(bool reference_centric, double tau = 0.0) {
+    layout_.EnsureFields(reference_centric, &BackendBase::Policy, this, tau);
+  }
 
  protected:
   /// Evaluates `jobs` with the static buffer of layout_; fills one fitness and inlier count each.

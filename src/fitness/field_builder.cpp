@@ -38,7 +38,8 @@ FieldInfo PlanField(const std::vector<Point>& points, float voxel) {
   return info;
 }
 
-std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads) {
+std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads,
+                              double reach) {
   if (info.bytes > kMaxFieldBytes) {
     std::ostringstream m;
     m << "field: " << info.dims[0] << "x" << info.dims[1] << "x" << info.dims[2] << " samples at voxel "
@@ -62,14 +63,22 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
                                   info.origin[2] + z * info.voxel);
           // The previous neighbour lies within this bound (a hair wider than its distance, so
           // the square root's rounding cannot exclude it).
-          const double bound =
+          double bound =
               seed < 0
                   ? geometry::NeighbourSearch::kUnbounded
                   : std::sqrt(geometry::SquaredDistance(q, points[size_t(seed)].cast<double>())) *
                         (1.0 + 1e-9);
+          const bool capped = reach > 0 && reach < bound;
+          if (capped) bound = reach;
           double d2 = 0.0;
-          seed = tree.Nearest(q, &d2, bound);
-          if (seed < 0) seed = tree.Nearest(q, &d2);
+          const int found = tree.Nearest(q, &d2, bound);
+          if (found >= 0) {
+            seed = found;
+          } else if (capped) {
+            d2 = reach * reach;  // nothing within reach (the seed stays a valid bound)
+          } else {
+            seed = tree.Nearest(q, &d2);
+          }
           row[x] = static_cast<float>(d2);
         }
       }

@@ -19,6 +19,12 @@ constexpr size_t kMaxFieldBytes = size_t(2) << 30;
 /// Geometry of the field of `points` at `voxel` metres (0: the default resolution).
 FieldInfo PlanField(const std::vector<Point>& points, float voxel);
 /// Exact squared distance from each sample to the nearest point, x fastest, then y, then z.
-std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads);
+/// `reach` > 0: a sample with no point within `reach` holds reach^2 instead of its distance (the
+/// kd-tree stops there, which is most of a scene's box). Evaluations truncated at tau <=
+/// reach - 2 sqrt(3) voxel read the same fitness and inliers from it as from the exact field:
+/// every cell with such a sample lies wholly beyond tau + sqrt(3) voxel, so its interpolated
+/// squared distances are above tau^2 either way.
+std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads,
+                              double reach = 0.0);
 
 }  // namespace evorec::fitness

@@ -118,7 +118,7 @@ void Layout::Compact() {
   dirty_from_ = 0;
 }
 
-void Layout::BuildField(Entry& e, DeviceBuildPolicy policy, const void* self) {
+void Layout::BuildField(Entry& e, DeviceBuildPolicy policy, const void* self, double reach) {
   if (policy && policy(e.info, e.count, self)) {
     if (e.info.bytes > kMaxFieldBytes) fitness::BuildField({}, e.info, 1);  // the same refusal (75)
     std::vector<float> zeros(e.info.bytes / 4, 0.0f);
@@ -132,13 +132,23 @@ void Layout::BuildField(Entry& e, DeviceBuildPolicy policy, const void* self) {
     const float* p = data_.data() + e.points + 4 * static_cast<size_t>(i);
     pts[i] = Point(p[0], p[1], p[2]);
   }
-  std::vector<float> field = fitness::BuildField(pts, e.info, threads_);
+  std::vector<float> field = fitness::BuildField(pts, e.info, threads_, reach);
   e.field = static_cast<long>(AppendFloats(field.data(), field.size()));
+  e.reach = reach;
 }
 
-void Layout::EnsureFields(bool reference_centric, DeviceBuildPolicy policy, const void* self) {
+void Layout::EnsureFields(bool reference_centric, DeviceBuildPolicy policy, const void* self,
+                          double tau) {
   if (reference_centric) {
-    if (target_.count > 0 && target_.field < 0) BuildField(target_, policy, self);
+    // A margin of two voxel diagonals (see BuildField) and a hair for the float voxel.
+    const double diagonals = 2.0 * std::sqrt(3.0) * double(target_.info.voxel);
+    const double reach = tau > 0 ? (tau + diagonals) * (1.0 + 1e-6) : 0.0;
+    if (target_.count > 0 && target_.field >= 0 && target_.reach > 0 &&
+        (reach == 0 || reach > target_.reach)) {  // built for a smaller tau: build it again
+      garbage_ += target_.info.bytes / 4;
+      target_.field = -1;
+    }
+    if (target_.count > 0 && target_.field < 0) BuildField(target_, policy, self, reach);
   } else {
     for (Entry& e : refs_) {
       if (e.field < 0) BuildField(e, policy, self);

@@ -38,7 +38,11 @@ class Layout {
 
   /// Makes the fields the next evaluation needs: every reference's (target-centric) or the
   /// target's (reference-centric); with a policy, some only get reserved for the device.
-  void EnsureFields(bool reference_centric, DeviceBuildPolicy policy = nullptr, const void* self = nullptr);
+  /// `tau` > 0: the reference-centric evaluation truncates at tau, so a host-built target field
+  /// needs exact samples only out to tau + 2 sqrt(3) voxel (BuildField's reach; the same
+  /// answers); a field built for a smaller tau is rebuilt. 0: exact fields.
+  void EnsureFields(bool reference_centric, DeviceBuildPolicy policy = nullptr, const void* self = nullptr,
+                    double tau = 0.0);
   /// The reserved fields the device must compute now (after uploading the buffer); clears them.
   std::vector<PendingField> TakePendingFields();
   /// After a full re-upload (the device buffer was reallocated), the device's fields are gone.
@@ -65,10 +69,11 @@ class Layout {
     FieldInfo info;
     bool on_device = false;  // field computed by the device (the host copy holds zeros)
     bool pending = false;    // reserved but not computed yet
+    double reach = 0.0;      // host field exact only out to this distance (0: everywhere)
   };
   Entry Append(const Cloud& cloud, const char* what);
   size_t AppendFloats(const float* values, size_t n);
-  void BuildField(Entry& e, DeviceBuildPolicy policy, const void* self);
+  void BuildField(Entry& e, DeviceBuildPolicy policy, const void* self, double reach = 0.0);
   void Compact();
 
   float voxel_;

@@ -420,6 +420,54 @@ TEST(FitnessField, CpuSimdLookupsEqualThePortableLoop) {
   }
 }
 
+// The CPU builds the scene's field for a reference-centric evaluation only out to the
+// truncation's reach: the fitness and inliers are bit for bit those of a field exact everywhere
+// (here: one first built for tau = 1 m, wider than the box), with and without visibility and
+// SIMD, for poses near the truth and far off; a larger tau afterwards rebuilds it.
+TEST(FitnessField, CpuSceneFieldOutToTheTruncationGivesTheExactFieldsAnswers) {
+  const unsigned seed = std::random_device{}();
+  std::mt19937 rng(seed);
+  std::cout << "[ seed     ] " << seed << "\n";
+  Cloud ref = RandomObject(rng, 800, 0.2), target;
+  const Rigid truth = RandomRigid(rng, 3.0, 0.1);
+  target = Transform(ref, truth);
+  target.normals.clear();
+  Cloud other = RandomObject(rng, 600, 0.3);  // clutter beside the object
+  for (const auto& p : other.points) target.points.push_back(p + Eigen::Vector3f(0.35f, 0, 0));
+  std::vector<PoseQuery> queries;
+  for (int i = 0; i < 60; ++i)
+    queries.push_back(
+        ToQuery(Compose(RandomRigid(rng, i < 40 ? 0.3 : 3.0, i < 40 ? 0.03 : 0.5), truth), 0));
+  for (bool simd : {false, true})
+    for (bool visibility : {false, true}) {
+      SCOPED_TRACE(std::string(simd ? "simd" : "portable") + (visibility ? " visibility" : ""));
+      ReferenceCentricOptions wide, narrow;
+      wide.tau = 1.0f;
+      narrow.tau = 0.01f;
+      for (ReferenceCentricOptions* rc : {&wide, &narrow}) {
+        rc->visibility = visibility;
+        rc->viewpoint[2] = 2.0f;
+      }
+      BackendOptions o;
+      o.kind = BackendKind::kCpu;
+      o.simd = simd;
+      auto exact = CreateBackend(o), reach = CreateBackend(o);
+      for (auto* b : {&exact, &reach}) (*b)->AddReference(ref), (*b)->SetTarget(target);
+      std::vector<float> fw, fe, fr, fr_wide;
+      std::vector<uint32_t> iw, ie, ir, ir_wide;
+      exact->EvaluateReferenceCentric(queries, wide, fw, iw);  // the field for 1 m: exact
+      exact->EvaluateReferenceCentric(queries, narrow, fe, ie);
+      reach->EvaluateReferenceCentric(queries, narrow, fr, ir);  // the field for 1 cm
+      reach->EvaluateReferenceCentric(queries, wide, fr_wide, ir_wide);  // rebuilt
+      for (size_t j = 0; j < queries.size(); ++j) {
+        EXPECT_EQ(fr[j], fe[j]) << "query " << j;
+        EXPECT_EQ(ir[j], ie[j]) << "query " << j;
+        EXPECT_EQ(fr_wide[j], fw[j]) << "query " << j;
+        EXPECT_EQ(ir_wide[j], iw[j]) << "query " << j;
+      }
+    }
+}
+
 TEST(FitnessField, MemoryTargetsOfTheIssue) {
   // A reference (~0.25 m) at the default resolution: <= 8 MiB.
   std::mt19937 rng(3);
