@@ -41,8 +41,10 @@ Proc Exec(const std::vector<std::string>& argv, const RunOptions& o) {
   const pid_t pid = fork();
   if (pid == 0) {
     for (const auto& [k, v] : o.env) setenv(k.c_str(), v.c_str(), 1);
+    if (o.ignore_sigpipe) signal(SIGPIPE, SIG_IGN);
     const int in = open(o.stdin_file.empty() ? "/dev/null" : o.stdin_file.c_str(), O_RDONLY);
-    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int out =
+        o.stdout_fd >= 0 ? o.stdout_fd : open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (in < 0 || out < 0 || err < 0) _exit(127);
     dup2(in, 0);

@@ -22,6 +22,8 @@ struct RunOptions {
   int signal = 0;                ///< sent `signal_after_s` after the start when non-zero
   double signal_after_s = 0;
   double timeout_s = 60;         ///< SIGKILL after this long (the test then fails on the code)
+  int stdout_fd = -1;            ///< the child's stdout when >= 0 (Proc::out then stays empty)
+  bool ignore_sigpipe = false;   ///< SIGPIPE ignored in the child (inherited across exec)
 };
 
 Proc Exec(const std::vector<std::string>& argv, const RunOptions& options = {});

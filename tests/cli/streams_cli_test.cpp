@@ -1,8 +1,6 @@
 // Issue 19, end to end (bad-inputs.md cases 31, 32, 35): deeply nested JSON in every JSON input,
 // stdout write errors (/dev/full, a closed pipe with SIGPIPE ignored) and endless inputs.
 #include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -15,30 +13,12 @@ namespace fs = std::filesystem;
 
 std::string Nested(size_t levels) { return std::string(levels, '[') + std::string(levels, ']'); }
 
-// Runs argv with stdout on `out_fd` (SIGPIPE ignored when asked); stderr captured.
-Proc RunWithStdout(const std::vector<std::string>& argv, int out_fd, bool ignore_sigpipe,
-                   const std::string& err_file) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (ignore_sigpipe) signal(SIGPIPE, SIG_IGN);  // inherited across exec
-    const int err = open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int in = open("/dev/null", O_RDONLY);
-    if (err < 0 || in < 0) _exit(127);
-    dup2(in, 0);
-    dup2(out_fd, 1);
-    dup2(err, 2);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  Proc p;
-  p.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  p.err = ReadAll(err_file);
-  return p;
+// stdout on `fd` (SIGPIPE ignored when asked); stderr captured.
+RunOptions StdoutTo(int fd, bool ignore_sigpipe) {
+  RunOptions o;
+  o.stdout_fd = fd;
+  o.ignore_sigpipe = ignore_sigpipe;
+  return o;
 }
 
 class Streams : public CliTest {
@@ -59,7 +39,7 @@ TEST_F(Streams, Case32StdoutOnDevFullIs74) {
   for (const auto& argv : StdoutCommands()) {
     const int full = open("/dev/full", O_WRONLY);
     ASSERT_GE(full, 0);
-    const Proc p = RunWithStdout(argv, full, false, tmp_ + "/err");
+    const Proc p = Exec(argv, StdoutTo(full, false));
     close(full);
     EXPECT_ONE_ERROR(p, 74, "stdout: write failed");
   }
@@ -70,7 +50,7 @@ TEST_F(Streams, Case32ClosedPipeWithSigpipeIgnoredIs74) {
     int fds[2];
     ASSERT_EQ(pipe(fds), 0);
     close(fds[0]);  // nobody will ever read
-    const Proc p = RunWithStdout(argv, fds[1], true, tmp_ + "/err");
+    const Proc p = Exec(argv, StdoutTo(fds[1], true));
     close(fds[1]);
     EXPECT_ONE_ERROR(p, 74, "stdout: write failed");
   }
@@ -78,7 +58,7 @@ TEST_F(Streams, Case32ClosedPipeWithSigpipeIgnoredIs74) {
 
 TEST_F(Streams, Case32WorkingStdoutStillExitsZero) {
   const int out = open((tmp_ + "/out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  const Proc p = RunWithStdout({EvorecBin(), "info", in_->target}, out, true, tmp_ + "/err");
+  const Proc p = Exec({EvorecBin(), "info", in_->target}, StdoutTo(out, true));
   close(out);
   EXPECT_EQ(p.code, 0) << p.err;
   EXPECT_NE(ReadAll(tmp_ + "/out").find("points:"), std::string::npos);
