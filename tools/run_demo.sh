@@ -7,7 +7,9 @@ tools/setup.sh build
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 build/tools/scene/evorec-scene models --out "$out/models"
-build/tools/scene/evorec-scene target --models "$out/models" --model mug --seed 7 \
+# Seed 1 views the mug with its handle in sight, so one pose explains it (RE 0.4 deg); views
+# that hide the handle (seed 7) get an "ambiguous" answer listing the other turns, as they should.
+build/tools/scene/evorec-scene target --models "$out/models" --model mug --seed 1 \
   --noise 0.001 --occlusion 0.2 --out "$out/target.pcd" --truth "$out/truth.json"
 build/src/cli/evorec recognize --models "$out/models" --target "$out/target.pcd" \
   --json "$out/result.json"

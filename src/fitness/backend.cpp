@@ -1,4 +1,7 @@
-// Backend selection: `auto` prefers CUDA, then OpenCL, then the CPU, and says which and why.
+// Backend selection: `auto` prefers CUDA, then an OpenCL GPU or accelerator, then the CPU, and
+// says which and why. An OpenCL device on the host's own cores (PoCL) is passed over: the native
+// CPU backend is faster on the same cores (README demo, 2-core EPYC: 5.1 CPU-s against 8.4).
+#include <algorithm>
 #include <thread>
 
 #include "core/error.h"
@@ -15,13 +18,16 @@ std::unique_ptr<Backend> CreateBackend(const BackendOptions& options, std::strin
 #ifdef EVOREC_HAVE_OPENCL
       return CreateOpenClBackend(options);
 #else
-      Fail(ExitCode::kUnavailable, "backend opencl unavailable: this build has no OpenCL support (built with EVOREC_OPENCL=OFF or no SDK)");
+      Fail(ExitCode::kUnavailable,
+           "backend opencl unavailable: this build has no OpenCL support (built with "
+           "EVOREC_OPENCL=OFF or no SDK)");
 #endif
     case BackendKind::kCuda:
 #ifdef EVOREC_HAVE_CUDA
       return CreateCudaBackend(options);
 #else
-      Fail(ExitCode::kUnavailable, "backend cuda unavailable: this build has no CUDA support (no nvcc at configure time)");
+      Fail(ExitCode::kUnavailable,
+           "backend cuda unavailable: this build has no CUDA support (no nvcc at configure time)");
 #endif
     case BackendKind::kAuto:
       break;
@@ -53,12 +59,19 @@ std::unique_ptr<Backend> CreateBackend(const BackendOptions& options, std::strin
 #ifdef EVOREC_HAVE_OPENCL
   {
     std::string why;
-    if (!ListOpenClDevices(&why).empty()) {
+    const std::vector<DeviceInfo> cl = ListOpenClDevices(&why);
+    const size_t index = size_t(std::max(0, options.device_index));
+    if (index < cl.size() && cl[index].on_host) {
+      skipped += "opencl: " + cl[index].name +
+                 " runs on the host's cores, where the cpu backend is faster; ";
+    } else if (!cl.empty()) {
       // A device that lists but cannot build or allocate must not stop `auto` (F4/F5): warn
       // once and fall back to the CPU, as for CUDA above.
       try {
         auto b = CreateOpenClBackend(options);
-        if (note) *note = "backend auto: opencl on " + b->device() + " (" + skipped.substr(0, skipped.size() - 2) + ")";
+        if (note)
+          *note = "backend auto: opencl on " + b->device() + " (" +
+                  skipped.substr(0, skipped.size() - 2) + ")";
         return b;
       } catch (const Error& e) {
         log::Warn(std::string("OpenCL present but unusable, falling back: ") + e.what());
@@ -94,7 +107,7 @@ std::vector<DeviceInfo> ListDevices(std::string* auto_pick) {
   {
     std::string why;
     auto cl = ListOpenClDevices(&why);
-    if (pick.empty() && !cl.empty()) pick = "opencl (" + cl[0].name + ")";
+    if (pick.empty() && !cl.empty() && !cl[0].on_host) pick = "opencl (" + cl[0].name + ")";
     out.insert(out.end(), cl.begin(), cl.end());
     if (cl.empty()) out.push_back({"opencl", "(none)", why});
   }

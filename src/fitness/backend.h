@@ -82,9 +82,9 @@ struct FieldInfo {
 class Backend {
  public:
   virtual ~Backend() = default;
-  virtual BackendKind kind() const = 0;    ///< kCpu, kOpenCL or kCuda
+  virtual BackendKind kind() const = 0;                          ///< kCpu, kOpenCL or kCuda
   std::string name() const { return device::KindName(kind()); }  ///< "cpu", "opencl" or "cuda"
-  virtual std::string device() const = 0;  ///< human-readable device name
+  virtual std::string device() const = 0;                        ///< human-readable device name
   virtual Strategy strategy() const = 0;
   /// Runs on a GPU, where brute-force batches (EvaluateTargetCentricExact) are cheap.
   virtual bool on_gpu() const { return false; }
@@ -134,9 +134,10 @@ std::unique_ptr<Backend> CreateBackend(const BackendOptions& options, std::strin
 
 /// One line per backend/device found, for `evorec devices`, and which `auto` picks.
 struct DeviceInfo {
-  std::string backend;  ///< cpu / opencl / cuda
-  std::string name;     ///< device name
-  std::string detail;   ///< memory, compute units, platform, driver
+  std::string backend;   ///< cpu / opencl / cuda
+  std::string name;      ///< device name
+  std::string detail;    ///< memory, compute units, platform, driver
+  bool on_host = false;  ///< runs on the host's own cores (an OpenCL CPU device such as PoCL)
 };
 std::vector<DeviceInfo> ListDevices(std::string* auto_pick = nullptr);
 

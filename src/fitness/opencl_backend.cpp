@@ -148,7 +148,11 @@ bool OpenClBackend::Scratch(size_t n, int chunks) {
 std::vector<DeviceInfo> ListOpenClDevices(std::string* why) {
   std::vector<DeviceInfo> out;
   for (const cl::DeviceId& d : cl::Enumerate(why)) {
-    out.push_back({"opencl", cl::DeviceString(d.id, CL_DEVICE_NAME), cl::Describe(d)});
+    cl_device_type type = 0;
+    const bool known =
+        clGetDeviceInfo(d.id, CL_DEVICE_TYPE, sizeof type, &type, nullptr) == CL_SUCCESS;
+    out.push_back({"opencl", cl::DeviceString(d.id, CL_DEVICE_NAME), cl::Describe(d),
+                   known && (type & CL_DEVICE_TYPE_CPU) != 0});
   }
   return out;
 }
