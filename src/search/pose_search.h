@@ -29,11 +29,11 @@ struct SearchRequest {
   std::vector<optim::Box> boxes;     ///< one per swarm (rigid encoding: optim::RigidBox)
   std::vector<int> swarm_reference;  ///< per box: the reference its swarm fits
   Objective objective;               ///< empty: target-centric fitness (or `scene`)
+  optim::Progress progress;          ///< host loop: every generation; device loop: once, at the end
   /// The reference-centric objective over the target (the detector's). The device loop runs it
   /// on the device (and then ignores `objective`); the host loop runs it when `objective` is
   /// empty, so a caller may pass its own host version of it as `objective`.
   std::optional<fitness::SceneObjective> scene;
-  optim::Progress progress;          ///< host loop: every generation; device loop: once, at the end
 };
 
 struct SearchResult {

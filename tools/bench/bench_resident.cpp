@@ -166,7 +166,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
         Row row{w.name, std::string("device ") +
                             (kind == resident::DeviceKind::kCuda ? "cuda" : "opencl") + " " +
                             label};
-        search::SearchRequest request{p, boxes, ref, {}, {}};
+        search::SearchRequest request{p, boxes, ref, {}, {}, {}};
         search::SearchResult res = e->Run(request);  // warm-up
         std::vector<double> ms, cpu;
         for (int i = 0; i < (big && cpu_device ? 1 : reps); ++i) {
@@ -206,7 +206,7 @@ int RunTables(bool quick, int reps, bool large_on_cpu, const std::vector<std::st
       const std::unique_ptr<search::PoseSearch> host = search::CreateHostSearch(*b);
       for (const Cloud& r : sc.refs) host->AddReference(r);
       host->SetTarget(target);
-      search::SearchRequest request{p, boxes, ref, {}, {}};
+      search::SearchRequest request{p, boxes, ref, {}, {}, {}};
       Row row{w.name, "host loop + " + b->name() + " field" + (bo.simd ? "" : " (portable loop)")};
       search::SearchResult res = host->Run(request);  // warm-up (fields)
       std::vector<double> ms, cpu;
