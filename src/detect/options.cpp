@@ -72,6 +72,13 @@ void ValidateOptions(const DetectOptions& o) {
   Require(std::isfinite(o.verify.max_incidence) && o.verify.max_incidence > 0 &&
               o.verify.max_incidence <= 90,
           "--max-incidence", o.verify.max_incidence, "degrees in (0, 90]");
+  for (const auto& [name, v] :
+       {std::pair{"verify.unobserved_incidence", o.verify.unobserved_incidence},
+        {"verify.continuation_angle", o.verify.continuation_angle},
+        {"verify.veil_incidence", o.verify.veil_incidence}})
+    Require(std::isfinite(v) && v >= 0 && v <= 90, name, v, "degrees in [0, 90]");
+  Require(std::isfinite(o.verify.continuation_tol_tau) && o.verify.continuation_tol_tau >= 0,
+          "verify.continuation_tol_tau", o.verify.continuation_tol_tau, ">= 0");
   Require(o.threads >= 0 && o.threads <= 4096, "--threads", o.threads, "0 (all cores) .. 4096");
   Require(o.models.search_points >= 10, "--search-points", double(o.models.search_points), ">= 10");
   Require(o.models.verify_points >= 10, "--verify-points", double(o.models.verify_points), ">= 10");

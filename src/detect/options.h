@@ -114,6 +114,23 @@ struct VerifyOptions {
   /// poses of the piles' odd seeds 90 / 85 / 80 / 75 accept 102 / 103 / 103 / 105 of 118, but
   /// 80 and below let an FPFH mallet onto a box (tests/baseline; docs/results/detect-piles.md).
   double max_incidence = 85.0;
+  /// Model points seen at more than this incidence (degrees) with no return anywhere around
+  /// them in the range image are not expected (VerifyContext::unobserved_cos); 90 = off.
+  /// Off by default until checked on the 48 clutter scenes; with 60 (and continuation_angle
+  /// 45, min_score 0.76) the true poses of the piles' odd seeds pass 107 of 110 instead of 92:
+  /// the depth camera returns nothing beyond ~78 degrees, so a correct box had its steep
+  /// faces' 130-160 points "missing" (inlier fraction 0.77). docs/results/data/verify-piles.md.
+  double unobserved_incidence = 90.0;
+  /// Clutter only where the scene continues the surface the model explains
+  /// (VerifyContext::normals): normals within this angle (degrees), points within
+  /// continuation_tol_tau * tau of the anchor's tangent plane; scene points seen at more than
+  /// veil_incidence degrees never count; 0 = every unexplained nearby point counts. Off by
+  /// default: 45 takes touching neighbours and flying pixels out of the clutter of correct pile
+  /// poses (clutter 0.12-0.40 -> ~0), but lets 4 false milk cartons through on the Kinect scene
+  /// (tests/detect/real_data_test.cpp; scores 0.76-0.83, clutter 0.01-0.10).
+  double continuation_angle = 0.0;
+  double continuation_tol_tau = 1.0;
+  double veil_incidence = 75.0;
 };
 
 /// Select: conflicts between hypotheses, explain-away rounds, the instance limit.

@@ -136,15 +136,27 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
   ctx.clutter_weight = o.verify.clutter_weight;
   ctx.labels = &ws.labels;
   ctx.min_facing = std::cos(o.verify.max_incidence * M_PI / 180.0);
-  if (o.verify.segment_angle > 0) {
+  ctx.unobserved_cos = o.verify.unobserved_incidence < 90
+                           ? std::cos(o.verify.unobserved_incidence * M_PI / 180.0)
+                           : 0;
+  if (o.verify.segment_angle > 0 || o.verify.continuation_angle > 0) {
     Cloud oriented = ws.objects;
     geometry::NormalOptions no;
     no.k = 12;
     no.viewpoint = ws.viewpoint;
     geometry::EstimateNormals(oriented, no);
-    ws.segments = SmoothSegments(oriented.points, oriented.normals, ws.cluster_tolerance,
-                                 o.verify.segment_angle);
-    ctx.segments = &ws.segments;
+    ws.normals = std::move(oriented.normals);
+    if (o.verify.segment_angle > 0) {
+      ws.segments = SmoothSegments(ws.objects.points, ws.normals, ws.cluster_tolerance,
+                                   o.verify.segment_angle);
+      ctx.segments = &ws.segments;
+    }
+    if (o.verify.continuation_angle > 0) {
+      ctx.normals = &ws.normals;
+      ctx.continuation_cos = std::cos(o.verify.continuation_angle * M_PI / 180.0);
+      ctx.continuation_tol = o.verify.continuation_tol_tau * ws.tau;
+      ctx.veil_cos = std::cos(o.verify.veil_incidence * M_PI / 180.0);
+    }
   }
   ws.quick_ctx = ctx;
   ws.quick_ctx.clutter_radius = 0;

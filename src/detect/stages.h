@@ -69,6 +69,7 @@ struct WorkingScene {
   std::optional<geometry::GridSearch> nearest;  ///< over objects, cells of tau (ICP)
   std::vector<int> labels;                      ///< connected component of each object point
   std::vector<int> segments;          ///< smooth-surface segment of each object point (or empty)
+  std::vector<Point> normals;         ///< of each object point, towards the sensor (or empty)
   VerifyContext ctx, quick_ctx;       ///< full verification; without the clutter probe
   std::atomic<int64_t> verify_ns{0};  ///< CPU time in Verify (DetectTiming::verify_cpu)
   fitness::ReferenceCentricOptions search;  ///< the swarms' (and turns') fitness

@@ -1,6 +1,7 @@
 // Stage "verify": the evidence for a posed model and the acceptance thresholds. The expected
-// set is "visible minus occluded": points hidden behind other observed surface say nothing
-// either way, so mutual occlusion does not lower a correct hypothesis' score.
+// set is "visible minus occluded minus unobserved": points hidden behind other observed surface
+// say nothing either way, so mutual occlusion does not lower a correct hypothesis' score, and
+// neither do steep faces whose returns the sensor lost.
 #include "detect/verify.h"
 
 #include <time.h>
@@ -33,6 +34,74 @@ struct Marks {
 };
 thread_local Marks explained_marks, shell_marks;
 
+// The clutter term: unexplained scene points near the posed shell model (see VerifyContext).
+double Clutter(const Pose& pose, const VerifyContext& ctx, const Cloud* shell_model,
+               const Marks& explained, const Evidence& e) {
+  // Aldoma et al.'s clutter term: a hypothesis that sits inside a larger surface leaves that
+  // surface's points around it unexplained. Points of a separate (unconnected) object nearby
+  // are not this hypothesis' clutter.
+  std::vector<int> mine;
+  if (ctx.labels) {
+    for (int j : e.explained) mine.push_back((*ctx.labels)[size_t(j)]);
+    std::sort(mine.begin(), mine.end());
+    mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+  }
+  // A touching neighbour is not a misfit: with smooth-surface segments, an unexplained point
+  // weighs the share of the hypothesis' own explained points that lie on its segment. A box
+  // posed on a face of a larger box explains mostly that face, whose rest then counts in
+  // full; a neighbour's surface, of which the hypothesis explains a contact strip, barely.
+  std::vector<std::pair<int, double>> share;  // (segment, explained share), by segment
+  if (ctx.segments) {
+    std::vector<int> segs;
+    for (int j : e.explained) segs.push_back((*ctx.segments)[size_t(j)]);
+    std::sort(segs.begin(), segs.end());
+    for (size_t a = 0, b = 0; a < segs.size(); a = b) {
+      while (b < segs.size() && segs[b] == segs[a]) ++b;
+      share.emplace_back(segs[a], double(b - a) / double(segs.size()));
+    }
+  }
+  auto weight = [&](int k) {
+    if (!ctx.segments) return 1.0;
+    const int s = (*ctx.segments)[size_t(k)];
+    const auto it = std::lower_bound(share.begin(), share.end(), std::make_pair(s, -1.0));
+    return it != share.end() && it->first == s ? it->second : 0.0;
+  };
+  Marks& shell = shell_marks;
+  shell.Begin(ctx.scene->size());
+  double clutter = 0;
+  const bool continuation = ctx.normals && shell_model->has_normals();
+  for (size_t i = 0; i < shell_model->size(); ++i) {
+    const Eigen::Vector3d q = pose * shell_model->points[i].cast<double>();
+    Eigen::Vector3d anchor, n;
+    if (continuation) {
+      // The scene surface that this visible shell point explains (its nearest scene point):
+      // clutter is what continues that surface smoothly past the model's outline.
+      const Eigen::Vector3d normal = pose.R * shell_model->normals[i].cast<double>();
+      if (normal.dot(ctx.viewpoint - q) <= 0) continue;
+      const int j = ctx.grid->Nearest(q, ctx.tau);
+      if (j < 0) continue;
+      anchor = (*ctx.scene)[size_t(j)].cast<double>();
+      n = (*ctx.normals)[size_t(j)].cast<double>();
+    }
+    ctx.grid->ForEachWithin(q, ctx.clutter_radius, [&](int k, double) {
+      if (explained.Has(k) || shell.Has(k)) return;
+      if (continuation) {
+        // Not marked when it fails here: another shell point may be the one it continues.
+        const Eigen::Vector3d nk = (*ctx.normals)[size_t(k)].cast<double>();
+        const Eigen::Vector3d pk = (*ctx.scene)[size_t(k)].cast<double>();
+        if (nk.dot((ctx.viewpoint - pk).normalized()) < ctx.veil_cos) return;
+        if (nk.dot(n) < ctx.continuation_cos || std::abs(n.dot(pk - anchor)) > ctx.continuation_tol)
+          return;
+      }
+      shell.Insert(k);
+      if (ctx.labels && !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(k)]))
+        return;
+      clutter += weight(k);
+    });
+  }
+  return clutter;
+}
+
 int64_t ThreadCpuNs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -58,10 +127,13 @@ Evidence Evaluate(const Cloud& model, const Pose& pose, const VerifyContext& ctx
       if (explained.Insert(k)) e.explained.push_back(k);
       if (d <= d2) d2 = d, j = k;
     });
+    bool steep = false;
     if (normals) {
       const Eigen::Vector3d n = pose.R * model.normals[i].cast<double>();
       const Eigen::Vector3d ray = ctx.viewpoint - q;
-      if (n.dot(ray) <= ctx.min_facing * ray.norm()) continue;
+      const double facing = n.dot(ray), range = ray.norm();
+      if (facing <= ctx.min_facing * range) continue;
+      steep = facing < ctx.unobserved_cos * range;
     }
     ++e.visible;
     if (j >= 0) {
@@ -77,55 +149,20 @@ Evidence Evaluate(const Cloud& model, const Pose& pose, const VerifyContext& ctx
         ++e.occluded;
         continue;
       }
+      if (s == RayState::kUnknown && steep) {
+        ++e.unobserved;
+        continue;
+      }
       if (s == RayState::kFreeSpace) ++e.free_space;
     }
     sum_rho += tau2;
   }
   std::sort(e.explained.begin(), e.explained.end());
   if (shell_model && ctx.clutter_radius > 0) {
-    // Aldoma et al.'s clutter term: a hypothesis that sits inside a larger surface leaves that
-    // surface's points around it unexplained. Points of a separate (unconnected) object nearby
-    // are not this hypothesis' clutter.
-    std::vector<int> mine;
-    if (ctx.labels) {
-      for (int j : e.explained) mine.push_back((*ctx.labels)[size_t(j)]);
-      std::sort(mine.begin(), mine.end());
-      mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
-    }
-    // A touching neighbour is not a misfit: with smooth-surface segments, an unexplained point
-    // weighs the share of the hypothesis' own explained points that lie on its segment. A box
-    // posed on a face of a larger box explains mostly that face, whose rest then counts in
-    // full; a neighbour's surface, of which the hypothesis explains a contact strip, barely.
-    std::vector<std::pair<int, double>> share;  // (segment, explained share), by segment
-    if (ctx.segments) {
-      std::vector<int> segs;
-      for (int j : e.explained) segs.push_back((*ctx.segments)[size_t(j)]);
-      std::sort(segs.begin(), segs.end());
-      for (size_t a = 0, b = 0; a < segs.size(); a = b) {
-        while (b < segs.size() && segs[b] == segs[a]) ++b;
-        share.emplace_back(segs[a], double(b - a) / double(segs.size()));
-      }
-    }
-    auto weight = [&](int k) {
-      if (!ctx.segments) return 1.0;
-      const int s = (*ctx.segments)[size_t(k)];
-      const auto it = std::lower_bound(share.begin(), share.end(), std::make_pair(s, -1.0));
-      return it != share.end() && it->first == s ? it->second : 0.0;
-    };
-    Marks& shell = shell_marks;
-    shell.Begin(ctx.scene->size());
-    double clutter = 0;
-    for (const Point& p : shell_model->points)
-      ctx.grid->ForEachWithin(pose * p.cast<double>(), ctx.clutter_radius, [&](int k, double) {
-        if (!shell.Insert(k) || explained.Has(k)) return;
-        if (ctx.labels && !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(k)]))
-          return;
-        clutter += weight(k);
-      });
-    e.clutter = clutter;
+    e.clutter = Clutter(pose, ctx, shell_model, explained_marks, e);
     e.clutter_fraction = double(e.clutter) / double(std::max<size_t>(1, e.explained.size()));
   }
-  const size_t expected = e.visible - e.occluded;
+  const size_t expected = e.visible - e.occluded - e.unobserved;
   if (expected == 0) {
     e.fitness = tau2;
     return e;
@@ -169,7 +206,7 @@ namespace evorec::detect::stages {
 
 void Judge(Hypothesis& h, const VerifyOptions& o) {
   const Evidence& e = h.evidence;
-  const size_t expected = e.visible - e.occluded;
+  const size_t expected = e.visible - e.occluded - e.unobserved;
   h.passes = e.score >= o.min_score && e.inlier_fraction >= o.min_inlier_fraction &&
              e.clutter_fraction <= o.max_clutter_fraction && e.inliers >= o.min_inliers &&
              double(expected) >= o.min_expected_fraction * double(e.visible);

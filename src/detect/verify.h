@@ -15,13 +15,15 @@ namespace evorec::detect {
 
 /// The evidence for one hypothesis.
 struct Evidence {
-  size_t points = 0;      ///< model points evaluated
-  size_t visible = 0;     ///< facing the sensor
-  size_t occluded = 0;    ///< visible but hidden behind observed surface (not counted)
-  size_t inliers = 0;     ///< visible points within tau of the scene
-  size_t free_space = 0;  ///< visible points the sensor should have seen but saw through
-  double fitness = 0.0;   ///< mean min(d^2, tau^2) over the expected points (visible - occluded)
-  double rmse = 0.0;      ///< over the inliers (m)
+  size_t points = 0;             ///< model points evaluated
+  size_t visible = 0;            ///< facing the sensor
+  size_t occluded = 0;           ///< visible but hidden behind observed surface (not counted)
+  size_t unobserved = 0;         ///< visible, steep, and no return around it at all (not counted)
+  size_t inliers = 0;            ///< visible points within tau of the scene
+  size_t free_space = 0;         ///< visible points the sensor should have seen but saw through
+  double fitness = 0.0;          ///< mean min(d^2, tau^2) over the expected points
+                                 ///< (visible - occluded - unobserved)
+  double rmse = 0.0;             ///< over the inliers (m)
   double inlier_fraction = 0.0;  ///< inliers / expected
   double clutter = 0;  ///< unexplained scene points within clutter_radius of the posed model
                        ///< (weighted by segment, see VerifyContext::segments)
@@ -45,11 +47,29 @@ struct VerifyContext {
   /// the sensor exceeds this: scanners return nothing at grazing incidence, so such points
   /// are neither evidence nor free-space violations.
   double min_facing = 0.0;
+  /// A model point seen at a cosine of incidence under this, where the sensor returned nothing
+  /// in its neighbourhood of the range image, is not expected either: steep surfaces lose their
+  /// returns well before grazing (a depth camera's beyond ~75 degrees), so a missing return
+  /// there says nothing. 0 = off.
+  double unobserved_cos = 0.0;
   /// Smooth-surface segment of each scene point (SmoothSegments); null = every unexplained
   /// nearby point is clutter, else it weighs its segment's share of the explained points.
   const std::vector<int>* segments = nullptr;
   /// When set, every Verify call adds its thread's CPU time (ns) here (the stage profile).
   std::atomic<int64_t>* cpu_ns = nullptr;
+  /// Scene normals (oriented towards the sensor), one per scene point. When set, an unexplained
+  /// nearby point is clutter only where it continues the scene surface that the model explains:
+  /// for a shell point facing the sensor, its nearest scene point (within tau) is the anchor,
+  /// and a point within clutter_radius counts when its normal is within acos(continuation_cos)
+  /// of the anchor's and it lies within continuation_tol of the anchor's tangent plane. A
+  /// neighbour touching the object meets it at a crease or a depth step, so it does not count;
+  /// a face running on past a small box posed on it, or a curved surface around a box posed
+  /// on it, does. Points whose normal is more than acos(veil_cos) from their ray (flying
+  /// pixels at depth edges, surfaces seen edge-on) never count.
+  const std::vector<Point>* normals = nullptr;
+  double continuation_cos = 0.0;
+  double continuation_tol = 0.0;
+  double veil_cos = 0.0;
 };
 
 /// Evaluates `model` (with normals) under `pose` against the context's scene.

@@ -7,6 +7,10 @@ if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET
   add_executable(detect_experiment EXCLUDE_FROM_ALL detect_experiment.cpp)
   target_link_libraries(detect_experiment PRIVATE evorec_detect evorec_scene)
   evorec_target(detect_experiment)
+  # Verification of the truth poses of make_piles.sh scans (not a test).
+  add_executable(verify_probe EXCLUDE_FROM_ALL verify_probe.cpp)
+  target_link_libraries(verify_probe PRIVATE evorec_detect evorec_scene)
+  evorec_target(verify_probe)
   if(TARGET evorec_baseline)
     target_link_libraries(detect_experiment PRIVATE evorec_baseline)  # METHODS=fpfh
   endif()

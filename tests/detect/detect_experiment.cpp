@@ -170,6 +170,10 @@ int main(int argc, char** argv) {
       o.select.max_overlap = Env("OVERLAP", o.select.max_overlap);
       o.verify.segment_angle = Env("SEGANGLE", o.verify.segment_angle);
       o.verify.max_incidence = Env("INCIDENCE", o.verify.max_incidence);
+      o.verify.continuation_angle = Env("CONTANGLE", o.verify.continuation_angle);
+      o.verify.unobserved_incidence = Env("UNOBS", o.verify.unobserved_incidence);
+      o.verify.continuation_tol_tau = Env("CONTTOL", o.verify.continuation_tol_tau);
+      o.verify.veil_incidence = Env("VEIL", o.verify.veil_incidence);
       if (std::getenv("ROUNDS")) o.select.max_rounds = std::atoi(std::getenv("ROUNDS"));
       if (std::getenv("SPINK")) o.refine.spin_candidates = std::atoi(std::getenv("SPINK"));
       if (std::getenv("SPIN")) o.refine.spin_steps = std::atoi(std::getenv("SPIN"));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 namespace evorec::detect {
 namespace {
@@ -39,6 +40,110 @@ TEST(Verify, GrazingPointsAreNotExpected) {
   const double b = 60.0 * M_PI / 180.0;
   ctx.viewpoint = Eigen::Vector3d(0.05 + std::sin(b), 0.05, std::cos(b));
   EXPECT_EQ(Verify(patch, Pose(), ctx).visible, patch.size());
+}
+
+}  // namespace
+}  // namespace evorec::detect
+
+namespace evorec::detect {
+namespace {
+
+// Points on the faces of an axis-aligned box [lo, hi] on a `step` grid, outward normals.
+Cloud BoxSurface(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double step) {
+  Cloud c;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const int nu = int(std::round((hi[u] - lo[u]) / step)),
+                nv = int(std::round((hi[v] - lo[v]) / step));
+      for (int i = 0; i <= nu; ++i)
+        for (int j = 0; j <= nv; ++j) {
+          Eigen::Vector3d p;
+          p[axis] = side ? hi[axis] : lo[axis];
+          p[u] = lo[u] + (hi[u] - lo[u]) * i / nu;
+          p[v] = lo[v] + (hi[v] - lo[v]) * j / nv;
+          Eigen::Vector3d n = Eigen::Vector3d::Zero();
+          n[axis] = side ? 1 : -1;
+          c.points.push_back(p.cast<float>());
+          c.normals.push_back(n.cast<float>());
+        }
+    }
+  return c;
+}
+
+// Scene points of the z = 0 plane on a 4 mm grid over [-r, r]^2 outside the rectangle `hole`
+// (x, y half sizes), normals +z (towards a sensor above).
+void AddPlane(Cloud& scene, double r, const Eigen::Vector2d& hole) {
+  for (double x = -r; x <= r + 1e-9; x += 0.004)
+    for (double y = -r; y <= r + 1e-9; y += 0.004) {
+      if (std::abs(x) < hole.x() && std::abs(y) < hole.y()) continue;
+      scene.points.emplace_back(float(x), float(y), 0.0f);
+      scene.normals.emplace_back(0, 0, 1);
+    }
+}
+
+struct PlaneScene {
+  Cloud scene;
+  std::optional<GridIndex> grid;
+  VerifyContext ctx;
+  void Finish(bool continuation) {
+    grid.emplace(scene.points, 0.01);
+    ctx = VerifyContext();
+    ctx.scene = &scene.points;
+    ctx.grid = &*grid;
+    ctx.viewpoint = Eigen::Vector3d(0, 0, 1);
+    ctx.tau = 0.01;
+    ctx.clutter_radius = 0.025;
+    ctx.min_facing = std::cos(85.0 * M_PI / 180.0);
+    if (continuation) {
+      ctx.normals = &scene.normals;
+      ctx.continuation_cos = std::cos(45.0 * M_PI / 180.0);
+      ctx.continuation_tol = 0.01;
+      ctx.veil_cos = std::cos(75.0 * M_PI / 180.0);
+    }
+  }
+};
+
+// A small box (8 x 6 x 5 cm) posed with its top face on a larger box's face: the face runs on
+// past the small box's outline, which is the misfit the clutter term must see.
+TEST(Verify, SmallBoxOnALargeFaceIsClutter) {
+  const Cloud box = BoxSurface({-0.04, -0.03, -0.05}, {0.04, 0.03, 0.0}, 0.005);
+  const Cloud shell = BoxSurface({-0.04, -0.03, -0.05}, {0.04, 0.03, 0.0}, 0.01);
+  PlaneScene s;
+  AddPlane(s.scene, 0.15, {0, 0});
+  s.Finish(true);
+  const Evidence e = Verify(box, Pose(), s.ctx, &shell);
+  EXPECT_GT(e.inlier_fraction, 0.95);
+  EXPECT_GT(e.clutter_fraction, 0.3);  // max_clutter_fraction is 0.12
+}
+
+// The same box resting on the face (bottom at z = 0), seen from above: the face around it and
+// flying pixels between its top edge and the face (the depth camera's mixed pixels) are
+// unexplained points near the model, but neither continues the box's own surface.
+TEST(Verify, TouchingSupportAndFlyingPixelsAreNotClutter) {
+  const Cloud box = BoxSurface({-0.04, -0.03, 0.0}, {0.04, 0.03, 0.05}, 0.005);
+  const Cloud shell = BoxSurface({-0.04, -0.03, 0.0}, {0.04, 0.03, 0.05}, 0.01);
+  PlaneScene s;
+  // What the sensor sees: the top face and the support around the box's footprint.
+  for (size_t i = 0; i < box.size(); ++i)
+    if (box.normals[i].z() > 0.5)
+      s.scene.points.push_back(box.points[i]), s.scene.normals.emplace_back(0, 0, 1);
+  AddPlane(s.scene, 0.15, {0.04, 0.03});
+  // Flying pixels: a veil 1.5 cm outside the long sides, at heights between the two surfaces,
+  // their normals across the ray (as a veil's are).
+  for (double x = -0.04; x <= 0.04; x += 0.004)
+    for (double z = 0.005; z < 0.05; z += 0.005)
+      for (double side : {-1.0, 1.0}) {
+        s.scene.points.emplace_back(float(x), float(side * 0.045), float(z));
+        s.scene.normals.emplace_back(0.0f, float(side), 0.0f);
+      }
+  s.Finish(false);
+  const Evidence plain = Verify(box, Pose(), s.ctx, &shell);
+  EXPECT_GT(plain.clutter_fraction, 0.12);  // every unexplained nearby point: rejected
+  s.Finish(true);
+  const Evidence e = Verify(box, Pose(), s.ctx, &shell);
+  EXPECT_GT(e.inlier_fraction, 0.95);
+  EXPECT_LT(e.clutter_fraction, 0.02);
 }
 
 }  // namespace
