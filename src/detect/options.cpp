@@ -64,6 +64,10 @@ void ValidateOptions(const DetectOptions& o) {
           o.refine.slide_steps, "0 .. 100");
   Require(o.refine.spin_candidates >= 0 && o.refine.spin_candidates <= 64, "--spin-candidates",
           o.refine.spin_candidates, "0 .. 64");
+  Require(o.refine.wide_spin_candidates >= 0 && o.refine.wide_spin_candidates <= 64,
+          "--wide-spin-candidates", o.refine.wide_spin_candidates, "0 .. 64");
+  Require(std::isfinite(o.refine.wide_spin_score) && o.refine.wide_spin_score >= 0,
+          "--wide-spin-score", o.refine.wide_spin_score, ">= 0");
   Require(std::isfinite(o.refine.spin_margin) && o.refine.spin_margin >= 0, "--spin-margin",
           o.refine.spin_margin, ">= 0");
   Require(std::isfinite(o.verify.segment_angle) && o.verify.segment_angle >= 0 &&

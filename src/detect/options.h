@@ -83,6 +83,22 @@ struct RefineOptions {
   int spin_candidates = 3;  ///< best turns (by the search objective) refined by ICP and verified
   /// a turn is a candidate when its objective is at most this worse than the pose's
   double spin_margin = 0.05;
+  /// A hypothesis whose verification score is at least this gets its best
+  /// `wide_spin_candidates` turns refined, whatever their search objective (a mug at its
+  /// centroid with the handle turned, whose true turn the objective ranks low). Off (0) by
+  /// default: with 0.6 / 11 and dedupe_refined, the piles' odd seeds gave 74 of 110 instances
+  /// (73 before) and 13 false positives (15), but the held-out even seeds 76 of 118 (75) and
+  /// 21 false positives (19) (docs/results/data/detect-piles_propose_*.log).
+  double wide_spin_score = 0.6;
+  int wide_spin_candidates = 0;
+  /// Also turn about the model's near-symmetry axis (stages::NearSymmetryAxis) when it is not
+  /// within 10 degrees of a principal axis: a mug's principal axes are nearly isotropic. Off by
+  /// default: on the odd seeds, with the wide turns, it found no more instances than the wide
+  /// turns alone (74 of 110) and accepted one more wrong pose.
+  bool symmetry_turns = false;
+  /// Hypotheses that ICP moved onto the pose of a better swarm's are dropped before the turns
+  /// (off by default: measured only on 4 pile scans, same detections at ~15 % less CPU).
+  bool dedupe_refined = false;
   int slide_steps = 6;  ///< shifts tried each way along each principal axis, up to 0.75 x the model
                         ///< radius (0 = off)
   /// fine ICP with the verification model before the thresholds (near misses)

@@ -20,6 +20,7 @@ struct Item {
   Pose proposed;
   Hypothesis h;
   bool skipped = false, screened = false, spin = false;
+  bool repeat = false;      ///< ICP ended on the pose of an earlier item
   std::vector<Pose> turns;  ///< the turned and shifted poses, then the pose itself
   size_t first_query = 0;   ///< of `turns` in the batched call
 };
@@ -49,11 +50,11 @@ std::vector<Item> Distinct(const std::vector<Proposal>& proposals, const std::ve
 void AddTurns(Item& it, const Slot& slot, const RefineOptions& o) {
   const Pose& pose = it.h.pose;
   it.spin = true;
-  for (int a = 0; a < 3; ++a)
+  for (const Eigen::Vector3d& axis : slot.turn_axes)
     for (int step = 1; step <= o.spin_steps; ++step) {
       const double angle = 2.0 * M_PI * step / (o.spin_steps + 1);
       Pose t = pose;
-      t.R = pose.R * Eigen::AngleAxisd(angle, slot.axes.col(a)).toRotationMatrix();
+      t.R = pose.R * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
       it.turns.push_back(t);
     }
   for (int a = 0; a < 3; ++a)
@@ -79,17 +80,27 @@ void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
     const size_t j = it.first_query + q;
     return double(fit[j]) / search_tau2 - double(inl[j]) / double(slot.search.size());
   };
+  // A pose that verification already likes may be a wrong turn whose right one the search
+  // objective ranks well below it (it counts a handle hidden behind a neighbour as a miss):
+  // then the best turns compete whatever their objective.
+  const bool wide = h.evidence.score >= o.wide_spin_score && o.wide_spin_candidates > 0;
   std::vector<size_t> rank;
   for (size_t q = 0; q + 1 < n; ++q)
-    if (objective(q) < objective(n - 1) + o.spin_margin) rank.push_back(q);
+    if (wide || objective(q) < objective(n - 1) + o.spin_margin) rank.push_back(q);
   std::stable_sort(rank.begin(), rank.end(),
                    [&](size_t a, size_t b) { return objective(a) < objective(b); });
-  if (rank.size() > size_t(o.spin_candidates)) rank.resize(size_t(o.spin_candidates));
+  const int keep = wide ? std::max(o.spin_candidates, o.wide_spin_candidates) : o.spin_candidates;
+  if (rank.size() > size_t(keep)) rank.resize(size_t(keep));
   const Pose start = h.pose;
+  std::vector<Pose> tried;  // wide: turns that ICP brought to the same pose are verified once
   for (size_t q : rank) {
     const Pose turned =
         o.icp ? FitIcp(slot.search, it.turns[q], rest, rest_grid, icp, ws.viewpoint) : it.turns[q];
     if (SamePose(turned, start, slot.radius)) continue;
+    bool seen = false;
+    for (const Pose& p : tried) seen = seen || SamePose(turned, p, slot.radius);
+    if (seen) continue;
+    if (wide) tried.push_back(turned);
     Evidence e = Verify(slot.verify, turned, ws.ctx, &slot.search);
     if (e.score > h.evidence.score) h.pose = turned, h.evidence = std::move(e);
   }
@@ -165,7 +176,6 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
       return;
     }
     h.evidence = Verify(slot.verify, h.pose, ws.ctx, &slot.search);
-    if (ro.spin_steps > 0 && h.evidence.inlier_fraction >= 0.5) AddTurns(it, slot, ro);
   });
   // A budget cut or an interrupt keeps the refined prefix, as a sequential loop would.
   for (size_t i = 0; i < items.size(); ++i)
@@ -174,6 +184,19 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
       items.resize(i);
       break;
     }
+  // Swarms that ICP pulled onto the same pose: the first (best) one is turned, the others
+  // would only repeat its turn search.
+  for (size_t i = 0; i < items.size(); ++i) {
+    Item& it = items[i];
+    if (it.screened) continue;
+    const Slot& slot = slots[size_t(it.slot)];
+    if (ro.dedupe_refined)
+      for (size_t j = 0; j < i && !it.repeat; ++j)
+        it.repeat = !items[j].screened && !items[j].repeat && items[j].slot == it.slot &&
+                    SamePose(items[j].h.pose, it.h.pose, slot.radius);
+    if (!it.repeat && ro.spin_steps > 0 && it.h.evidence.inlier_fraction >= 0.5)
+      AddTurns(it, slot, ro);
+  }
   // Every hypothesis' turns and shifts in one call (the backend is not shared between
   // threads; one large batch also suits a GPU better than one small call each).
   std::vector<fitness::PoseQuery> queries;
@@ -188,7 +211,7 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
   if (!queries.empty()) run.backend.EvaluateReferenceCentric(queries, ws.search, fit, inl);
   ParallelFor(items.size(), o.threads, [&](size_t i) {
     Item& it = items[i];
-    if (it.screened) return;
+    if (it.screened || it.repeat) return;
     const Slot& slot = slots[size_t(it.slot)];
     if (it.spin) BestTurn(it, slot, fit, inl, rest, rest_grid, icp, ws, ro);
     const Evidence& e = it.h.evidence;
@@ -197,7 +220,8 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
       Polish(it.h, slot, rest, rest_grid, ws);
   });
   std::vector<Hypothesis> refined;
-  for (Item& it : items) (it.screened ? screened : refined).push_back(std::move(it.h));
+  for (Item& it : items)
+    if (!it.repeat) (it.screened ? screened : refined).push_back(std::move(it.h));
   return refined;
 }
 

@@ -40,6 +40,8 @@ struct Slot {
   Eigen::Vector3d centroid;
   double radius = 0, diameter = 0;
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes (columns), model frame
+  /// the refine stage's turn axes: the principal axes, and the near-symmetry axis when distinct
+  std::vector<Eigen::Vector3d> turn_axes;
 };
 
 /// A hypothesis in the working frame: centred model -> centred scene.
@@ -110,6 +112,9 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
 
 /// Every model's diameter (the database's, else computed).
 std::vector<double> ModelDiameters(const io::ModelDatabase& db);
+/// The axis (unit, model frame) about which the centred `sample` most nearly maps onto itself
+/// under turns of 60, 120 and 180 degrees (a mug's or a burner's body).
+Eigen::Vector3d NearSymmetryAxis(const Cloud& sample, double diameter);
 std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<double>& diameters,
                                 const DetectOptions& o, fitness::Backend& backend);
 

@@ -180,6 +180,10 @@ int main(int argc, char** argv) {
       if (std::getenv("AXES")) o.propose.axis_proposals = std::atoi(std::getenv("AXES")) != 0;
       if (std::getenv("SLIDE")) o.refine.slide_steps = std::atoi(std::getenv("SLIDE"));
       o.refine.spin_margin = Env("SPINM", o.refine.spin_margin);
+      o.refine.wide_spin_score = Env("WIDESCORE", o.refine.wide_spin_score);
+      if (std::getenv("WIDEK")) o.refine.wide_spin_candidates = std::atoi(std::getenv("WIDEK"));
+      if (std::getenv("SYMTURN")) o.refine.symmetry_turns = std::atoi(std::getenv("SYMTURN")) != 0;
+      if (std::getenv("DEDUPE")) o.refine.dedupe_refined = std::atoi(std::getenv("DEDUPE")) != 0;
       if (std::getenv("POLISH")) o.refine.polish = std::atoi(std::getenv("POLISH")) != 0;
       if (std::getenv("STAG")) o.propose.search.stagnation_generations = std::atoi(std::getenv("STAG"));
       if (std::getenv("METHOD")) o.propose.search.method = optim::ParseMethod(std::getenv("METHOD"));

@@ -270,6 +270,12 @@ TEST(Detector, NewOptionsAreValidated) {
   o.refine.slide_steps = 1000;
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
+  o.refine.wide_spin_candidates = 65;
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.refine.wide_spin_score = std::nan("");
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
   o.threads = -1;
   EXPECT_THROW(ValidateOptions(o), Error);
   EXPECT_NO_THROW(ValidateOptions(DetectOptions()));

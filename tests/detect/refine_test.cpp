@@ -1,0 +1,109 @@
+// The refine stage on a generated pile (CPU backend): a mug proposed at its true centroid with
+// the handle turned about its axis comes out at the right turn with refine.symmetry_turns and
+// wide_spin_candidates; the near-symmetry axis of a mug is its body's axis.
+#include <gtest/gtest.h>
+
+#include "clutter_fixture.h"
+#include "detect/preprocess.h"
+#include "detect/stages.h"
+#include "fitness/backend.h"
+#include "geometry/principal_axes.h"
+#include "scene/pile.h"
+
+namespace evorec::detect {
+namespace {
+
+std::unique_ptr<fitness::Backend> Cpu() {
+  fitness::BackendOptions bo;
+  bo.kind = fitness::BackendKind::kCpu;
+  return fitness::CreateBackend(bo);
+}
+
+struct MugPile {
+  scene::Scene scene;
+  testing::TruthObject mug;
+};
+
+DetectResult DetectTurnedMug(const MugPile& p, double degrees, const DetectOptions& base);
+
+// The first seeded laser pile of the built-in models whose mug is at least half visible and
+// accepted at its true pose (what verification rejects there is not the refine stage's).
+MugPile FindMugPile() {
+  const io::Model& mug = *testing::BuiltinDatabase().Find("mug");
+  for (uint64_t seed = 1;; ++seed) {
+    scene::PileOptions po;
+    po.seed = seed;
+    po.objects = 5;
+    po.sensor = scene::PileSensor::kLaser;
+    MugPile p;
+    p.scene = scene::MakePile(testing::SceneModels(), po);
+    for (const auto& t : testing::TruthObjects(p.scene.truth))
+      if (t.model == "mug" && t.visible_fraction >= 0.5) {
+        p.mug = t;
+        const DetectResult r = DetectTurnedMug(p, 0.0, DetectOptions());
+        if (r.detections.size() == 1 &&
+            testing::PoseError(mug, r.detections[0].pose, t.pose) < 0.1 * mug.diameter)
+          return p;
+      }
+  }
+}
+
+// The mug as the only proposal, turned by `degrees` about its axis (model z) through its
+// centroid: the true centroid, the handle elsewhere.
+DetectResult DetectTurnedMug(const MugPile& p, double degrees, const DetectOptions& base) {
+  const auto& db = testing::BuiltinDatabase();
+  const int k = int(db.Find("mug") - db.models.data());
+  DetectOptions o = base;
+  o.scene.remove_plane = true;
+  o.select.max_rounds = 1;
+  o.propose.generator = [&](const GeneratorInput& in) {
+    PoseHypothesis h;
+    h.model = k;
+    const Eigen::Matrix3d turn =
+        Eigen::AngleAxisd(degrees * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    h.pose.R = p.mug.pose.R * turn;
+    h.pose.t = p.mug.pose.R * in.centroids[size_t(k)] + p.mug.pose.t - in.offset;
+    return std::vector<PoseHypothesis>{h};
+  };
+  auto backend = Cpu();
+  return Detect(db, p.scene.cloud, o, *backend);
+}
+
+// Turned by 30 .. 330 degrees, with the turns about the near-symmetry axis and the wide turns
+// (both off by default): with the defaults (three turns ranked by the search objective about
+// the principal axes only) 3 of the 11 come out right and 3 were accepted at a wrong turn (score
+// 0.77-0.84, the true pose's 0.90); the wide turns alone get 4 right. The mug's principal axes
+// are nearly isotropic, so none of them is its body's axis.
+TEST(Refine, MugProposedWithTheHandleTurnedComesOutAtTheRightTurn) {
+  const MugPile p = FindMugPile();
+  const io::Model& mug = *testing::BuiltinDatabase().Find("mug");
+  int right = 0;
+  for (int degrees = 30; degrees < 360; degrees += 30) {
+    SCOPED_TRACE("turned " + std::to_string(degrees) + " degrees");
+    DetectOptions o;
+    o.refine.symmetry_turns = true;
+    o.refine.wide_spin_candidates = 11;
+    const DetectResult r = DetectTurnedMug(p, degrees, o);
+    ASSERT_LE(r.detections.size(), 1u);
+    if (r.detections.empty()) continue;
+    const double err = testing::PoseError(mug, r.detections[0].pose, p.mug.pose);
+    EXPECT_LT(err, 0.1 * mug.diameter)
+        << "accepted at a wrong turn, score " << r.detections[0].score;
+    right += err < 0.1 * mug.diameter;
+  }
+  EXPECT_GE(right, 10);
+}
+
+// The near-symmetry axis of a body of revolution with a handle is the body's axis (model z),
+// which no principal axis of the mug is close to.
+TEST(Refine, NearSymmetryAxisOfAMugIsItsBodysAxis) {
+  const io::Model& mug = *testing::BuiltinDatabase().Find("mug");
+  const Cloud sample = DownsampleTo(Translated(mug.cloud, mug.centroid), 1500);
+  const Eigen::Vector3d u = stages::NearSymmetryAxis(sample, mug.diameter);
+  EXPECT_GT(std::abs(u.z()), std::cos(8.0 * M_PI / 180)) << u.transpose();
+  const Eigen::Matrix3d axes = geometry::PrincipalAxes(sample.points);
+  for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(axes(2, a)), std::cos(10.0 * M_PI / 180)) << a;
+}
+
+}  // namespace
+}  // namespace evorec::detect
