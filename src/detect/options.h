@@ -69,6 +69,10 @@ struct ProposeOptions {
   double min_cluster_fraction = 0.35;
   /// also propose each model with its principal axes along a model-sized cluster's
   bool axis_proposals = false;
+  /// Run the swarms on the device loop when the backend is on a GPU (the whole search on the
+  /// card, only the bests come back). Opt-in: checked on PoCL against the host objective, not
+  /// yet run on a GPU.
+  bool device_loop = false;
   HypothesisGenerator generator;  ///< when set, replaces the swarm search (see HypothesisGenerator)
   std::string generator_name;     ///< reported as the method, e.g. "fpfh-gc"
 

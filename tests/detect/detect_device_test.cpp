@@ -40,6 +40,7 @@ TEST(DetectorOnTheDevice, FindsEveryVisibleInstanceInClutter) {
     co.noise = 0.001;
     const scene::Scene sc = scene::MakeClutter(testing::SceneModels({}), co);
     DetectOptions o;
+    o.propose.device_loop = true;
     o.scene.remove_plane = true;
     std::unique_ptr<fitness::Backend> backend = Gpu(why);
     const DetectResult r = Detect(testing::BuiltinDatabase(), sc.cloud, o, *backend);

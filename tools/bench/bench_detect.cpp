@@ -110,6 +110,7 @@ int RunRow(const std::string& spec) {
   o.scene.remove_plane = true;
   o.seed = 1;
   o.threads = row.threads;
+  o.propose.device_loop = true;  // GPU rows measure the device loop; CPU rows keep the host loop
   if (row.generations >= 0) o.propose.search.generations = row.generations;
   // The detector's own peak: the setup (the built-in database is written and loaded whole)
   // peaks higher than a small detect, so the high-water mark is reset here (Linux >= 4.0)
