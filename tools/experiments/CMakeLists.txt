@@ -23,7 +23,9 @@ function(evorec_experiments_add_quick_test)
   list(GET dirs 1 bin)
   add_test(NAME experiments_quick
            COMMAND bash ${src}/quick_check.sh $<TARGET_FILE:evorec-experiments> ${bin}/quick)
-  set_tests_properties(experiments_quick PROPERTIES TIMEOUT 120)
+  # A hang guard: 14 s in the release suite, but 112 s under ASan in CI (2026-12-16) and over
+  # 120 s there whenever the machine is loaded.
+  set_tests_properties(experiments_quick PROPERTIES TIMEOUT 600)
 endfunction()
 if(EVOREC_TESTS)
   cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL evorec_experiments_add_quick_test)
