@@ -13,7 +13,7 @@
 namespace evorec::detect {
 namespace {
 
-std::unique_ptr<fitness::Backend> Cpu() {
+std::unique_ptr<fitness::Backend> CpuForRefine() {
   fitness::BackendOptions bo;
   bo.kind = fitness::BackendKind::kCpu;
   return fitness::CreateBackend(bo);
@@ -65,7 +65,7 @@ DetectResult DetectTurnedMug(const MugPile& p, double degrees, const DetectOptio
     h.pose.t = p.mug.pose.R * in.centroids[size_t(k)] + p.mug.pose.t - in.offset;
     return std::vector<PoseHypothesis>{h};
   };
-  auto backend = Cpu();
+  auto backend = CpuForRefine();
   return Detect(db, p.scene.cloud, o, *backend);
 }
 
