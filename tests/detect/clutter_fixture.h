@@ -12,11 +12,18 @@
 
 #include "core/metrics.h"
 #include "detect/detector.h"
+#include "fitness/backend.h"
 #include "io/model_db.h"
 #include "scene/models.h"
 #include "scene/target.h"
 
 namespace evorec::detect::testing {
+
+inline std::unique_ptr<fitness::Backend> CpuBackend() {
+  fitness::BackendOptions bo;
+  bo.kind = fitness::BackendKind::kCpu;
+  return fitness::CreateBackend(bo);
+}
 
 /// Writes the built-in models once into a temporary folder and loads them as a database.
 inline const io::ModelDatabase& BuiltinDatabase() {
@@ -89,8 +96,10 @@ inline Tally Evaluate(const io::ModelDatabase& db, const std::vector<TruthObject
       if (!used[i] && matches(o, dets[i])) used[i] = hit = true;
     if (o.visible_fraction >= min_visible) {
       ++t.relevant;
-      if (hit) ++t.found;
-      else t.misses.push_back(o.model + " (visible " + std::to_string(o.visible_fraction) + ")");
+      if (hit)
+        ++t.found;
+      else
+        t.misses.push_back(o.model + " (visible " + std::to_string(o.visible_fraction) + ")");
     }
   }
   t.detections = int(dets.size());
@@ -106,7 +115,8 @@ inline Tally Evaluate(const io::ModelDatabase& db, const std::vector<TruthObject
       ++t.ignored;
       continue;
     }
-    ++t.false_positives, t.false_alarms.push_back(dets[i].model + " score " + std::to_string(dets[i].score));
+    ++t.false_positives,
+        t.false_alarms.push_back(dets[i].model + " score " + std::to_string(dets[i].score));
   }
   return t;
 }

@@ -13,10 +13,15 @@
 namespace evorec::detect {
 namespace {
 
-std::unique_ptr<fitness::Backend> Cpu() {
-  fitness::BackendOptions bo;
-  bo.kind = fitness::BackendKind::kCpu;
-  return fitness::CreateBackend(bo);
+// The hypothesis a generator gives for a truth instance: its pose, in the frame the detector
+// hands generators (model sample centroid, scene offset).
+PoseHypothesis TruthHypothesis(const io::ModelDatabase& db, const GeneratorInput& in,
+                               const testing::TruthObject& t) {
+  PoseHypothesis h;
+  h.model = int(db.Find(t.model) - db.models.data());
+  h.pose.R = t.pose.R;
+  h.pose.t = t.pose.R * in.centroids[size_t(h.model)] + t.pose.t - in.offset;
+  return h;
 }
 
 scene::Scene Clutter(uint64_t seed, size_t objects, const std::vector<std::string>& names = {}) {
@@ -48,7 +53,7 @@ void ExpectAllFound(const scene::Scene& sc, const DetectResult& r) {
 TEST(Detector, FindsEveryVisibleInstanceInClutter) {
   for (uint64_t seed : {11u, 12u}) {
     const scene::Scene sc = Clutter(seed, 4);
-    auto backend = Cpu();
+    auto backend = testing::CpuBackend();
     const DetectResult r = Detect(testing::BuiltinDatabase(), sc.cloud, Options(), *backend);
     SCOPED_TRACE("seed " + std::to_string(seed));
     ExpectAllFound(sc, r);
@@ -68,7 +73,7 @@ TEST(Detector, FindsTwoInstancesOfTheSameModel) {
     const auto truth = testing::TruthObjects(sc.truth);
     if (truth[0].visible_fraction >= 0.4 && truth[1].visible_fraction >= 0.4) break;
   }
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   const DetectResult r = Detect(testing::BuiltinDatabase(), sc.cloud, Options(), *backend);
   ExpectAllFound(sc, r);
   int cubes = 0;
@@ -80,9 +85,10 @@ TEST(Detector, NoiseOnlySceneGivesNoDetections) {
   Cloud c;
   SplitMix64 rng(4);
   for (int i = 0; i < 6000; ++i)
-    c.points.emplace_back(float(0.3 * rng.Uniform()), float(0.3 * rng.Uniform()), float(0.2 * rng.Uniform()));
+    c.points.emplace_back(float(0.3 * rng.Uniform()), float(0.3 * rng.Uniform()),
+                          float(0.2 * rng.Uniform()));
   c.sensor_origin = Eigen::Vector3d(0, -0.8, 0.8);
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   const DetectResult r = Detect(testing::BuiltinDatabase(), c, Options(), *backend);
   EXPECT_TRUE(r.detections.empty());
 }
@@ -90,7 +96,7 @@ TEST(Detector, NoiseOnlySceneGivesNoDetections) {
 TEST(Detector, EmptySceneWarnsAndFindsNothing) {
   Cloud c;
   c.points.emplace_back(std::nanf(""), 0.0f, 0.0f);
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   const DetectResult r = Detect(testing::BuiltinDatabase(), c, Options(), *backend);
   EXPECT_TRUE(r.detections.empty());
   EXPECT_EQ(r.dropped.nan, 1u);
@@ -98,7 +104,7 @@ TEST(Detector, EmptySceneWarnsAndFindsNothing) {
 }
 
 TEST(Detector, BadOptionsAreUsageErrors) {
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   Cloud c;
   c.points.emplace_back(0.0f, 0.0f, 0.0f);
   DetectOptions o;
@@ -140,33 +146,30 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
     std::vector<PoseHypothesis> out;
     if (in.round > 0) return out;
     for (const auto& t : truth) {
-      const int k = int(db.Find(t.model) - db.models.data());
-      PoseHypothesis h;
-      h.model = k;
-      h.pose.R = t.pose.R;
-      h.pose.t = t.pose.R * in.centroids[size_t(k)] + t.pose.t - in.offset;
+      const PoseHypothesis h = TruthHypothesis(db, in, t);
       out.push_back(h);
       // A wrong model at the same place must lose to the right one.
       PoseHypothesis wrong = h;
-      wrong.model = (k + 1) % int(db.models.size());
+      wrong.model = (h.model + 1) % int(db.models.size());
       out.push_back(wrong);
     }
     return out;
   };
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   const DetectResult r = Detect(db, sc.cloud, o, *backend);
   EXPECT_GE(calls, 1);
   EXPECT_EQ(r.swarms, 0);
   ExpectAllFound(sc, r);
   for (const Detection& d : r.rejected) {
     EXPECT_FALSE(d.rejected.empty()) << d.model;
-    const std::vector<std::string> reasons = {"screen", "thresholds", "conflict", "final-conflict", "limit"};
+    const std::vector<std::string> reasons = {"screen", "thresholds", "conflict", "final-conflict",
+                                              "limit"};
     EXPECT_NE(std::find(reasons.begin(), reasons.end(), d.rejected), reasons.end()) << d.rejected;
   }
   for (const Detection& d : r.detections) EXPECT_TRUE(d.rejected.empty());
 
   o.propose.generator = [](const GeneratorInput&) { return std::vector<PoseHypothesis>{}; };
-  auto backend2 = Cpu();
+  auto backend2 = testing::CpuBackend();
   EXPECT_TRUE(Detect(db, sc.cloud, o, *backend2).detections.empty());
 }
 
@@ -180,12 +183,13 @@ TEST(Detector, SameDetectionsForAnyThreadCount) {
     DetectOptions o = Options();
     o.threads = threads;
     o.keep_rejected = true;
-    auto backend = Cpu();
+    auto backend = testing::CpuBackend();
     return Detect(db, sc.cloud, o, *backend);
   };
   const DetectResult one = run(1), four = run(4);
   ASSERT_FALSE(one.detections.empty());
-  auto expect_same = [](const std::vector<Detection>& a, const std::vector<Detection>& b, const char* what) {
+  auto expect_same = [](const std::vector<Detection>& a, const std::vector<Detection>& b,
+                        const char* what) {
     ASSERT_EQ(a.size(), b.size()) << what;
     for (size_t i = 0; i < a.size(); ++i) {
       SCOPED_TRACE(std::string(what) + " " + std::to_string(i) + " " + a[i].model);
@@ -222,7 +226,7 @@ TEST(Detector, TimeBudgetStopsInsideAFitnessBatch) {
   o.propose.swarms_per_seed = 1;
   o.models.search_points = 4000;
   o.time_budget_ms = 200;
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   const DetectResult r = Detect(db, sc.cloud, o, *backend);
   EXPECT_EQ(r.status, optim::Status::kTimeout);
   EXPECT_LE(r.generations, 1);
@@ -244,16 +248,11 @@ TEST(Detector, TimeBudgetPassedInAGeneratorRoundIsATimeout) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::vector<PoseHypothesis> out;
     for (const auto& t : truth) {
-      const int k = int(db.Find(t.model) - db.models.data());
-      PoseHypothesis h;
-      h.model = k;
-      h.pose.R = t.pose.R;
-      h.pose.t = t.pose.R * in.centroids[size_t(k)] + t.pose.t - in.offset;
-      out.push_back(h);
+      out.push_back(TruthHypothesis(db, in, t));
     }
     return out;
   };
-  auto backend = Cpu();
+  auto backend = testing::CpuBackend();
   DetectResult r;
   EXPECT_NO_THROW(r = Detect(db, sc.cloud, o, *backend));
   EXPECT_EQ(r.status, optim::Status::kTimeout);

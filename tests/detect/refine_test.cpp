@@ -13,12 +13,6 @@
 namespace evorec::detect {
 namespace {
 
-std::unique_ptr<fitness::Backend> CpuForRefine() {
-  fitness::BackendOptions bo;
-  bo.kind = fitness::BackendKind::kCpu;
-  return fitness::CreateBackend(bo);
-}
-
 struct MugPile {
   scene::Scene scene;
   testing::TruthObject mug;
@@ -65,7 +59,7 @@ DetectResult DetectTurnedMug(const MugPile& p, double degrees, const DetectOptio
     h.pose.t = p.mug.pose.R * in.centroids[size_t(k)] + p.mug.pose.t - in.offset;
     return std::vector<PoseHypothesis>{h};
   };
-  auto backend = CpuForRefine();
+  auto backend = testing::CpuBackend();
   return Detect(db, p.scene.cloud, o, *backend);
 }
 
