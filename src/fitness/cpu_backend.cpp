@@ -76,7 +76,8 @@ class CpuBackend final : public BackendBase {
     const float* buf = layout_.data().data();
     double simd_sum = 0;
     uint32_t simd_count = 0;
-    if (simd_ && p.field && !p.visibility && FieldJobAvx2(buf, job, p.tau2, &simd_sum, &simd_count, &inliers))
+    if (simd_ && p.field &&
+        FieldJobAvx2(buf, job, p.tau2, p.visibility ? p.viewpoint : nullptr, &simd_sum, &simd_count, &inliers))
       return simd_count > 0 ? static_cast<float>(simd_sum / simd_count) : p.empty_value;
     float m[12];
     std::copy(job.r, job.r + 9, m);

@@ -6,9 +6,11 @@
 
 namespace evorec::fitness {
 
-/// Sums rho(d2) = min(d2, tau2) over every query point of a field job (no visibility test) and
-/// counts the points and the inliers (d2 <= tau2). False, doing nothing, when the CPU has no AVX2.
-bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, double* sum, uint32_t* count,
-                  uint32_t* inliers);
+/// Sums rho(d2) = min(d2, tau2) over the query points of a field job and counts them and the
+/// inliers (d2 <= tau2): every point when `viewpoint` is null, else only those whose posed
+/// normal faces it (evorec_visible). False, doing nothing, when the CPU has no AVX2 (or a
+/// visibility job has no normals).
+bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, const float* viewpoint, double* sum,
+                  uint32_t* count, uint32_t* inliers);
 
 }  // namespace evorec::fitness

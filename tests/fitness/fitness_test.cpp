@@ -399,8 +399,10 @@ TEST(FitnessField, CpuSimdLookupsEqualThePortableLoop) {
     queries.push_back(
         ToQuery(Compose(RandomRigid(rng, i < 30 ? 0.3 : 3.0, i < 30 ? 0.02 : 0.5), truth), 0));
   }
-  std::vector<float> f[2], g[2];
-  std::vector<uint32_t> in[2];
+  // Reference-centric with the visibility test too (detect's swarms): the hidden points of a
+  // pose count neither in the mean nor as inliers, in both loops.
+  std::vector<float> f[2], g[2], gv[2];
+  std::vector<uint32_t> in[2], inv[2];
   for (int simd = 0; simd < 2; ++simd) {
     BackendOptions o;
     o.kind = BackendKind::kCpu;
@@ -412,12 +414,20 @@ TEST(FitnessField, CpuSimdLookupsEqualThePortableLoop) {
     ReferenceCentricOptions rc;
     rc.tau = 0.01f;
     b->EvaluateReferenceCentric(queries, rc, g[simd], in[simd]);
+    rc.visibility = true;
+    rc.viewpoint[2] = 5.0f;
+    b->EvaluateReferenceCentric(queries, rc, gv[simd], inv[simd]);
   }
+  size_t partly_hidden = 0;
   for (size_t j = 0; j < queries.size(); ++j) {
     EXPECT_NEAR(f[1][j], f[0][j], 1e-6 * f[0][j]) << "query " << j;
     EXPECT_NEAR(g[1][j], g[0][j], 1e-6 * g[0][j]) << "query " << j;
     EXPECT_EQ(in[1][j], in[0][j]) << "query " << j;
+    EXPECT_NEAR(gv[1][j], gv[0][j], 1e-6 * gv[0][j]) << "query " << j;
+    EXPECT_EQ(inv[1][j], inv[0][j]) << "query " << j;
+    partly_hidden += inv[0][j] < in[0][j];
   }
+  EXPECT_GT(partly_hidden, 0u);  // the visibility test did hide points
 }
 
 // The CPU builds the scene's field for a reference-centric evaluation only out to the
