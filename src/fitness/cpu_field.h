@@ -10,7 +10,7 @@ namespace evorec::fitness {
 /// inliers (d2 <= tau2): every point when `viewpoint` is null, else only those whose posed
 /// normal faces it (evorec_visible). False, doing nothing, when the CPU has no AVX2 (or a
 /// visibility job has no normals).
-bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, const float* viewpoint, double* sum,
-                  uint32_t* count, uint32_t* inliers);
+bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, const float* viewpoint,
+                  double* sum, uint32_t* count, uint32_t* inliers);
 
 }  // namespace evorec::fitness

@@ -24,7 +24,8 @@ EVOREC_AVX2 inline __m256 Lerp(__m256 a, __m256 b, __m256 t) {
 EVOREC_AVX2 inline void GatherPairs(const float* field, __m256i i, __m256* at0, __m256* at1) {
   const long long* base = reinterpret_cast<const long long*>(field);
   const __m256 lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_castsi256_si128(i), 4));
-  const __m256 hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_extracti128_si256(i, 1), 4));
+  const __m256 hi =
+      _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_extracti128_si256(i, 1), 4));
   *at0 = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
   *at1 = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
 }
@@ -42,22 +43,24 @@ EVOREC_AVX2 inline void Transpose(const float* p, __m256* x, __m256* y, __m256* 
 
 /// evorec_visible of the rotated normals at n for posed points w: ((vx - px) nx + (vy - py) ny)
 /// + (vz - pz) nz > 0, lane by lane (all ones where visible).
-EVOREC_AVX2 inline __m256 Visible(const float* n, const __m256* m, const __m256* w, const __m256* v) {
+EVOREC_AVX2 inline __m256 Visible(const float* n, const __m256* m, const __m256* w,
+                                  const __m256* v) {
   __m256 nx, ny, nz;
   Transpose(n, &nx, &ny, &nz);
   __m256 dot = _mm256_setzero_ps();
   for (int a = 0; a < 3; ++a) {
     // evorec_rotate: (m0 x + m1 y) + m2 z
-    const __m256 r = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m[3 * a], nx), _mm256_mul_ps(m[3 * a + 1], ny)),
-                                   _mm256_mul_ps(m[3 * a + 2], nz));
+    const __m256 r =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m[3 * a], nx), _mm256_mul_ps(m[3 * a + 1], ny)),
+                      _mm256_mul_ps(m[3 * a + 2], nz));
     const __m256 term = _mm256_mul_ps(_mm256_sub_ps(v[a], w[a]), r);
     dot = a == 0 ? term : _mm256_add_ps(dot, term);
   }
   return _mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_GT_OQ);
 }
 
-EVOREC_AVX2 void Run(const float* buf, const evorec_job& job, float tau2, const float* viewpoint, double* sum,
-                     uint32_t* count, uint32_t* inliers) {
+EVOREC_AVX2 void Run(const float* buf, const evorec_job& job, float tau2, const float* viewpoint,
+                     double* sum, uint32_t* count, uint32_t* inliers) {
   const float* q = buf + 4 * static_cast<size_t>(job.query_offset);
   const float* normals = viewpoint ? buf + 4 * static_cast<size_t>(job.normal_offset) : nullptr;
   __m256 v[3];
@@ -67,12 +70,15 @@ EVOREC_AVX2 void Run(const float* buf, const evorec_job& job, float tau2, const 
   __m256 m[12];
   for (int i = 0; i < 9; ++i) m[i] = _mm256_set1_ps(job.r[i]);
   for (int i = 0; i < 3; ++i) m[9 + i] = _mm256_set1_ps(job.t[i]);
-  const __m256 o[3] = {_mm256_set1_ps(job.origin[0]), _mm256_set1_ps(job.origin[1]), _mm256_set1_ps(job.origin[2])};
-  const __m256 hi[3] = {_mm256_set1_ps(float(job.dims[0] - 1)), _mm256_set1_ps(float(job.dims[1] - 1)),
+  const __m256 o[3] = {_mm256_set1_ps(job.origin[0]), _mm256_set1_ps(job.origin[1]),
+                       _mm256_set1_ps(job.origin[2])};
+  const __m256 hi[3] = {_mm256_set1_ps(float(job.dims[0] - 1)),
+                        _mm256_set1_ps(float(job.dims[1] - 1)),
                         _mm256_set1_ps(float(job.dims[2] - 1))};
   const __m256i last[3] = {_mm256_set1_epi32(job.dims[0] - 2), _mm256_set1_epi32(job.dims[1] - 2),
                            _mm256_set1_epi32(job.dims[2] - 2)};
-  const __m256 voxel = _mm256_set1_ps(job.voxel), inv = _mm256_set1_ps(job.inv_voxel), tau = _mm256_set1_ps(tau2);
+  const __m256 voxel = _mm256_set1_ps(job.voxel), inv = _mm256_set1_ps(job.inv_voxel),
+               tau = _mm256_set1_ps(tau2);
   const __m256i nx = _mm256_set1_epi32(job.dims[0]), ny = _mm256_set1_epi32(job.dims[1]);
   const __m256i sy = nx, sz = _mm256_set1_epi32(job.dims[0] * job.dims[1]);
   // GatherPairs returns lanes in the order (P0 P1 Q0 Q1 P2 P3 Q2 Q3) of its two gathers P and Q:
@@ -102,7 +108,9 @@ EVOREC_AVX2 void Run(const float* buf, const evorec_job& job, float tau2, const 
       f[a] = _mm256_sub_ps(c, _mm256_cvtepi32_ps(idx[a]));
     }
     const __m256i i0 = _mm256_permutevar8x32_epi32(
-        _mm256_add_epi32(_mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(idx[2], ny), idx[1]), nx), idx[0]),
+        _mm256_add_epi32(
+            _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(idx[2], ny), idx[1]), nx),
+            idx[0]),
         pair_order);
     __m256 v000, v100, v010, v110, v001, v101, v011, v111;
     GatherPairs(field, i0, &v000, &v100);
@@ -144,8 +152,9 @@ EVOREC_AVX2 void Run(const float* buf, const evorec_job& job, float tau2, const 
       if (!evorec_visible(nx, ny, nz, x, y, z, viewpoint[0], viewpoint[1], viewpoint[2])) continue;
     }
     ++seen;
-    const float d2 = evorec_field_sample(field, job.dims[0], job.dims[1], job.dims[2], job.origin[0], job.origin[1],
-                                         job.origin[2], job.voxel, job.inv_voxel, x, y, z);
+    const float d2 =
+        evorec_field_sample(field, job.dims[0], job.dims[1], job.dims[2], job.origin[0],
+                            job.origin[1], job.origin[2], job.voxel, job.inv_voxel, x, y, z);
     total += evorec_rho(d2, tau2);
     in += d2 <= tau2;
   }
@@ -156,8 +165,8 @@ EVOREC_AVX2 void Run(const float* buf, const evorec_job& job, float tau2, const 
 
 }  // namespace
 
-bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, const float* viewpoint, double* sum,
-                  uint32_t* count, uint32_t* inliers) {
+bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, const float* viewpoint,
+                  double* sum, uint32_t* count, uint32_t* inliers) {
   static const bool available = __builtin_cpu_supports("avx2");
   if (!available || job.query_count <= 0 || (viewpoint && job.normal_offset < 0)) return false;
   Run(buf, job, tau2, viewpoint, sum, count, inliers);
@@ -169,7 +178,8 @@ bool FieldJobAvx2(const float* buf, const evorec_job& job, float tau2, const flo
 #else
 
 namespace evorec::fitness {
-bool FieldJobAvx2(const float*, const evorec_job&, float, const float*, double*, uint32_t*, uint32_t*) {
+bool FieldJobAvx2(const float*, const evorec_job&, float, const float*, double*, uint32_t*,
+                  uint32_t*) {
   return false;
 }
 }  // namespace evorec::fitness
