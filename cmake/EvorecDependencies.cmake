@@ -23,6 +23,9 @@ if(NOT TARGET nanoflann::nanoflann)
   target_include_directories(nanoflann::nanoflann INTERFACE ${NANOFLANN_INCLUDE_DIR})
 endif()
 
+# libpng (Debian's libpng-dev): BOP depth images and PNG pictures of results.
+find_package(PNG REQUIRED)
+
 find_package(CLI11 QUIET CONFIG)
 if(NOT TARGET CLI11::CLI11)
   find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp HINTS ${EVOREC_THIRD_PARTY_DIR} REQUIRED)
