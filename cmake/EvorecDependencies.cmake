@@ -100,3 +100,11 @@ set(EVOREC_HAVE_BULLET ${BULLET_FOUND})
 if(NOT BULLET_FOUND)
   message(WARNING "Bullet was not found: evorec-scene pile is not built (install libbullet-dev)")
 endif()
+
+# FreeType (Debian's libfreetype-dev) draws the labels of `evorec render`'s pictures; without it
+# the pictures carry a colour legend only.
+find_package(Freetype QUIET)
+set(EVOREC_HAVE_FREETYPE ${FREETYPE_FOUND})
+if(NOT FREETYPE_FOUND)
+  message(WARNING "FreeType was not found: evorec render draws no text labels (install libfreetype-dev)")
+endif()

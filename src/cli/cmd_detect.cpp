@@ -37,28 +37,6 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::vector<double> Numbers(const std::string& option, const std::string& text, size_t count) {
-  std::istringstream in(text);
-  std::vector<double> v;
-  std::string token;
-  while (in >> token) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(token, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != token.size() || !std::isfinite(x))
-      Fail(ExitCode::kUsage, option + " '" + text + "': '" + token + "' is not a finite number");
-    v.push_back(x);
-  }
-  if (v.size() != count)
-    Fail(ExitCode::kUsage, option + " '" + text + "': expected " + std::to_string(count) +
-                               " numbers, found " + std::to_string(v.size()));
-  return v;
-}
-
 std::string StatusName(optim::Status s) {
   switch (s) {
     case optim::Status::kTimeout: return "timeout";
@@ -131,7 +109,7 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   opt.scene.sor = a.sor;
   opt.seed = a.seed;
   if (!a.crop.empty()) {
-    const auto v = Numbers("--crop", a.crop, 6);
+    const auto v = ParseNumbers("--crop", a.crop, 6);
     Bounds b;
     b.min = {v[0], v[1], v[2]};
     b.max = {v[3], v[4], v[5]};
@@ -140,7 +118,7 @@ int Run(const DetectArgs& a, const CLI::App& app) {
     opt.scene.crop = b;
   }
   if (!a.viewpoint.empty()) {
-    const auto v = Numbers("--viewpoint", a.viewpoint, 3);
+    const auto v = ParseNumbers("--viewpoint", a.viewpoint, 3);
     opt.scene.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
   }
   detect::ValidateOptions(opt);
@@ -184,6 +162,7 @@ int Run(const DetectArgs& a, const CLI::App& app) {
 
   nlohmann::json out = ResultSkeleton("detect", StatusName(r.status), a.seed);
   out["backend"] = {{"name", backend->name()}, {"device", backend->device()}, {"strategy", a.strategy}};
+  out["models"] = ModelsField(a.models);
   out["method"] = fpfh ? opt.propose.generator_name : optim::MethodName(opt.propose.search.method);
   out["timing_ms"] = {{"load", load_ms},          {"prepare", r.timing.prepare},
                       {"search", r.timing.search}, {"refine", r.timing.refine},

@@ -213,6 +213,7 @@ int Run(const RecognizeArgs& a) {
                     {"device", o.device},
                     {"strategy", a.strategy},
                     {"device_loop", r.device_loop}};
+  out["models"] = ModelsField(a.models);
   out["method"] = o.method;
   out["timing_ms"] = {{"load", load_ms},
                       {"prepare", r.timing.prepare},

@@ -16,5 +16,6 @@ Command AddDevicesCommand(CLI::App& root);    // cmd_devices.cpp
 Command AddRecognizeCommand(CLI::App& root);  // cmd_recognize.cpp
 Command AddDetectCommand(CLI::App& root);     // cmd_detect.cpp
 Command AddEvalCommand(CLI::App& root);       // cmd_eval.cpp
+Command AddRenderCommand(CLI::App& root);     // cmd_render.cpp
 
 }  // namespace evorec::cli

@@ -1,5 +1,7 @@
 #include "cli/options.h"
 
+#include <sstream>
+
 namespace evorec::cli {
 
 fitness::BackendKind ParseBackend(const std::string& name) {
@@ -14,6 +16,28 @@ fitness::Strategy ParseStrategy(const std::string& name) {
   if (name == "field") return fitness::Strategy::kField;
   if (name == "exact") return fitness::Strategy::kExact;
   Fail(ExitCode::kUsage, "--strategy '" + name + "' is unknown: expected field or exact");
+}
+
+std::vector<double> ParseNumbers(const std::string& option, const std::string& text, size_t count) {
+  std::istringstream in(text);
+  std::vector<double> v;
+  std::string token;
+  while (in >> token) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size() || !std::isfinite(x))
+      Fail(ExitCode::kUsage, option + " '" + text + "': '" + token + "' is not a finite number");
+    v.push_back(x);
+  }
+  if (v.size() != count)
+    Fail(ExitCode::kUsage, option + " '" + text + "': expected " + std::to_string(count) +
+                               " numbers, found " + std::to_string(v.size()));
+  return v;
 }
 
 void RequireSearchSize(int particles, int generations, int swarms, double time_budget_ms,

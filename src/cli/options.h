@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/seed.h"
@@ -28,6 +29,9 @@ void RequireRange(const std::string& option, T value, T lo, T hi) {
     Fail(ExitCode::kUsage, option + " " + Num(double(value)) + " is out of range: expected " +
                                Num(double(lo)) + " to " + Num(double(hi)));
 }
+
+/// `count` finite numbers separated by blanks ("x y z"), or Error(kUsage) naming the option.
+std::vector<double> ParseNumbers(const std::string& option, const std::string& text, size_t count);
 
 /// For --seed: refuses "-1", "2^64", "1e26" (CLI11 alone wraps or saturates them), 64.
 inline CLI::Validator SeedCheck() {

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "core/error.h"
@@ -29,6 +30,12 @@ nlohmann::ordered_json ResultSkeleton(const std::string& command, const std::str
   return {{"evorec_version", kVersion}, {"command", command}, {"status", status},
           {"seed", seed},               {"detections", nlohmann::ordered_json::array()},
           {"candidates", nlohmann::ordered_json::array()}, {"warnings", nlohmann::ordered_json::array()}};
+}
+
+std::string ModelsField(const std::string& folder) {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::absolute(folder, ec);
+  return ec ? folder : p.lexically_normal().string();
 }
 
 void EmitResult(const nlohmann::ordered_json& result, const std::string& path,

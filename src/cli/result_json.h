@@ -11,6 +11,9 @@ namespace evorec::cli {
 nlohmann::ordered_json PoseJson(const Pose& pose);
 /// The skeleton every result starts from: version, command, status, seed.
 nlohmann::ordered_json ResultSkeleton(const std::string& command, const std::string& status, uint64_t seed);
+/// The "models" field of a result: the database folder as an absolute path, so `evorec render`
+/// finds it from any working folder.
+std::string ModelsField(const std::string& folder);
 /// Writes `result` to `path` ("-" or empty = stdout), atomically; refuses to overwrite an input.
 void EmitResult(const nlohmann::ordered_json& result, const std::string& path,
                 const std::vector<std::string>& inputs);

@@ -2,6 +2,7 @@
 // a world -> camera pose (camera frame: x right, y down, z forward, as OpenCV and BOP).
 #pragma once
 #include <Eigen/Core>
+#include <vector>
 
 #include "core/pose.h"
 
@@ -43,5 +44,15 @@ Pose LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eig
 /// degrees of vertical (a scanner's own frame, which looks along z), then world -y, the
 /// image-up of a camera frame.
 Eigen::Vector3d DefaultUp(const Eigen::Vector3d& forward);
+
+/// A pinhole camera of width x height at `eye` looking at the per-axis median of `points`
+/// (world frame), up by DefaultUp, its focal length and principal point chosen so that all but
+/// the outermost 0.5 % of the points in front of it (each side) fill the image within a margin.
+/// Non-finite points are ignored; Error kDataErr when no point is finite or none lies in front.
+Camera FitCamera(const Eigen::Vector3d& eye, const std::vector<Eigen::Vector3d>& points, int width,
+                 int height);
+
+/// The per-axis median of the finite points (zero when there are none).
+Eigen::Vector3d MedianPoint(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace evorec::render

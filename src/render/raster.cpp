@@ -27,6 +27,12 @@ int ClipNear(const std::array<Eigen::Vector3d, 3>& tri, double near, Eigen::Vect
   return n;
 }
 
+Rgb Mix(Rgb under, Rgb over, double alpha) {
+  if (alpha >= 1.0) return over;
+  auto m = [alpha](uint8_t u, uint8_t o) { return uint8_t(std::lround(u + (o - u) * alpha)); };
+  return {m(under.r, over.r), m(under.g, over.g), m(under.b, over.b)};
+}
+
 double Edge(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double u, double v) {
   return (b.x() - a.x()) * (v - a.y()) - (b.y() - a.y()) * (u - a.x());
 }
@@ -57,7 +63,8 @@ void FillTriangle(const Camera& camera, const Eigen::Vector3d& p0, const Eigen::
       const size_t i = size_t(row) * size_t(f->width) + size_t(col);
       if (!(z - style.depth_bias < f->depth[i])) continue;
       f->depth[i] = float(z);
-      f->colour[i] = rgb;
+      f->colour[i] =
+          f->id[i] >= 0 && f->id[i] != style.id ? Mix(f->colour[i], rgb, style.alpha) : rgb;
       f->id[i] = style.id;
     }
   }
@@ -137,7 +144,8 @@ void DrawPoints(const Camera& camera, const std::vector<Point>& points,
         const size_t k = size_t(row) * size_t(f->width) + size_t(col);
         if (!(p.z() - style.depth_bias < f->depth[k])) continue;
         f->depth[k] = float(p.z());
-        f->colour[k] = rgb;
+        f->colour[k] =
+            f->id[k] >= 0 && f->id[k] != style.id ? Mix(f->colour[k], rgb, style.alpha) : rgb;
         f->id[k] = style.id;
       }
     }

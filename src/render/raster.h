@@ -35,6 +35,9 @@ struct DrawStyle {
   /// Lambert shading with a light at the camera: colour * (ambient + (1 - ambient) |n . view|).
   bool shade = true;
   double ambient = 0.25;
+  /// Below 1, a translucent surface: where another surface (another id) is already drawn beneath
+  /// it, the two colours mix by alpha; over the background it stays opaque.
+  double alpha = 1.0;
 };
 
 /// Point splats: a square of half-width radius_m projected (fx radius_m / z pixels), held
