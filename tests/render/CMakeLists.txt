@@ -1,4 +1,4 @@
-evorec_test(test_render SOURCES raster_test.cpp LIBS evorec_render evorec_geometry)
+evorec_test(test_render SOURCES raster_test.cpp picture_test.cpp LIBS evorec_render evorec_geometry)
 
 # The HTML viewer in a real headless browser (Debian's chromium + chromium-driver through
 # python3-selenium, which only Debian's /usr/bin/python3 sees); a skip (77) where they are absent.
