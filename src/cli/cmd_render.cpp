@@ -164,7 +164,7 @@ void WriteHtml(const RenderArgs& a, const render::Picture& pic,
   s.eye = pic.eye - pic.origin;
   s.target = pic.target;
   s.up = -pic.camera.world_to_camera.R.row(1).transpose();
-  s.point_size = std::max(1.5 * pic.splat_m, 1e-4);
+  s.point_size = std::max(2.0 * pic.splat_m, 1e-4);
   s.fov_deg = std::clamp(2.0 * std::atan(0.5 * pic.frame.height / pic.camera.K.fy) * 180.0 / M_PI,
                          5.0, 120.0);
   for (size_t i = 0; i < overlays.size(); ++i)

@@ -38,7 +38,7 @@ struct ViewerScene {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< caller frame of the local zero
   Eigen::Vector3d eye = Eigen::Vector3d::Zero(), target = Eigen::Vector3d::Zero(),
                   up = Eigen::Vector3d::UnitZ();  ///< local frame
-  double point_size = 0.002;                      ///< splat size (m)
+  double point_size = 0.002;                      ///< a scan point's width (m)
   double fov_deg = 50.0;                          ///< the camera's vertical field of view
   std::vector<ViewerObject> objects;
 };

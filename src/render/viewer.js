@@ -49,7 +49,7 @@
 
   function modelObject(o) {
     var colour = new THREE.Color(o.colour[0] / 255, o.colour[1] / 255, o.colour[2] / 255);
-    if (o.faces.length === 0) return pointsObject(o.vertices, null, colour, data.point_size * 1.5);
+    if (o.faces.length === 0) return pointsObject(o.vertices, null, colour, pointSize * 1.5);
     var g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(o.vertices), 3));
     g.setIndex(o.faces);
@@ -77,7 +77,10 @@
     panel.appendChild(row);
   }
 
-  var scan = pointsObject(data.points, data.colours, null, data.point_size);
+  // three.js draws a point of size s at depth z as s * (height / 2) / z pixels, not with the
+  // camera's focal length (height / 2) / tan(fov / 2): scaled so it covers its width in metres.
+  var pointSize = data.point_size / Math.tan(data.fov_deg * Math.PI / 360);
+  var scan = pointsObject(data.points, data.colours, null, pointSize);
   scan.userData.kind = 'scan';
   scene.add(scan);
   addToggle(scan, 'scan (' + data.points.length / 3 + ' points)', '#ccc', true);
