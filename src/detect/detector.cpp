@@ -35,8 +35,16 @@ bool StartRound(int index, const WorkingScene& ws, const std::vector<bool>& take
   if (round.rest.size() < o.verify.min_inliers) return false;
   round.started = Clock::now();
   run.backend.SetTarget(round.rest);
-  // Seeds: per model, the clusters of what is left.
-  round.clusters = EuclideanClusters(round.rest.points, ws.cluster_tolerance, o.verify.min_inliers);
+  // Seeds: per model, the clusters of what is left. While nothing is taken that is the whole
+  // scene, whose components the scene stage found: the same clusters in the same order (the
+  // size filter keeps the stable size order), without another pass over every point.
+  if (round.rest.size() == ws.objects.size()) {
+    for (const std::vector<int>& c : ws.components)
+      if (c.size() >= o.verify.min_inliers) round.clusters.push_back(c);
+  } else {
+    round.clusters =
+        EuclideanClusters(round.rest.points, ws.cluster_tolerance, o.verify.min_inliers);
+  }
   return true;
 }
 

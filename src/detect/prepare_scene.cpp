@@ -114,7 +114,8 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
     res.warnings.push_back("the models' median diameter is " + std::to_string(median_d) +
                            " m but the scene spans " + std::to_string(scene_diag) +
                            " m: are they in the same units?");
-  if (res.sensor_known && o.scene.free_space) ws.range.emplace(local.points, ws.viewpoint);
+  if (res.sensor_known && o.scene.free_space)
+    ws.range.emplace(local.points, ws.viewpoint, 1.5, ws.spacing);
   RemoveSupport(local, o, res, ws);
   ws.grid.emplace(ws.objects.points, ws.tau);
   ws.nearest.emplace(ws.objects.points, ws.tau);
@@ -122,9 +123,9 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
   // only get grid seeds.
   ws.cluster_tolerance = std::max(3.0 * ws.spacing, ws.tau);
   ws.labels.assign(ws.objects.size(), -1);
-  const auto components = EuclideanClusters(ws.objects.points, ws.cluster_tolerance, 1);
-  for (size_t c = 0; c < components.size(); ++c)
-    for (int i : components[c]) ws.labels[size_t(i)] = int(c);
+  ws.components = EuclideanClusters(ws.objects.points, ws.cluster_tolerance, 1);
+  for (size_t c = 0; c < ws.components.size(); ++c)
+    for (int i : ws.components[c]) ws.labels[size_t(i)] = int(c);
 
   VerifyContext& ctx = ws.ctx;
   ctx.scene = &ws.objects.points;

@@ -11,12 +11,12 @@
 
 namespace evorec::detect {
 namespace {
-constexpr double kMinCos = 0.05;         // rays beyond ~87 degrees off-axis are not imaged
+constexpr double kMinCos = 0.05;          // rays beyond ~87 degrees off-axis are not imaged
 constexpr size_t kMaxPixels = 16u << 20;  // the pixel grows rather than exceed this
 }  // namespace
 
 RangeImage::RangeImage(const std::vector<Point>& points, const Eigen::Vector3d& origin,
-                       double pixel_factor)
+                       double pixel_factor, double spacing)
     : origin_(origin) {
   if (points.size() < 3) return;
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();
@@ -28,7 +28,8 @@ RangeImage::RangeImage(const std::vector<Point>& points, const Eigen::Vector3d& 
   }
   if (axis.norm() < 1e-9 || ranges.empty()) return;
   axis.normalize();
-  const Eigen::Vector3d helper = std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d helper =
+      std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d x = helper.cross(axis).normalized();
   const Eigen::Vector3d y = axis.cross(x);
   axes_.row(0) = x;
@@ -36,7 +37,7 @@ RangeImage::RangeImage(const std::vector<Point>& points, const Eigen::Vector3d& 
   axes_.row(2) = axis;
   std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
   const double median_range = ranges[ranges.size() / 2];
-  const double spacing = MedianSpacing(points);
+  if (spacing <= 0) spacing = MedianSpacing(points);
   pixel_ = std::max(pixel_factor * spacing / std::max(median_range, 1e-9), 1e-6);
   double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
   for (const Point& p : points) {

@@ -14,8 +14,10 @@ enum class RayState { kUnknown, kConsistent, kOccluded, kFreeSpace };
 class RangeImage {
  public:
   /// Projects `points` through `origin` onto a plane facing their mean direction; the pixel is
-  /// `pixel_factor` times the scene's angular point spacing.
-  RangeImage(const std::vector<Point>& points, const Eigen::Vector3d& origin, double pixel_factor = 1.5);
+  /// `pixel_factor` times the scene's angular point spacing. `spacing` is MedianSpacing(points)
+  /// when the caller has it already (0 = compute it here).
+  RangeImage(const std::vector<Point>& points, const Eigen::Vector3d& origin,
+             double pixel_factor = 1.5, double spacing = 0.0);
 
   bool empty() const { return width_ == 0; }
   /// Occluded when observed surface lies more than `tol` in front of p (3x3 neighbourhood),

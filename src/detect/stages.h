@@ -70,6 +70,8 @@ struct WorkingScene {
   std::optional<GridIndex> grid;  ///< over objects, cells of tau (verification, explain-away)
   std::optional<geometry::GridSearch> nearest;  ///< over objects, cells of tau (ICP)
   std::vector<int> labels;                      ///< connected component of each object point
+  /// the components (EuclideanClusters at cluster_tolerance, largest first): round 0's clusters
+  std::vector<std::vector<int>> components;
   std::vector<int> segments;          ///< smooth-surface segment of each object point (or empty)
   std::vector<Point> normals;         ///< of each object point, towards the sensor (or empty)
   VerifyContext ctx, quick_ctx;       ///< full verification; without the clutter probe

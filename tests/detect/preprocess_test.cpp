@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "core/random.h"
 
@@ -94,6 +96,28 @@ TEST(Preprocess, ClustersSeparateTwoBlobs) {
   ASSERT_EQ(clusters.size(), 2u);
   EXPECT_EQ(clusters[0].size(), 100u);
   EXPECT_EQ(clusters[1].size(), 50u);
+}
+
+// The detector's first round takes the scene stage's components (min_points 1) that have at
+// least min_inliers points instead of clustering again: the same clusters in the same order,
+// ties of size included.
+TEST(Preprocess, ClustersWithAMinimumAreTheComponentsOfThatSize) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Point> pts;
+  for (int blob = 0; blob < 40; ++blob) {  // blobs of 1 .. 40 points, some of equal size
+    const Point c(3.0f * u(rng), 3.0f * u(rng), 3.0f * u(rng));
+    const int n = 1 + blob % 20 + (blob % 3) * 10;
+    for (int i = 0; i < n; ++i) pts.push_back(c + 0.01f * Point(u(rng), u(rng), u(rng)));
+  }
+  std::shuffle(pts.begin(), pts.end(), rng);
+  const auto all = EuclideanClusters(pts, 0.02, 1);
+  for (size_t min_points : {2u, 10u, 25u}) {
+    std::vector<std::vector<int>> kept;
+    for (const auto& c : all)
+      if (c.size() >= min_points) kept.push_back(c);
+    EXPECT_EQ(EuclideanClusters(pts, 0.02, min_points), kept) << min_points;
+  }
 }
 
 // A cylinder (radius 5 cm, axis z) standing on a table, and a box face tangent to it: the crease
