@@ -133,6 +133,11 @@ TEST_F(RenderCli, BadInputsAndOutputs) {
   WriteAll(tmp_ + "/bad.json", "{\"detections\": [");
   EXPECT_ONE_ERROR(Exec(Args(tmp_ + "/bad.json", {"--png", png})), 65, "bad.json");
   EXPECT_ONE_ERROR(Exec(Args(MakeResult(false), {"--png", png})), 64, "--models");
+  WriteAll(tmp_ + "/deep.json",
+           "{\"detections\": " + std::string(100000, '[') + std::string(100000, ']') + "}");
+  const Proc deep = Exec(Args(tmp_ + "/deep.json", {"--png", png}));
+  EXPECT_ONE_ERROR(deep, 65, "nested deeper than 100 levels");
+  EXPECT_LT(deep.err.size(), 600u);
   EXPECT_ONE_ERROR(Exec(Args(MakeResult(true, "teapot"), {"--png", png})), 65, "teapot");
   const std::string ok = MakeResult();
   EXPECT_ONE_ERROR(Exec(Args(ok, {})), 64, "--png");

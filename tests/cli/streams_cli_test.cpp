@@ -30,7 +30,9 @@ class Streams : public CliTest {
             {EvorecBin(), "eval", "--truth", in_->truth, "--result", in_->result},
             {EvorecBin(), "info", in_->target},
             {EvorecBin(), "info", "--json", in_->target},
-            {EvorecBin(), "devices"}};
+            {EvorecBin(), "devices"},
+            {EvorecBin(), "render", "--scene", in_->target, "--result", in_->result, "--models", in_->db,
+             "--png", "-", "--width", "64", "--height", "48"}};
   }
 };
 
