@@ -1,5 +1,6 @@
-// Loads a model folder: models.json entries (or every model file, sorted by name), meshes
-// sampled, clouds cleaned and capped, units scaled to metres, normals estimated when missing.
+// Loads a model folder: models.json entries, a BOP models_info.json (obj_%06d.ply in mm, with
+// diameters and symmetries) or every model file, sorted by name; meshes sampled, clouds cleaned and
+// capped, units scaled to metres, normals estimated when missing.
 #include "io/model_db.h"
 
 #include <sys/stat.h>
@@ -27,11 +28,14 @@ struct Entry {
   double scale = 1.0;
   bool symmetric = false;
   size_t points = 0;  // 0: the options' default
+  int bop_obj_id = 0;
+  BopModelInfo bop;  // when bop_obj_id > 0
 };
 
 bool IsModelFile(const std::string& name) {
   const std::string ext = detail::Extension(name);
-  return ext == "pcd" || ext == "ply" || ext == "obj" || ext == "stl" || ext == "xyz" || ext == "txt";
+  return ext == "pcd" || ext == "ply" || ext == "obj" || ext == "stl" || ext == "xyz" ||
+         ext == "txt";
 }
 
 std::string Stem(const std::string& file) {
@@ -51,7 +55,8 @@ uint64_t NameSeed(uint64_t seed, const std::string& name) {
   Fail(ExitCode::kDataErr, json_path + ": " + key + ": " + message);
 }
 
-std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std::string>* warnings) {
+std::vector<Entry> ParseModelsJson(const std::string& json_path,
+                                   std::vector<std::string>* warnings) {
   const nlohmann::json root = ReadJson(json_path);
   if (!root.is_object() || !root.contains("models") || !root["models"].is_array())
     JsonError(json_path, "models", "expected a top-level object with a \"models\" array");
@@ -60,7 +65,8 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
   for (size_t i = 0; i < models.size(); ++i) {
     const auto& m = models[i];
     const std::string at = "models[" + std::to_string(i) + "]";
-    if (!m.is_object()) JsonError(json_path, at, "expected an object, found " + std::string(m.type_name()));
+    if (!m.is_object())
+      JsonError(json_path, at, "expected an object, found " + std::string(m.type_name()));
     Entry e;
     for (auto it = m.begin(); it != m.end(); ++it) {
       const std::string key = at + "." + Excerpt(it.key());
@@ -75,16 +81,22 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
         e.name = v.get<std::string>();
       } else if (it.key() == "units") {
         const std::string u = v.is_string() ? v.get<std::string>() : "";
-        if (u == "m") e.scale = 1.0;
-        else if (u == "cm") e.scale = 0.01;
-        else if (u == "mm") e.scale = 0.001;
-        else JsonError(json_path, key, "expected \"m\", \"cm\" or \"mm\", found " + JsonExcerpt(v));
+        if (u == "m")
+          e.scale = 1.0;
+        else if (u == "cm")
+          e.scale = 0.01;
+        else if (u == "mm")
+          e.scale = 0.001;
+        else
+          JsonError(json_path, key, "expected \"m\", \"cm\" or \"mm\", found " + JsonExcerpt(v));
       } else if (it.key() == "symmetric") {
-        if (!v.is_boolean()) JsonError(json_path, key, "expected true or false, found " + JsonExcerpt(v));
+        if (!v.is_boolean())
+          JsonError(json_path, key, "expected true or false, found " + JsonExcerpt(v));
         e.symmetric = v.get<bool>();
       } else if (it.key() == "points") {
         if (!v.is_number_integer() || v.get<int64_t>() < 3 || v.get<int64_t>() > 100000000)
-          JsonError(json_path, key, "expected an integer from 3 to 100000000, found " + JsonExcerpt(v));
+          JsonError(json_path, key,
+                    "expected an integer from 3 to 100000000, found " + JsonExcerpt(v));
         e.points = size_t(v.get<int64_t>());
       } else if (it.key() == "description") {
         if (!v.is_string()) JsonError(json_path, key, "expected a string, found " + JsonExcerpt(v));
@@ -95,11 +107,50 @@ std::vector<Entry> ParseModelsJson(const std::string& json_path, std::vector<std
     if (e.file.empty()) JsonError(json_path, at + ".file", "missing (every model needs its file)");
     if (e.name.empty()) e.name = Stem(e.file);
     for (const Entry& other : entries)
-      if (other.name == e.name) JsonError(json_path, at + ".name", "duplicated model name \"" + Excerpt(e.name) + "\"");
+      if (other.name == e.name)
+        JsonError(json_path, at + ".name", "duplicated model name \"" + Excerpt(e.name) + "\"");
     entries.push_back(e);
   }
-  if (entries.empty()) JsonError(json_path, "models", "the array is empty; list at least one model");
+  if (entries.empty())
+    JsonError(json_path, "models", "the array is empty; list at least one model");
   return entries;
+}
+
+std::vector<Entry> ScanFolder(const std::string& folder);
+
+// A BOP models folder: models_info.json lists the objects (obj_%06d.ply, millimetres); their
+// diameters and symmetries come from there.
+std::vector<Entry> BopEntries(const std::string& info_path) {
+  std::vector<Entry> entries;
+  for (const auto& [obj_id, info] : ReadBopModelsInfo(info_path)) {
+    Entry e;
+    e.name = BopModelName(obj_id);
+    e.file = BopModelFile(obj_id);
+    e.scale = 0.001;
+    e.bop_obj_id = obj_id;
+    e.bop = info;
+    e.symmetric = !info.symmetries_discrete.empty() || !info.symmetries_continuous.empty();
+    entries.push_back(e);
+  }
+  return entries;
+}
+
+// The database's entries and the index file they come from ("" when the folder is scanned).
+std::vector<Entry> Entries(const std::string& folder, std::string* index,
+                           std::vector<std::string>* warnings) {
+  struct stat st;
+  const std::string json = (fs::path(folder) / "models.json").string();
+  const std::string info = (fs::path(folder) / "models_info.json").string();
+  if (::stat(json.c_str(), &st) == 0) {
+    *index = json;
+    return ParseModelsJson(json, warnings);
+  }
+  if (::stat(info.c_str(), &st) == 0) {
+    *index = info;
+    return BopEntries(info);
+  }
+  index->clear();
+  return ScanFolder(folder);
 }
 
 std::vector<Entry> ScanFolder(const std::string& folder) {
@@ -110,15 +161,19 @@ std::vector<Entry> ScanFolder(const std::string& folder) {
     if (base.empty() || base[0] == '.' || !IsModelFile(base)) continue;
     std::error_code ec2;
     if (!fs::is_regular_file(it->path(), ec2)) continue;  // follows symlinks
-    entries.push_back({Stem(base), base});
+    Entry e;
+    e.name = Stem(base);
+    e.file = base;
+    entries.push_back(e);
   }
   if (ec) Fail(ExitCode::kNoInput, folder + ": cannot list the folder: " + ec.message());
-  std::sort(entries.begin(), entries.end(),
-            [](const Entry& a, const Entry& b) { return a.name != b.name ? a.name < b.name : a.file < b.file; });
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.name != b.name ? a.name < b.name : a.file < b.file;
+  });
   for (size_t i = 1; i < entries.size(); ++i)
     if (entries[i].name == entries[i - 1].name)
-      Fail(ExitCode::kDataErr, folder + ": two model files are named \"" + entries[i].name + "\" (" +
-                                   entries[i - 1].file + ", " + entries[i].file +
+      Fail(ExitCode::kDataErr, folder + ": two model files are named \"" + entries[i].name +
+                                   "\" (" + entries[i - 1].file + ", " + entries[i].file +
                                    "); hint: remove one or name them in a models.json");
   return entries;
 }
@@ -151,8 +206,8 @@ bool CheckUsable(const std::string& path, const Cloud& cloud) {
                                  " finite points, need at least 3 not on one line");
   const Eigen::Vector3d spread = geometry::PrincipalAxesOf(cloud.points).spread;  // largest first
   if (!(spread[0] > 0))
-    Fail(ExitCode::kDataErr, path + ": model unusable: all " + std::to_string(cloud.size()) +
-                                 " points are identical");
+    Fail(ExitCode::kDataErr,
+         path + ": model unusable: all " + std::to_string(cloud.size()) + " points are identical");
   if (spread[1] <= 1e-10 * spread[0])
     Fail(ExitCode::kDataErr, path + ": model unusable: all points lie on one line (collinear)");
   return spread[2] <= 1e-8 * spread[0];
@@ -177,11 +232,11 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
   if (!contents.faces.empty()) {
     size_t count = e.points ? e.points : options.mesh_points;
     if (count > kMaxMeshSamples) {  // 1e8 samples took 4.7 GB and 40 s, for 4000 used (case 40)
-      warnings->push_back("model " + log::Printable(e.name) + ": \"points\": " + std::to_string(count) +
-                          " surface samples would need about " +
-                          std::to_string(count * 28 / 1000000) + " MB; sampling " +
-                          std::to_string(kMaxMeshSamples) +
-                          " (searches use a few thousand: --max-points)");
+      warnings->push_back(
+          "model " + log::Printable(e.name) + ": \"points\": " + std::to_string(count) +
+          " surface samples would need about " + std::to_string(count * 28 / 1000000) +
+          " MB; sampling " + std::to_string(kMaxMeshSamples) +
+          " (searches use a few thousand: --max-points)");
       count = kMaxMeshSamples;
     }
     Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces), contents.cloud.origin};
@@ -195,8 +250,9 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     m.cloud = std::move(contents.cloud);
     const DropCounts dropped = DropNonFinite(m.cloud);
     if (dropped.nan + dropped.inf > 0)
-      warnings->push_back("model " + log::Printable(e.name) + ": dropped " + std::to_string(dropped.nan) + " NaN and " +
-                          std::to_string(dropped.inf) + " Inf points");
+      warnings->push_back("model " + log::Printable(e.name) + ": dropped " +
+                          std::to_string(dropped.nan) + " NaN and " + std::to_string(dropped.inf) +
+                          " Inf points");
     size_t cap = options.max_points;
     if (e.points) cap = cap ? std::min(cap, e.points) : e.points;
     Downsample(m.cloud, cap, seed);
@@ -212,6 +268,12 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
                         "about its normal and flips over fit a view equally well");
   m.centroid = Centroid(m.cloud);
   m.diameter = Diameter(m.cloud.points);
+  if (e.bop_obj_id > 0) {  // BOP's thresholds are fractions of its own diameter
+    m.bop_obj_id = e.bop_obj_id;
+    m.diameter = e.bop.diameter;
+    m.symmetries_discrete = e.bop.symmetries_discrete;
+    m.symmetries_continuous = e.bop.symmetries_continuous;
+  }
   bool normals_ok = m.cloud.has_normals();
   for (size_t i = 0; normals_ok && i < m.cloud.size(); ++i) {
     const float len = m.cloud.normals[i].norm();
@@ -223,8 +285,8 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
     no.away_from = m.centroid - m.cloud.origin;
     const geometry::NormalStats s = geometry::EstimateNormals(m.cloud, no);
     if (s.duplicates > 0)
-      warnings->push_back("model " + log::Printable(e.name) + ": " + std::to_string(s.duplicates) + " of " +
-                          std::to_string(m.cloud.size()) + " points are duplicates");
+      warnings->push_back("model " + log::Printable(e.name) + ": " + std::to_string(s.duplicates) +
+                          " of " + std::to_string(m.cloud.size()) + " points are duplicates");
     if (s.degenerate > 0)
       warnings->push_back("model " + log::Printable(e.name) + ": " + std::to_string(s.degenerate) +
                           " points have no well-defined normal (too few distinct neighbours); "
@@ -244,29 +306,29 @@ const Model* ModelDatabase::Find(const std::string& name) const {
 std::vector<std::string> ModelDatabaseFiles(const std::string& folder) {
   struct stat st;
   if (::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return {};
-  const std::string json = (fs::path(folder) / "models.json").string();
   std::vector<std::string> files, ignored;
-  const bool listed = ::stat(json.c_str(), &st) == 0;
-  if (listed) files.push_back(json);
-  for (const Entry& e : listed ? ParseModelsJson(json, &ignored) : ScanFolder(folder))
-    files.push_back(ModelPath(folder, e));
+  std::string index;
+  const std::vector<Entry> entries = Entries(folder, &index, &ignored);
+  if (!index.empty()) files.push_back(index);
+  for (const Entry& e : entries) files.push_back(ModelPath(folder, e));
   return files;
 }
 
 ModelDatabase LoadModelDatabase(const std::string& folder, const ModelLoadOptions& options) {
   struct stat st;
   if (::stat(folder.c_str(), &st) != 0)
-    Fail(ExitCode::kNoInput, folder + ": models folder not found; hint: create one with "
-                                      "`evorec-scene models --out DIR`");
+    Fail(ExitCode::kNoInput, folder +
+                                 ": models folder not found; hint: create one with "
+                                 "`evorec-scene models --out DIR`");
   if (!S_ISDIR(st.st_mode))
     Fail(ExitCode::kNoInput, folder + ": expected a models folder, found a file");
   ModelDatabase db;
   db.folder = folder;
-  const std::string json = (fs::path(folder) / "models.json").string();
-  const std::vector<Entry> entries =
-      ::stat(json.c_str(), &st) == 0 ? ParseModelsJson(json, &db.warnings) : ScanFolder(folder);
+  std::string index;
+  const std::vector<Entry> entries = Entries(folder, &index, &db.warnings);
   if (entries.empty())
-    Fail(ExitCode::kNoInput, folder + ": no model files (.pcd .ply .obj .stl .xyz .txt) in the folder");
+    Fail(ExitCode::kNoInput,
+         folder + ": no model files (.pcd .ply .obj .stl .xyz .txt) in the folder");
   for (const Entry& e : entries) db.models.push_back(LoadModel(folder, e, options, &db.warnings));
   return db;
 }

@@ -4,18 +4,27 @@
 #include <vector>
 
 #include "core/cloud.h"
+#include "io/bop_dataset.h"
 
 namespace evorec::io {
 
 struct Model {
   std::string name;
-  std::string file;        ///< path as loaded
+  std::string file;  ///< path as loaded
   bool symmetric = false;
-  double scale = 1.0;      ///< metres per unit of the file (models.json "units"); `cloud` is already scaled
-  Cloud cloud;             ///< in the model file's frame (metres; origin + points), finite points only, with normals
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< in the model file's frame (cloud.origin folded in), double
+  double scale =
+      1.0;      ///< metres per unit of the file (models.json "units"); `cloud` is already scaled
+  Cloud cloud;  ///< in the model file's frame (metres; origin + points), finite points only, with
+                ///< normals
+  Eigen::Vector3d centroid =
+      Eigen::Vector3d::Zero();  ///< in the model file's frame (cloud.origin folded in), double
 
   double diameter = 0.0;
+  /// BOP models (a folder with models_info.json and no models.json): the object id, and the
+  /// symmetries models_info.json lists (model frame, metres); symmetric is true when any is.
+  int bop_obj_id = 0;  ///< 0: not a BOP model
+  std::vector<Pose> symmetries_discrete;
+  std::vector<BopContinuousSymmetry> symmetries_continuous;
 };
 
 struct ModelLoadOptions {
