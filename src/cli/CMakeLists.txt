@@ -1,4 +1,4 @@
-add_library(evorec_cli_common result_json.cpp options.cpp cloud_checks.cpp)
+add_library(evorec_cli_common result_json.cpp options.cpp cloud_checks.cpp bop_input.cpp)
 target_link_libraries(evorec_cli_common PUBLIC evorec_core evorec_io evorec_fitness
                       nlohmann_json::nlohmann_json CLI11::CLI11)
 evorec_target(evorec_cli_common)

@@ -1,9 +1,9 @@
 // `evorec detect`: every known object, every instance, in a cluttered scan (src/detect).
 #include <chrono>
 #include <cstdio>
-#include <iomanip>
 #include <sstream>
 
+#include "cli/bop_input.h"
 #include "cli/cloud_checks.h"
 #include "cli/command.h"
 #include "cli/options.h"
@@ -12,6 +12,7 @@
 #include "core/log.h"
 #include "detect/detector.h"
 #include "detect/labels.h"
+#include "eval/bop.h"
 #ifdef EVOREC_HAVE_FPFH_DETECT
 #include "baseline/fpfh_detect.h"
 #endif
@@ -31,6 +32,7 @@ struct DetectArgs {
   uint64_t seed = 1;
   bool remove_plane = false, sor = false, fail_if_none = false, device_loop = false;
   int scene_id = 0, im_id = 0;
+  BopInputArgs bop_input;
 };
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
@@ -45,21 +47,26 @@ std::string StatusName(optim::Status s) {
   }
 }
 
-std::string BopCsv(const detect::DetectResult& r, int scene_id, int im_id) {
-  std::ostringstream out;
-  out << "scene_id,im_id,obj_id,score,R,t,time\n" << std::setprecision(9);
+// BOP's obj_id: the id models_info.json gives, else the model's place in the database (1..n).
+std::string BopCsv(const detect::DetectResult& r, const io::ModelDatabase& db, int scene_id,
+                   int im_id) {
+  std::vector<eval::BopRow> rows;
   for (const detect::Detection& d : r.detections) {
-    out << scene_id << ',' << im_id << ',' << d.model_index + 1 << ',' << d.score << ',';
-    for (int i = 0; i < 9; ++i) out << (i ? " " : "") << d.pose.R(i / 3, i % 3);
-    out << ',';
-    for (int i = 0; i < 3; ++i) out << (i ? " " : "") << d.pose.t[i] * 1000.0;
-    out << ',' << r.timing.total / 1000.0 << '\n';
+    const io::Model& m = db.models[size_t(d.model_index)];
+    rows.push_back({scene_id, im_id, m.bop_obj_id > 0 ? m.bop_obj_id : d.model_index + 1, d.score,
+                    d.pose, r.timing.total / 1000.0});
   }
-  return out.str();
+  return eval::BopCsv(rows);
 }
 
-int Run(const DetectArgs& a, const CLI::App& app) {
+int Run(DetectArgs a, const CLI::App& app) {
   const auto t_start = std::chrono::steady_clock::now();
+  CheckSceneSource(a.bop_input, a.scene, &a.models);
+  const bool from_bop = !a.bop_input.dataset.empty();
+  if (from_bop) {
+    a.scene_id = a.bop_input.scene_id;
+    a.im_id = a.bop_input.im_id;
+  }
   detect::DetectOptions opt;
   // --method fpfh: FPFH + geometric consistency grouping make the hypotheses instead of the
   // swarms; ICP, verification and selection are the same.
@@ -131,7 +138,11 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   bopt.field_voxel = float(a.field_voxel);
   // Every output checked before anything is loaded: a bad --bop fails now, not after the search.
   std::vector<std::string> inputs = io::ModelDatabaseFiles(a.models);
-  inputs.push_back(a.scene);
+  if (from_bop) {
+    for (const std::string& f : io::BopFrameFiles(FrameId(a.bop_input))) inputs.push_back(f);
+  } else {
+    inputs.push_back(a.scene);
+  }
   io::CheckOutputPlan({{"--json", a.json.empty() ? "-" : a.json},
                        {"--bop", a.bop},
                        {"--save-labels", a.save_labels, io::OutputKind::kPly}},
@@ -139,7 +150,12 @@ int Run(const DetectArgs& a, const CLI::App& app) {
 
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
   io::FileInfo info;
-  const Cloud scene = io::ReadCloud(a.scene, &info);
+  io::BopFrame frame;
+  if (from_bop) {
+    frame = io::ReadBopFrame(FrameId(a.bop_input));
+    info.warnings = frame.warnings;
+  }
+  const Cloud scene = from_bop ? std::move(frame.cloud) : io::ReadCloud(a.scene, &info);
   const std::vector<std::string> geometry = CheckCloudGeometry(scene, "scene");
   const double load_ms = MsSince(t_start);
   if (Interrupted()) {
@@ -168,6 +184,9 @@ int Run(const DetectArgs& a, const CLI::App& app) {
                       {"search", r.timing.search}, {"refine", r.timing.refine},
                       {"total", MsSince(t_start)}};
   out["input"] = {{"points", scene.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
+  if (from_bop)
+    out["input"]["bop"] = {{"dataset", a.bop_input.dataset}, {"split", a.bop_input.split},
+                           {"scene_id", a.scene_id}, {"im_id", a.im_id}, {"depth", frame.depth_path}};
   out["search"] = {{"particles", opt.propose.search.population}, {"generations", opt.propose.search.generations},
                    {"swarms", r.swarms}, {"rounds", r.rounds}, {"evaluations", r.evaluations},
                    {"tau", r.tau}, {"sensor_known", r.sensor_known}, {"scene_points", r.scene.size()}};
@@ -194,7 +213,7 @@ int Run(const DetectArgs& a, const CLI::App& app) {
   for (const auto& d : r.detections) summary << "\n  " << log::Printable(d.model) << " score " << d.score;
   log::Info(summary.str());
   if (!a.save_labels.empty()) io::WriteFileAtomic(a.save_labels, detect::LabelsPly(r, db), true, inputs);
-  if (!a.bop.empty()) io::WriteFileAtomic(a.bop, BopCsv(r, a.scene_id, a.im_id), true, inputs);
+  if (!a.bop.empty()) io::WriteFileAtomic(a.bop, BopCsv(r, db, a.scene_id, a.im_id), true, inputs);
   EmitResult(out, a.json, inputs);
   if (a.fail_if_none && r.detections.empty()) return int(ExitCode::kNoneFound);
   return 0;
@@ -205,8 +224,9 @@ int Run(const DetectArgs& a, const CLI::App& app) {
 Command AddDetectCommand(CLI::App& root) {
   auto args = std::make_shared<DetectArgs>();
   CLI::App* app = root.add_subcommand("detect", "Find every known object, every instance, in a cluttered scan");
-  app->add_option("--models", args->models, "Model database folder")->required();
-  app->add_option("--scene", args->scene, "Scene cloud (PCD, PLY, XYZ; - for stdin)")->required();
+  app->add_option("--models", args->models, "Model database folder (default with --bop-dataset: DIR/models)");
+  app->add_option("--scene", args->scene, "Scene cloud (PCD, PLY, XYZ; - for stdin)");
+  AddBopInputOptions(app, &args->bop_input);
   app->add_option("--backend", args->backend, "auto | cuda | opencl | cpu")->capture_default_str();
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
   app->add_option("--method", args->method, "pso | pso-ring | de | fpfh (FPFH + geometric consistency, PCL)")->capture_default_str();
@@ -215,8 +235,8 @@ Command AddDetectCommand(CLI::App& root) {
   app->add_option("--seed", args->seed, "Random seed (0 .. 2^64 - 1)")->capture_default_str()->check(SeedCheck());
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
   app->add_option("--bop", args->bop, "Also write the detections as a BOP CSV");
-  app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP rows")->capture_default_str();
-  app->add_option("--bop-im-id", args->im_id, "im_id of the BOP rows")->capture_default_str();
+  app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP rows (with --scene)")->capture_default_str();
+  app->add_option("--bop-im-id", args->im_id, "im_id of the BOP rows (with --scene)")->capture_default_str();
   app->add_option("--save-labels", args->save_labels, "PLY: scene coloured by detection, posed models overlaid");
   app->add_flag("--remove-plane", args->remove_plane, "Remove the dominant (support) plane first (RANSAC)");
   app->add_option("--crop", args->crop, "Keep only \"xmin ymin zmin xmax ymax zmax\" (m)");
@@ -238,7 +258,8 @@ Command AddDetectCommand(CLI::App& root) {
       "Examples:\n"
       "  evorec detect --models scenes/models --scene scan.pcd --remove-plane\n"
       "  evorec detect --models db --scene scan.ply --voxel 0.003 --max-instances 10 --json out.json\n"
-      "  evorec detect --models db --scene scan.pcd --save-labels labels.ply --bop result.csv");
+      "  evorec detect --models db --scene scan.pcd --save-labels labels.ply --bop result.csv\n"
+      "  evorec detect --bop-dataset tyol --split test --scene-id 2 --im-id 0 --bop r.csv");
   CLI::App* self = app;
   return {app, [args, self] { return Run(*args, *self); }};
 }

@@ -132,7 +132,10 @@ int Run(const EvalArgs& a) {
     if (pairs.size() == 1) Report(evals.back());
     if (!a.bop.empty()) {
       for (const auto& [name, m] : *models) bop_names.push_back(name);
-      const auto rows = eval::BopRows(result, a.scene_id, a.im_id, eval::BopObjectIds(bop_names));
+      auto ids = eval::BopObjectIds(bop_names);
+      for (const auto& [name, m] : *models)  // a BOP database keeps models_info.json's ids
+        if (m.bop_obj_id > 0) ids[name] = m.bop_obj_id;
+      const auto rows = eval::BopRows(result, a.scene_id, a.im_id, ids);
       io::WriteFileAtomic(a.bop, eval::BopCsv(rows), true, inputs);
     }
   }

@@ -10,9 +10,57 @@
 #include "core/metrics.h"
 #include "eval/json_read.h"
 #include "io/json_text.h"
+#include "eval/bop_metrics.h"
+#include "io/cloud_io.h"
 #include "io/model_db.h"
 
 namespace evorec::eval {
+
+namespace {
+
+// "camera": {"K": 9 numbers, "width", "height"} and "bop": {"depth", "depth_scale"}, as
+// `evorec-scene from-bop` writes them.
+TruthCamera ReadCamera(const nlohmann::json& j, const std::string& path) {
+  TruthCamera c;
+  const auto& cam = j["camera"];
+  const auto& k = Need(cam, "K", path, "camera", "9 numbers, row-major (pixels)");
+  auto bad_k = [&] { Fail(ExitCode::kDataErr, path + ": camera.K: expected 9 numbers, found " + io::JsonExcerpt(k)); };
+  if (!k.is_array() || k.size() != 9) bad_k();
+  for (int i = 0; i < 9; ++i) {
+    if (!k[i].is_number()) bad_k();
+    c.K(i / 3, i % 3) = k[i].get<double>();
+  }
+  const double w = NeedNumber(cam, "width", path, "camera"), h = NeedNumber(cam, "height", path, "camera");
+  if (!(w >= 1 && w <= 16384 && h >= 1 && h <= 16384 && w == std::floor(w) && h == std::floor(h)))
+    Fail(ExitCode::kDataErr, path + ": camera: width and height must be whole numbers of pixels (1 to 16384)");
+  if (!(c.K(0, 0) > 0 && c.K(1, 1) > 0)) Fail(ExitCode::kDataErr, path + ": camera.K: the focal lengths must be > 0");
+  c.width = int(w);
+  c.height = int(h);
+  if (j.contains("bop") && j["bop"].is_object() && j["bop"].contains("depth")) {
+    c.depth = NeedString(j["bop"], "depth", path, "bop");
+    if (j["bop"].contains("depth_scale")) c.depth_scale = NeedNumber(j["bop"], "depth_scale", path, "bop");
+    if (!(c.depth_scale > 0)) Fail(ExitCode::kDataErr, path + ": bop.depth_scale: expected a number > 0");
+  }
+  return c;
+}
+
+// What BOP's metrics need of a model: the mesh (re-read: the database keeps surface samples),
+// its vertices or else the cloud's points, and the symmetry transforms.
+void AddBopGeometry(const io::Model& m, EvalModel* e) {
+  e->bop_obj_id = m.bop_obj_id;
+  e->symmetries = SymmetryTransforms(m.symmetries_discrete, m.symmetries_continuous);
+  const io::FileContents f = io::ReadAny(m.file);
+  if (!f.faces.empty()) {
+    for (const Point& p : f.cloud.points) e->mesh.vertices.push_back((p.cast<double>() * m.scale).cast<float>());
+    e->mesh.faces = f.faces;
+    e->mesh.origin = f.cloud.origin * m.scale;
+    for (const Point& p : e->mesh.vertices) e->bop_points.push_back(e->mesh.origin + p.cast<double>());
+  } else {
+    for (size_t i = 0; i < m.cloud.size(); ++i) e->bop_points.push_back(Absolute(m.cloud, i));
+  }
+}
+
+}  // namespace
 
 Truth ReadTruth(const std::string& path) {
   const nlohmann::json j = ReadJsonFile(path);
@@ -30,6 +78,7 @@ Truth ReadTruth(const std::string& path) {
       o.visible_fraction = NeedNumber(objects[i], "visible_fraction", path, where);
     t.objects.push_back(o);
   }
+  if (j.contains("camera")) t.camera = ReadCamera(j, path);
   return t;
 }
 
@@ -59,8 +108,17 @@ Result ReadResult(const std::string& path) {
 ModelMap LoadEvalModels(const std::string& folder) {
   const io::ModelDatabase db = io::LoadModelDatabase(folder);
   ModelMap out;
-  for (const io::Model& m : db.models)
-    out[m.name] = EvalModel{m.name, m.cloud.points, m.centroid, m.diameter, m.symmetric, m.cloud.origin};
+  for (const io::Model& m : db.models) {
+    EvalModel e;
+    e.name = m.name;
+    e.points = m.cloud.points;
+    e.centroid = m.centroid;
+    e.diameter = m.diameter;
+    e.symmetric = m.symmetric;
+    e.origin = m.cloud.origin;
+    AddBopGeometry(m, &e);
+    out[m.name] = e;
+  }
   return out;
 }
 
@@ -138,11 +196,13 @@ SceneEval Evaluate(const Truth& truth, const Result& result, const ModelMap& mod
     const EvalModel& m = FindModel(models, t.model, truth.path);
     ObjectEval e = result.detections.empty() ? Unmatched(t, 0, m, true)
                                              : Compare(result.detections[0], t, m, options.threshold);
+    if (!result.detections.empty()) e.detection = 0;
     s.objects.push_back(e);
     s.true_positives = e.success ? 1 : 0;
     s.false_positives = !result.detections.empty() && !e.success ? 1 : 0;
     s.false_negatives = e.success ? 0 : 1;
     FillRates(s);
+    ScoreBop(truth, result, models, options, &s);
     return s;
   }
 
@@ -162,6 +222,7 @@ SceneEval Evaluate(const Truth& truth, const Result& result, const ModelMap& mod
       if (matched[gi] || g.model != d.model) continue;
       ObjectEval e = Compare(d, g, FindModel(models, g.model, truth.path), options.threshold);
       e.instance = gi;
+      e.detection = di;
       const double err = e.symmetric ? e.adds : e.add;
       if (!nearest[gi] || err < (nearest[gi]->symmetric ? nearest[gi]->adds : nearest[gi]->add)) nearest[gi] = e;
       if (!best || err < best_err) {
@@ -195,6 +256,7 @@ SceneEval Evaluate(const Truth& truth, const Result& result, const ModelMap& mod
     s.objects.push_back(e);
   }
   FillRates(s);
+  ScoreBop(truth, result, models, options, &s);
   return s;
 }
 
@@ -215,6 +277,9 @@ nlohmann::ordered_json ToJson(const SceneEval& s) {
       o["add_rel"] = e.add_rel;
       o["adds_rel"] = e.adds_rel;
     }
+    if (e.mssd) o["mssd"] = *e.mssd;
+    if (e.mspd) o["mspd"] = *e.mspd;
+    if (!e.vsd.empty()) o["vsd"] = e.vsd;
     o["diameter"] = e.diameter;
     o["symmetric"] = e.symmetric;
     o["visible_fraction"] = e.visible_fraction;
@@ -233,6 +298,7 @@ nlohmann::ordered_json ToJson(const SceneEval& s) {
   j["precision"] = s.precision;
   j["recall"] = s.recall;
   j["f1"] = s.f1;
+  j.update(ArJson(s.bop));
   return j;
 }
 
@@ -262,6 +328,7 @@ nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals) {
   size_t required = 0, successes = 0, correct = 0;
   SceneEval total;
   for (const SceneEval& s : evals) {
+    total.bop += s.bop;
     total.true_positives += s.true_positives;
     total.false_positives += s.false_positives;
     total.false_negatives += s.false_negatives;
@@ -297,6 +364,7 @@ nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals) {
   j["precision"] = total.precision;
   j["recall"] = total.recall;
   j["f1"] = total.f1;
+  j.update(ArJson(total.bop));
   return j;
 }
 

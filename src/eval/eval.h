@@ -21,6 +21,13 @@ struct EvalModel {
   double diameter = 0.0;
   bool symmetric = false;     ///< ADD-S decides success instead of ADD
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< model file frame position of points' zero
+  /// BOP's metrics: the points MSSD and MSPD measure (mesh vertices, else the cloud), in the
+  /// model file's frame; the symmetry transforms (identity first); the mesh VSD renders (no
+  /// faces: no VSD for this model).
+  std::vector<Eigen::Vector3d> bop_points;
+  std::vector<Pose> symmetries = {Pose::Identity()};
+  Mesh mesh;
+  int bop_obj_id = 0;  ///< models_info.json's id (0: not a BOP model)
 };
 using ModelMap = std::map<std::string, EvalModel>;
 
@@ -31,11 +38,20 @@ struct TruthObject {
   double visible_fraction = 1.0;
 };
 
+/// The camera of a ground-truth scene (from-bop writes it): what MSPD and VSD need.
+struct TruthCamera {
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  int width = 0, height = 0;
+  std::string depth;         ///< the measured depth PNG ("" = none: no VSD), as written
+  double depth_scale = 1.0;  ///< mm per PNG unit
+};
+
 /// A ground-truth file.
 struct Truth {
   std::string path;
   std::string models;  ///< "models" field: folder relative to the truth file ("" when absent)
   std::vector<TruthObject> objects;
+  std::optional<TruthCamera> camera;  ///< "camera" (and "bop".depth), when present
 };
 
 /// One detection of a result file.
@@ -68,6 +84,20 @@ struct ObjectEval {
   double diameter = 0;
   bool symmetric = false;
   bool success = false;
+  std::optional<size_t> detection;  ///< index in the result's detections of the compared one
+  std::optional<double> mssd, mspd;  ///< BOP's errors of that detection (m, px)
+  std::vector<double> vsd;           ///< VSD per tau of BopFractions() x diameter
+};
+
+/// BOP average-recall counts: per threshold, the true positives of BOP's own matching
+/// (estimates by score, the top n per object and image, n = its valid instances).
+struct BopCounts {
+  size_t targets = 0;  ///< valid ground-truth instances
+  std::vector<size_t> mssd_tp = std::vector<size_t>(10);
+  std::vector<size_t> mspd_tp = std::vector<size_t>(10);
+  std::vector<size_t> vsd_tp = std::vector<size_t>(100);  ///< tau-major: [tau * 10 + theta]
+  bool has_mspd = true, has_vsd = true;  ///< every scene had a camera / depth and meshes
+  BopCounts& operator+=(const BopCounts& other);
 };
 
 /// Evaluation of one (truth, result) pair.
@@ -77,6 +107,7 @@ struct SceneEval {
   size_t true_positives = 0, false_positives = 0, false_negatives = 0;
   double precision = 0, recall = 0, f1 = 0;
   std::optional<double> total_ms;
+  BopCounts bop;
 };
 
 struct EvalOptions {
@@ -99,6 +130,16 @@ ObjectEval Compare(const Detection& est, const TruthObject& truth, const EvalMod
 /// ADD(-S) if below threshold * diameter (TP), else FP; unmatched required instances are FN.
 SceneEval Evaluate(const Truth& truth, const Result& result, const ModelMap& models,
                    const EvalOptions& options = {});
+
+/// BOP's errors and average-recall counts of a pair (Evaluate calls it): fills s->bop and the
+/// mssd / mspd / vsd of s->objects that have a detection. MSPD needs truth.camera; VSD also its
+/// depth image (Error kNoInput when missing, kDataErr when its size is not the camera's) and
+/// meshes. Instances with visible_fraction < min_visible are not targets.
+void ScoreBop(const Truth& truth, const Result& result, const ModelMap& models,
+              const EvalOptions& options, SceneEval* s);
+/// {"bop_targets", "ar_vsd", "ar_mssd", "ar_mspd", "ar"}: recall averaged over BOP's thresholds
+/// (VSD over taus x thetas); null where a metric was not available for every scene.
+nlohmann::ordered_json ArJson(const BopCounts& counts);
 
 /// Aggregate over pairs: mean, median, success rate, summed TP/FP/FN and their P/R/F1.
 nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals);

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -302,6 +303,48 @@ std::map<int, BopModelInfo> ReadBopModelsInfo(const std::string& path) {
   }
   if (out.empty()) Bad(path, "top level", "no objects listed");
   return out;
+}
+
+nlohmann::ordered_json BopTruth(const BopFrame& f, const std::string& cloud_name,
+                                const std::string& models_ref) {
+  nlohmann::ordered_json j;
+  std::error_code ec;
+  j["cloud"] = cloud_name;
+  j["generator"] = "evorec-scene from-bop";
+  j["models"] = models_ref;
+  j["points"] = std::count_if(f.cloud.points.begin(), f.cloud.points.end(),
+                              [](const Point& p) { return p.allFinite(); });
+  j["organized"] = {{"width", f.width}, {"height", f.height}};
+  j["sensor"] = {
+      {"origin", {0, 0, 0}}, {"kind", "depth-camera"}, {"resolution", {f.width, f.height}}};
+  std::vector<double> k;
+  for (int i = 0; i < 9; ++i) k.push_back(f.K(i / 3, i % 3));
+  j["camera"] = {{"K", k}, {"width", f.width}, {"height", f.height}};
+  j["bop"] = {{"dataset", fs::absolute(f.id.dataset, ec).lexically_normal().string()},
+              {"split", f.id.split},
+              {"scene_id", f.id.scene_id},
+              {"im_id", f.id.im_id},
+              {"depth", fs::absolute(f.depth_path, ec).lexically_normal().string()},
+              {"depth_scale", f.depth_scale}};
+  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < f.objects.size(); ++i) {
+    const BopGtObject& o = f.objects[i];
+    nlohmann::ordered_json e;
+    e["model"] = BopModelName(o.obj_id);
+    e["obj_id"] = o.obj_id;
+    e["instance"] = i;
+    std::vector<double> r, t(o.model_to_camera.t.data(), o.model_to_camera.t.data() + 3), m;
+    for (int a = 0; a < 9; ++a) r.push_back(o.model_to_camera.R(a / 3, a % 3));
+    const Eigen::Matrix4d T = o.model_to_camera.Matrix();
+    for (int a = 0; a < 16; ++a) m.push_back(T(a / 4, a % 4));
+    e["R"] = r;
+    e["t"] = t;
+    e["T"] = m;
+    if (f.has_gt_info) e["visible_fraction"] = o.visible_fraction;
+    objects.push_back(e);
+  }
+  j["objects"] = objects;
+  return j;
 }
 
 std::string BopModelName(int obj_id) { return "obj_" + Six(obj_id); }

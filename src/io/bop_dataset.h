@@ -4,6 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,13 @@ BopFrame ReadBopFrame(const BopFrameId& id);
 /// diameter or a symmetry is malformed (a discrete one not 16 numbers of a rigid transform, a
 /// continuous one without a non-zero 3-number axis and a 3-number offset).
 std::map<int, BopModelInfo> ReadBopModelsInfo(const std::string& path);
+
+/// The ground-truth JSON of interface.md for this frame (what `evorec-scene from-bop` writes):
+/// "cloud", "models" (as given), "sensor", "camera" {K, width, height}, "bop" {dataset, split,
+/// scene_id, im_id, depth (the PNG, absolute), depth_scale}, and "objects" with model
+/// (obj_%06d), obj_id, instance, R, t (m), T and visible_fraction (when known).
+nlohmann::ordered_json BopTruth(const BopFrame& frame, const std::string& cloud_name,
+                                const std::string& models_ref);
 
 /// BOP's model file name of an object: obj_%06d.ply; its model name is the same without ".ply".
 std::string BopModelFile(int obj_id);

@@ -2,7 +2,7 @@
 if(NOT TARGET evorec_scene)
   return()
 endif()
-set(_tool_sources main.cpp)
+set(_tool_sources main.cpp from_bop_cmd.cpp)
 if(EVOREC_HAVE_BULLET)
   list(APPEND _tool_sources pile_cmd.cpp)
 endif()

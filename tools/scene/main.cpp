@@ -19,6 +19,7 @@
 #include "scene/load.h"
 #include "scene/models.h"
 #include "scene/target.h"
+#include "from_bop_cmd.h"
 #ifdef EVOREC_HAVE_BULLET
 #include "pile_cmd.h"
 #endif
@@ -156,7 +157,8 @@ int main(int argc, char** argv) {
       "  evorec-scene target --models scenes/models --model mug --out t.pcd --truth t.json \\\n"
       "      --seed 1 --noise 0.002 --occlusion 0.4\n"
       "  evorec-scene clutter --models scenes/models --objects 6 --plane --distractors 2 \\\n"
-      "      --out c.pcd --truth c.json --seed 3");
+      "      --out c.pcd --truth c.json --seed 3\n"
+      "  evorec-scene from-bop --dataset tyol --scene-id 2 --im-id 0 --out s.pcd --truth s.json");
 
   std::string out_dir;
   CLI::App* models_cmd = app.add_subcommand("models", "Write the built-in model set (meshes + models.json)");
@@ -229,6 +231,8 @@ int main(int argc, char** argv) {
   clutter_cmd->footer("Example:\n  evorec-scene clutter --models scenes/models --objects 6 --plane "
                       "--out c.pcd --truth c.json --seed 3");
 
+  scene_tool::FromBopArgs from_bop;
+  CLI::App* from_bop_cmd = scene_tool::AddFromBopCommand(app, from_bop);
 #ifdef EVOREC_HAVE_BULLET
   scene_tool::PileArgs pile;
   CLI::App* pile_cmd = scene_tool::AddPileCommand(app, pile, models_dir, cloud_out, truth_out, force);
@@ -280,6 +284,10 @@ int main(int argc, char** argv) {
       c.cloud_name = fs::path(cloud_out).filename().string();
       c.models_ref = ModelsRef(models_dir, truth_out);
       WriteScene(scene::MakeClutter(models, c), cloud_out, truth_out);
+      return 0;
+    }
+    if (from_bop_cmd->parsed()) {
+      scene_tool::RunFromBop(from_bop);
       return 0;
     }
 #ifdef EVOREC_HAVE_BULLET
