@@ -17,10 +17,12 @@ void AddBopInputOptions(CLI::App* app, BopInputArgs* args) {
   app->add_option("--im-id", args->im_id, "BOP image id (with --bop-dataset)");
 }
 
-void CheckSceneSource(const BopInputArgs& args, const std::string& scene, std::string* models) {
+void CheckSceneSource(const BopInputArgs& args, const std::string& scene, std::string* models,
+                      const std::string& scene_option) {
   if (scene.empty() == args.dataset.empty())
-    Fail(ExitCode::kUsage, scene.empty() ? "no scene: give --scene FILE or --bop-dataset DIR"
-                                         : "--scene and --bop-dataset both given: give one");
+    Fail(ExitCode::kUsage, scene.empty()
+                               ? "no input: give " + scene_option + " FILE or --bop-dataset DIR"
+                               : scene_option + " and --bop-dataset both given: give one");
   if (args.dataset.empty()) {
     if (args.scene_id != -1 || args.im_id != -1)
       Fail(ExitCode::kUsage, "--scene-id and --im-id need --bop-dataset");

@@ -1,5 +1,6 @@
-// `--bop-dataset DIR --split S --scene-id N --im-id M`: a BOP image as the scene of `detect`
-// (instead of --scene), with the dataset's models folder as the default --models.
+// `--bop-dataset DIR --split S --scene-id N --im-id M`: a BOP image as the scene of `detect` or
+// the target of `recognize` (instead of --scene / --target), with the dataset's models folder
+// as the default --models.
 #pragma once
 #include <CLI/CLI.hpp>
 #include <string>
@@ -16,9 +17,11 @@ struct BopInputArgs {
 
 /// Adds the four options to `app`.
 void AddBopInputOptions(CLI::App* app, BopInputArgs* args);
-/// Error kUsage unless exactly one of `scene` and --bop-dataset is given and, with
-/// --bop-dataset, --scene-id and --im-id are too; fills *models with DIR/models when empty.
-void CheckSceneSource(const BopInputArgs& args, const std::string& scene, std::string* models);
+/// Error kUsage unless exactly one of `scene` (option `scene_option`) and --bop-dataset is
+/// given and, with --bop-dataset, --scene-id and --im-id are too; fills *models with
+/// DIR/models when empty (and requires --models otherwise).
+void CheckSceneSource(const BopInputArgs& args, const std::string& scene, std::string* models,
+                      const std::string& scene_option = "--scene");
 /// The frame the options name.
 io::BopFrameId FrameId(const BopInputArgs& args);
 

@@ -6,12 +6,14 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/bop_input.h"
 #include "cli/cloud_checks.h"
 #include "cli/command.h"
 #include "cli/options.h"
 #include "cli/result_json.h"
 #include "core/interrupt.h"
 #include "core/log.h"
+#include "eval/bop.h"
 #include "io/atomic_file.h"
 #include "io/cloud_io.h"
 #include "io/model_db.h"
@@ -36,6 +38,9 @@ struct RecognizeArgs {
   uint64_t seed = 1;
   bool device_loop = false;
   size_t max_points = 4000, search_points = 1000;
+  std::string bop;  ///< BOP CSV of the recognized object ("" = none)
+  int scene_id = 0, im_id = 0;
+  BopInputArgs bop_input;
 };
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
@@ -151,8 +156,15 @@ void RequireIcpStarts(const RecognizeArgs& a) {
            "; use a step of at least " + Num(std::ceil(least * 100) / 100) + " degrees (0 = off)");
 }
 
-int Run(const RecognizeArgs& a) {
+int Run(RecognizeArgs a) {
   const auto t_start = std::chrono::steady_clock::now();
+  CheckSceneSource(a.bop_input, a.target, &a.models, "--target");
+  const bool from_bop = !a.bop_input.dataset.empty();
+  if (from_bop) {
+    a.scene_id = a.bop_input.scene_id;
+    a.im_id = a.bop_input.im_id;
+    a.target = io::BopSceneDir(FrameId(a.bop_input));  // for messages
+  }
   RequireRange("--particles", a.particles, 4, 100000);
   RequireRange("--generations", a.generations, 1, 10000000);
   RequireRange("--swarms", a.swarms, 1, 4096);
@@ -189,14 +201,24 @@ int Run(const RecognizeArgs& a) {
 
   // Every output checked before anything is loaded: a bad --json fails now, not after the search.
   std::vector<std::string> inputs = io::ModelDatabaseFiles(a.models);
-  inputs.push_back(a.target);
+  if (from_bop) {
+    for (const std::string& f : io::BopFrameFiles(FrameId(a.bop_input))) inputs.push_back(f);
+  } else {
+    inputs.push_back(a.target);
+  }
   io::CheckOutputPlan({{"--json", a.json.empty() ? "-" : a.json},
-                       {"--save-aligned", a.save_aligned, io::OutputKind::kCloud}},
+                       {"--save-aligned", a.save_aligned, io::OutputKind::kCloud},
+                       {"--bop", a.bop}},
                       inputs);
 
   const io::ModelDatabase db = io::LoadModelDatabase(a.models);
   io::FileInfo info;
-  const Cloud target = io::ReadCloud(a.target, &info);
+  io::BopFrame frame;
+  if (from_bop) {
+    frame = io::ReadBopFrame(FrameId(a.bop_input));
+    info.warnings = frame.warnings;
+  }
+  const Cloud target = from_bop ? std::move(frame.cloud) : io::ReadCloud(a.target, &info);
   const std::vector<std::string> geometry = CheckCloudGeometry(target, "target");
   const double load_ms = MsSince(t_start);
 #ifdef EVOREC_HAVE_BASELINE
@@ -222,6 +244,9 @@ int Run(const RecognizeArgs& a) {
                       {"total", MsSince(t_start)}};
   out["input"] = {
       {"points", target.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
+  if (from_bop)
+    out["input"]["bop"] = {{"dataset", a.bop_input.dataset}, {"split", a.bop_input.split},
+                           {"scene_id", a.scene_id}, {"im_id", a.im_id}, {"depth", frame.depth_path}};
   out["search"] = {{"particles", a.particles},
                    {"generations", r.generations},
                    {"swarms", a.swarms},
@@ -286,6 +311,12 @@ int Run(const RecognizeArgs& a) {
     for (size_t i = 0; i < m.cloud.size(); ++i) posed[i] = best.pose * Absolute(m.cloud, i);
     io::WriteCloud(a.save_aligned, FromAbsolute(posed));
   }
+  if (!a.bop.empty()) {  // one row: the recognized object (BOP's obj_id when the database has it)
+    const io::Model& m = db.models[size_t(best.model_index)];
+    const eval::BopRow row{a.scene_id, a.im_id, m.bop_obj_id > 0 ? m.bop_obj_id : best.model_index + 1,
+                           best.score, best.pose, out["timing_ms"]["total"].get<double>() / 1000.0};
+    io::WriteFileAtomic(a.bop, eval::BopCsv({row}), true, inputs);
+  }
   EmitResult(out, a.json, inputs);
   return 0;
 }
@@ -295,9 +326,12 @@ int Run(const RecognizeArgs& a) {
 Command AddRecognizeCommand(CLI::App& root) {
   auto args = std::make_shared<RecognizeArgs>();
   CLI::App* app = root.add_subcommand("recognize", "Recognize a single object and its pose");
-  app->add_option("--models", args->models, "Model database folder")->required();
-  app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)")
-      ->required();
+  app->add_option("--models", args->models, "Model database folder (default with --bop-dataset: DIR/models)");
+  app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)");
+  AddBopInputOptions(app, &args->bop_input);
+  app->add_option("--bop", args->bop, "Also write the recognized object as a BOP CSV row");
+  app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP row (with --target)")->capture_default_str();
+  app->add_option("--bop-im-id", args->im_id, "im_id of the BOP row (with --target)")->capture_default_str();
   app->add_option("--method", args->method,
                   "pso | pso-ring | de | fpfh (SAC-IA) | fpfh-prerejective (PCL's "
                   "SampleConsensusPrerejective)")

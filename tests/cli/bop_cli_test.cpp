@@ -155,6 +155,57 @@ TEST_F(Bop, FromBopThenEvalScoresBopMetrics) {
   EXPECT_EQ(csv.substr(csv.size() - 4), ",-1\n") << csv;
 }
 
+TEST_F(Bop, RecognizeWritesOneBopRow) {
+  const std::string csv = tmp_ + "/r.csv";
+  const Proc p =
+      Exec(RecognizeArgs(in_->target, {"--bop", csv, "--bop-scene-id", "3", "--bop-im-id", "4"}));
+  ASSERT_EQ(p.code, 0) << p.err;
+  size_t rows = 0;
+  const std::string text = ReadAll(csv);
+  EXPECT_TRUE(LoadsAsBopResults(text, &rows));
+  EXPECT_EQ(rows, 1u);
+  EXPECT_EQ(text.substr(text.find('\n') + 1, 4), "3,4,");
+  EXPECT_ONE_ERROR(Exec(RecognizeArgs(in_->target, {"--bop", in_->target})), 73,
+                   fs::path(in_->target).filename().string());
+}
+
+TEST_F(Bop, RecognizeReadsTheDataset) {
+  const Proc p = Exec({EvorecBin(),
+                       "recognize",
+                       "--bop-dataset",
+                       data_,
+                       "--scene-id",
+                       "2",
+                       "--im-id",
+                       "7",
+                       "--backend",
+                       "cpu",
+                       "--particles",
+                       "8",
+                       "--generations",
+                       "5",
+                       "--swarms",
+                       "1",
+                       "--covering",
+                       "0",
+                       "--multistart-step",
+                       "0",
+                       "--json",
+                       tmp_ + "/r.json",
+                       "--bop",
+                       tmp_ + "/r.csv"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto j = nlohmann::json::parse(ReadAll(tmp_ + "/r.json"));
+  EXPECT_EQ(j["input"]["bop"]["im_id"], 7);
+  EXPECT_EQ(j["detections"][0]["model"], "obj_000001");
+  size_t rows = 0;
+  EXPECT_TRUE(LoadsAsBopResults(ReadAll(tmp_ + "/r.csv"), &rows));
+  EXPECT_EQ(rows, 1u);
+  EXPECT_ONE_ERROR(
+      Exec({EvorecBin(), "recognize", "--bop-dataset", data_, "--target", in_->target}), 64,
+      "--target and --bop-dataset");
+}
+
 // ../shared/data/bop-frame: the real frame through detect end to end (loose expectations: a
 // thin woven basket, see the data README).
 TEST_F(Bop, RealFrameDetectsEndToEnd) {
