@@ -7,7 +7,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
+#include "core/error.h"
 #include "eval/eval.h"
 #include "io/png_io.h"
 #include "render/raster.h"
@@ -196,6 +198,67 @@ TEST(BopMetrics, AverageRecallOverBopThresholds) {
   EXPECT_TRUE(j["ar_vsd"].is_null());
   EXPECT_TRUE(j["ar"].is_null());
   EXPECT_DOUBLE_EQ(j["ar_mssd"].get<double>(), 0.8);
+  std::filesystem::remove_all(dir);
+}
+
+// The truth's camera block: read back, and malformed ones are 65 naming the key.
+TEST(BopMetrics, TruthCameraIsReadAndCheckedLikeAnyKey) {
+  const std::string dir = ::testing::TempDir() + "/bop_camera_test";
+  std::filesystem::create_directories(dir);
+  auto truth_with = [&](const std::string& camera) {
+    const std::string path = dir + "/t.json";
+    std::ofstream(path) << "{\"objects\": [], \"camera\": " << camera
+                        << ", \"bop\": {\"depth\": \"d.png\", \"depth_scale\": 0.1}}";
+    return path;
+  };
+  const Truth t = ReadTruth(
+      truth_with("{\"K\": [500, 0, 320, 0, 510, 240, 0, 0, 1], \"width\": 640, \"height\": 480}"));
+  ASSERT_TRUE(t.camera.has_value());
+  EXPECT_EQ(t.camera->K(1, 1), 510);
+  EXPECT_EQ(t.camera->width, 640);
+  EXPECT_EQ(t.camera->depth, "d.png");
+  EXPECT_EQ(t.camera->depth_scale, 0.1);
+  auto fails = [&](const std::string& camera, const std::string& phrase) {
+    try {
+      ReadTruth(truth_with(camera));
+    } catch (const Error& e) {
+      return e.code() == ExitCode::kDataErr &&
+             std::string(e.what()).find(phrase) != std::string::npos;
+    }
+    return false;
+  };
+  EXPECT_TRUE(fails("{\"K\": [500, 0, 320], \"width\": 640, \"height\": 480}",
+                    "camera.K: expected 9 numbers"));
+  EXPECT_TRUE(fails("{\"width\": 640, \"height\": 480}", "missing key \"K\""));
+  EXPECT_TRUE(fails("{\"K\": [500, 0, 320, 0, 510, 240, 0, 0, 1], \"width\": 0, \"height\": 480}",
+                    "whole numbers of pixels"));
+  EXPECT_TRUE(fails("{\"K\": [0, 0, 320, 0, 510, 240, 0, 0, 1], \"width\": 640, \"height\": 480}",
+                    "focal lengths"));
+  // A depth image whose size is not the camera's is 65 when scored; a missing one 66.
+  Truth small;
+  small.path = dir + "/t.json";
+  small.objects.push_back({"cube", Pose::Identity(), 1.0});
+  small.camera = TruthCamera{Eigen::Matrix3d::Identity(), 640, 480, "d.png", 1.0};
+  EvalModel cube;
+  cube.mesh = CubeMesh();
+  cube.bop_points = {Eigen::Vector3d::Zero()};
+  cube.diameter = 0.17;
+  SceneEval s;
+  auto code = [&] {
+    try {
+      ScoreBop(small, Result{}, {{"cube", cube}}, {}, &s);
+    } catch (const Error& e) {
+      return e.code();
+    }
+    return ExitCode::kOk;
+  };
+  EXPECT_EQ(code(), ExitCode::kNoInput);
+  io::Image16 png;
+  png.width = 64;
+  png.height = 48;
+  png.pixels.assign(64 * 48, 500);
+  io::WritePng16(dir + "/d.png", png);
+  EXPECT_EQ(code(), ExitCode::kDataErr);
   std::filesystem::remove_all(dir);
 }
 
