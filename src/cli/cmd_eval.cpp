@@ -24,7 +24,7 @@ struct EvalArgs {
   std::string models, json, bop;
   bool summary = false;
   double min_visible = 0.0, threshold = 0.1;
-  int scene_id = 0, im_id = 0;
+  int scene_id = -1, im_id = -1;  // -1: the truth's bop ids, else 0
 };
 
 std::vector<std::string> JsonFiles(const std::string& dir) {
@@ -98,6 +98,8 @@ int Run(const EvalArgs& a) {
     Fail(ExitCode::kUsage, "--min-visible " + std::to_string(a.min_visible) + ": expected a fraction in [0, 1]");
   if (!(a.threshold > 0.0 && a.threshold <= 10.0))
     Fail(ExitCode::kUsage, "--threshold " + std::to_string(a.threshold) + ": expected a fraction of the diameter in (0, 10]");
+  if (a.scene_id < -1 || a.im_id < -1)
+    Fail(ExitCode::kUsage, "--scene-id / --im-id: expected BOP ids >= 0");
   const auto pairs = Pairs(a);
   if (pairs.size() > 1 && !a.summary)
     Fail(ExitCode::kUsage, std::to_string(pairs.size()) + " (truth, result) pairs: add --summary");
@@ -135,7 +137,9 @@ int Run(const EvalArgs& a) {
       auto ids = eval::BopObjectIds(bop_names);
       for (const auto& [name, m] : *models)  // a BOP database keeps models_info.json's ids
         if (m.bop_obj_id > 0) ids[name] = m.bop_obj_id;
-      const auto rows = eval::BopRows(result, a.scene_id, a.im_id, ids);
+      const int scene_id = a.scene_id >= 0 ? a.scene_id : std::max(truth.bop_scene_id, 0);
+      const int im_id = a.im_id >= 0 ? a.im_id : std::max(truth.bop_im_id, 0);
+      const auto rows = eval::BopRows(result, scene_id, im_id, ids);
       io::WriteFileAtomic(a.bop, eval::BopCsv(rows), true, inputs);
     }
   }
@@ -179,8 +183,8 @@ Command AddEvalCommand(CLI::App& root) {
   app->add_option("--threshold", args->threshold, "Success when ADD(-S) < threshold * diameter")
       ->capture_default_str();
   app->add_option("--bop", args->bop, "Also export the result's detections as BOP CSV (obj_id: 1.. in name order)");
-  app->add_option("--scene-id", args->scene_id, "BOP scene_id")->capture_default_str();
-  app->add_option("--im-id", args->im_id, "BOP im_id")->capture_default_str();
+  app->add_option("--scene-id", args->scene_id, "BOP scene_id (default: the truth's bop.scene_id, else 0)");
+  app->add_option("--im-id", args->im_id, "BOP im_id (default: the truth's bop.im_id, else 0)");
   app->footer(
       "Success: the correct model and ADD (ADD-S for symmetric models) < 0.1 x diameter.\n"
       "Examples:\n"

@@ -79,6 +79,11 @@ Truth ReadTruth(const std::string& path) {
     t.objects.push_back(o);
   }
   if (j.contains("camera")) t.camera = ReadCamera(j, path);
+  if (j.contains("bop") && j["bop"].is_object()) {
+    const auto& b = j["bop"];
+    if (b.contains("scene_id")) t.bop_scene_id = int(NeedNumber(b, "scene_id", path, "bop"));
+    if (b.contains("im_id")) t.bop_im_id = int(NeedNumber(b, "im_id", path, "bop"));
+  }
   return t;
 }
 

@@ -52,6 +52,7 @@ struct Truth {
   std::string models;  ///< "models" field: folder relative to the truth file ("" when absent)
   std::vector<TruthObject> objects;
   std::optional<TruthCamera> camera;  ///< "camera" (and "bop".depth), when present
+  int bop_scene_id = -1, bop_im_id = -1;  ///< "bop".scene_id / im_id (-1: not a BOP image)
 };
 
 /// One detection of a result file.

@@ -141,8 +141,10 @@ TEST_F(Bop, FromBopThenEvalScoresBopMetrics) {
   EXPECT_EQ(j["ar_mspd"], 1.0);
   EXPECT_NEAR(j["objects"][0]["mssd"].get<double>(), 0.0, 1e-9);
   size_t rows = 0;
-  EXPECT_TRUE(LoadsAsBopResults(ReadAll(tmp_ + "/e.csv"), &rows));
+  const std::string rows_text = ReadAll(tmp_ + "/e.csv");
+  EXPECT_TRUE(LoadsAsBopResults(rows_text, &rows));
   EXPECT_EQ(rows, 1u);
+  EXPECT_EQ(rows_text.substr(rows_text.find('\n') + 1, 6), "2,7,1,");  // the truth's BOP ids
   // Without timing_ms the time is unknown: -1, BOP's convention.
   r.erase("timing_ms");
   WriteAll(tmp_ + "/r.json", r.dump());
