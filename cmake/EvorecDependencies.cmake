@@ -23,8 +23,14 @@ if(NOT TARGET nanoflann::nanoflann)
   target_include_directories(nanoflann::nanoflann INTERFACE ${NANOFLANN_INCLUDE_DIR})
 endif()
 
-# libpng (Debian's libpng-dev): BOP depth images and PNG pictures of results.
-find_package(PNG REQUIRED)
+# libpng (Debian's libpng-dev): BOP depth images and PNG pictures of results. Optional so that a
+# machine without its headers (the GPU image) still builds everything else; there reading or
+# writing a PNG fails with 69 naming the missing library.
+find_package(PNG QUIET)
+set(EVOREC_HAVE_PNG ${PNG_FOUND})
+if(NOT PNG_FOUND)
+  message(WARNING "libpng was not found: BOP datasets and PNG pictures are not available (install libpng-dev)")
+endif()
 
 find_package(CLI11 QUIET CONFIG)
 if(NOT TARGET CLI11::CLI11)
