@@ -6,8 +6,9 @@
 namespace evorec::io {
 namespace {
 [[noreturn]] void NoLibpng(const std::string& what) {
-  Fail(ExitCode::kUnavailable, what + ": PNG images need libpng, which this build lacks; hint: "
-                                      "install libpng-dev and rebuild");
+  Fail(ExitCode::kUnavailable, what +
+                                   ": PNG images need libpng, which this build lacks; hint: "
+                                   "install libpng-dev and rebuild");
 }
 }  // namespace
 
