@@ -68,6 +68,8 @@ void ValidateOptions(const DetectOptions& o) {
           "--wide-spin-candidates", o.refine.wide_spin_candidates, "0 .. 64");
   Require(std::isfinite(o.refine.wide_spin_score) && o.refine.wide_spin_score >= 0,
           "--wide-spin-score", o.refine.wide_spin_score, ">= 0");
+  Require(o.refine.screen_score >= 0 && o.refine.screen_score <= 1, "refine.screen_score",
+          o.refine.screen_score, "a value in [0, 1]");
   Require(std::isfinite(o.refine.spin_margin) && o.refine.spin_margin >= 0, "--spin-margin",
           o.refine.spin_margin, ">= 0");
   Require(std::isfinite(o.verify.segment_angle) && o.verify.segment_angle >= 0 &&

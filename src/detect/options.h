@@ -82,6 +82,15 @@ struct ProposeOptions {
 /// Refine: ICP and the local moves tried around each proposal.
 struct RefineOptions {
   bool icp = true;  ///< refine hypotheses with point-to-point ICP
+  /// A hypothesis whose score with the sparse search model (verification without the clutter
+  /// probe) is below this after the coarse ICP is screened out, as one with under 40 % inliers
+  /// is: neither verified in full nor turned (0 = off). In piles every swarm ends on some
+  /// surface, so the inlier screen almost never fires and each of ~130 hypotheses per round
+  /// costs ~4 ICPs and full verifications. Off by default: 0.1 gave the same counts on the
+  /// piles' odd and even seeds (73/110, 75/118) at ~0.85-0.9x the CPU, but on clutter scene 1
+  /// it screened a horse (36 % visible) at sparse score 0.05 that a turn would have brought to
+  /// the true pose (score 0.92) (docs/results/detect-speed.md, seventh session).
+  double screen_score = 0.0;
   /// turns tried about each principal axis of a well-placed hypothesis (0 = off)
   int spin_steps = 11;
   int spin_candidates = 3;  ///< best turns (by the search objective) refined by ICP and verified

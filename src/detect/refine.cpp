@@ -168,9 +168,10 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
     h.slot = it.slot;
     h.pose =
         ro.icp ? FitIcp(slot.search, it.proposed, rest, rest_grid, icp, ws.viewpoint) : it.proposed;
-    // Most swarms end on clutter: a cheap check with the sparse model screens them out.
+    // Most swarms end on clutter: a cheap check with the sparse model screens them out (in a
+    // pile the clutter is other objects' surface, which the inliers alone do not tell).
     h.evidence = Verify(slot.search, h.pose, ws.quick_ctx);
-    if (h.evidence.inlier_fraction < 0.4) {
+    if (h.evidence.inlier_fraction < 0.4 || h.evidence.score < ro.screen_score) {
       h.why = "screen";
       it.screened = true;
       return;

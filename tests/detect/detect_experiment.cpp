@@ -183,6 +183,7 @@ int main(int argc, char** argv) {
       o.refine.wide_spin_score = Env("WIDESCORE", o.refine.wide_spin_score);
       if (std::getenv("WIDEK")) o.refine.wide_spin_candidates = std::atoi(std::getenv("WIDEK"));
       if (std::getenv("SYMTURN")) o.refine.symmetry_turns = std::atoi(std::getenv("SYMTURN")) != 0;
+      if (std::getenv("SCREEN")) o.refine.screen_score = std::atof(std::getenv("SCREEN"));
       if (std::getenv("DEDUPE")) o.refine.dedupe_refined = std::atoi(std::getenv("DEDUPE")) != 0;
       if (std::getenv("POLISH")) o.refine.polish = std::atoi(std::getenv("POLISH")) != 0;
       if (std::getenv("STAG")) o.propose.search.stagnation_generations = std::atoi(std::getenv("STAG"));

@@ -1,7 +1,10 @@
 // The refine stage on a generated pile (CPU backend): a mug proposed at its true centroid with
 // the handle turned about its axis comes out at the right turn with refine.symmetry_turns and
-// wide_spin_candidates; the near-symmetry axis of a mug is its body's axis.
+// wide_spin_candidates; the sparse-score screen; the near-symmetry axis of a mug is its body's
+// axis.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include "clutter_fixture.h"
 #include "detect/preprocess.h"
@@ -86,6 +89,44 @@ TEST(Refine, MugProposedWithTheHandleTurnedComesOutAtTheRightTurn) {
     right += err < 0.1 * mug.diameter;
   }
   EXPECT_GE(right, 10);
+}
+
+size_t ScreenedCount(const DetectResult& r) {
+  return size_t(std::count_if(r.rejected.begin(), r.rejected.end(),
+                              [](const Detection& d) { return d.rejected == "screen"; }));
+}
+
+// The sparse-score screen (refine.screen_score, off by default): on a 5-object pile, where every
+// swarm ends on some surface and the inlier screen alone drops next to nothing, 0.1 screens out
+// more hypotheses and keeps the same detections; a screen above any score leaves nothing.
+TEST(Refine, SparseScoreScreenDropsHypothesesAndKeepsTheDetections) {
+  scene::PileOptions po;
+  po.seed = 3;
+  po.objects = 5;
+  po.sensor = scene::PileSensor::kLaser;
+  const scene::Scene pile = scene::MakePile(testing::SceneModels(), po);
+  auto run = [&](double screen_score) {
+    DetectOptions o;
+    o.scene.remove_plane = true;
+    o.select.max_rounds = 1;
+    o.keep_rejected = true;
+    o.refine.screen_score = screen_score;
+    auto backend = testing::CpuBackend();
+    return Detect(testing::BuiltinDatabase(), pile.cloud, o, *backend);
+  };
+  const DetectResult off = run(0.0), on = run(0.1);
+  EXPECT_GT(ScreenedCount(on), ScreenedCount(off));
+  ASSERT_FALSE(off.detections.empty());
+  ASSERT_EQ(on.detections.size(), off.detections.size());
+  for (size_t i = 0; i < on.detections.size(); ++i) {
+    EXPECT_EQ(on.detections[i].model, off.detections[i].model);
+    EXPECT_EQ(on.detections[i].pose.t, off.detections[i].pose.t);
+    EXPECT_EQ(on.detections[i].score, off.detections[i].score);
+  }
+  const DetectResult all = run(1.0);
+  EXPECT_TRUE(all.detections.empty());
+  EXPECT_EQ(ScreenedCount(all), all.rejected.size());
+  EXPECT_GT(all.rejected.size(), 0u);
 }
 
 // The near-symmetry axis of a body of revolution with a handle is the body's axis (model z),
