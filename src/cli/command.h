@@ -17,5 +17,6 @@ Command AddRecognizeCommand(CLI::App& root);  // cmd_recognize.cpp
 Command AddDetectCommand(CLI::App& root);     // cmd_detect.cpp
 Command AddEvalCommand(CLI::App& root);       // cmd_eval.cpp
 Command AddRenderCommand(CLI::App& root);     // cmd_render.cpp
+Command AddBatchCommand(CLI::App& root);      // cmd_batch.cpp
 
 }  // namespace evorec::cli

@@ -64,12 +64,14 @@ int main(int argc, char** argv) {
       "  evorec recognize --models scenes/models --target scenes/target.pcd\n"
       "  evorec detect --models scenes/models --scene scan.pcd --save-labels labels.ply\n"
       "  evorec render --scene scan.pcd --result result.json --png result.png\n"
+      "  evorec batch --manifest scans.jsonl --out results --models scenes/models\n"
       "  evorec info scan.pcd\n  evorec devices");
 
   std::vector<evorec::cli::Command> commands = {
       evorec::cli::AddRecognizeCommand(app), evorec::cli::AddDetectCommand(app),
       evorec::cli::AddEvalCommand(app),      evorec::cli::AddInfoCommand(app),
-      evorec::cli::AddDevicesCommand(app),   evorec::cli::AddRenderCommand(app)};
+      evorec::cli::AddDevicesCommand(app),   evorec::cli::AddRenderCommand(app),
+      evorec::cli::AddBatchCommand(app)};
   CLI::App* version = app.add_subcommand("version", "Print the version");
 
   try {
