@@ -69,15 +69,19 @@ int Run(DetectArgs a, const CLI::App& app) {
   }
   detect::DetectOptions opt;
   // --method fpfh: FPFH + geometric consistency grouping make the hypotheses instead of the
-  // swarms; ICP, verification and selection are the same.
-  const bool fpfh = a.method == "fpfh";
+  // swarms; --method both: the swarms' (PSO) and FPFH's hypotheses each round. ICP,
+  // verification and selection are the same.
+  const bool both = a.method == "both";
+  const bool fpfh = a.method == "fpfh" || both;
   opt.propose.search.method = fpfh ? optim::Method::kPsoGlobal : optim::ParseMethod(a.method);
   if (fpfh) {
 #ifdef EVOREC_HAVE_FPFH_DETECT
     opt.propose.generator = baseline::MakeFpfhGcGenerator();
     opt.propose.generator_name = "fpfh-gc";
+    if (both) opt.propose.generator_mode = detect::GeneratorMode::kUnion;
 #else
-    Fail(ExitCode::kUnavailable, "--method fpfh needs the PCL baseline, which this build lacks");
+    Fail(ExitCode::kUnavailable,
+         "--method " + a.method + " needs the PCL baseline, which this build lacks");
 #endif
   }
   opt.propose.search = optim::Params::Defaults(opt.propose.search.method);
@@ -179,7 +183,10 @@ int Run(DetectArgs a, const CLI::App& app) {
   nlohmann::json out = ResultSkeleton("detect", StatusName(r.status), a.seed);
   out["backend"] = {{"name", backend->name()}, {"device", backend->device()}, {"strategy", a.strategy}};
   out["models"] = ModelsField(a.models);
-  out["method"] = fpfh ? opt.propose.generator_name : optim::MethodName(opt.propose.search.method);
+  out["method"] =
+      both   ? optim::MethodName(opt.propose.search.method) + "+" + opt.propose.generator_name
+      : fpfh ? opt.propose.generator_name
+             : optim::MethodName(opt.propose.search.method);
   out["timing_ms"] = {{"load", load_ms},          {"prepare", r.timing.prepare},
                       {"search", r.timing.search}, {"refine", r.timing.refine},
                       {"total", MsSince(t_start)}};
@@ -229,7 +236,10 @@ Command AddDetectCommand(CLI::App& root) {
   AddBopInputOptions(app, &args->bop_input);
   app->add_option("--backend", args->backend, "auto | cuda | opencl | cpu")->capture_default_str();
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
-  app->add_option("--method", args->method, "pso | pso-ring | de | fpfh (FPFH + geometric consistency, PCL)")->capture_default_str();
+  app->add_option("--method", args->method,
+                  "pso | pso-ring | de | fpfh (FPFH + geometric consistency, PCL) | both (PSO "
+                  "swarms and FPFH hypotheses each round)")
+      ->capture_default_str();
   app->add_option("--max-instances", args->max_instances, "At most this many detections (0 = no limit)");
   app->add_option("--min-score", args->min_score, "Accept hypotheses scoring at least this, in [0, 1] (default 0.7)");
   app->add_option("--seed", args->seed, "Random seed (0 .. 2^64 - 1)")->capture_default_str()->check(SeedCheck());

@@ -47,6 +47,7 @@ struct DetectTiming {
   double prepare_scene = 0, prepare_models = 0, select = 0;  ///< select is inside refine
   double refine_cpu = 0;  ///< CPU time of the refine stage with select, every thread (ms)
   double search_cpu = 0, select_cpu = 0, verify_cpu = 0, total_cpu = 0;
+  double generator_cpu = 0;  ///< the part of search_cpu spent in ProposeOptions::generator (ms)
 };
 
 struct DetectResult {

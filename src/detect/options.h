@@ -34,9 +34,15 @@ struct PoseHypothesis {
   int model = 0;
   Pose pose;
 };
-/// Replaces the swarms (the FPFH baseline): hypotheses best first; the detector refines,
-/// verifies and selects them exactly as it does the swarms' best poses.
+/// External hypotheses (the FPFH baseline), best first; the detector refines, verifies and
+/// selects them exactly as it does the swarms' best poses (ProposeOptions::generator_mode).
 using HypothesisGenerator = std::function<std::vector<PoseHypothesis>(const GeneratorInput&)>;
+
+/// How a generator's hypotheses combine with the swarms'.
+enum class GeneratorMode {
+  kReplace,  ///< the generator's hypotheses only, no swarms (`--method fpfh`)
+  kUnion,    ///< the swarms' best poses, then the generator's, each round (`--method both`)
+};
 
 /// Prepare scene: filters, the support plane, the sensor.
 struct SceneOptions {
@@ -73,8 +79,9 @@ struct ProposeOptions {
   /// card, only the bests come back). Opt-in: checked on PoCL against the host objective, not
   /// yet run on a GPU.
   bool device_loop = false;
-  HypothesisGenerator generator;  ///< when set, replaces the swarm search (see HypothesisGenerator)
-  std::string generator_name;     ///< reported as the method, e.g. "fpfh-gc"
+  HypothesisGenerator generator;  ///< when set, replaces or adds to the swarms (generator_mode)
+  GeneratorMode generator_mode = GeneratorMode::kReplace;
+  std::string generator_name;  ///< reported as the method, e.g. "fpfh-gc"
 
   static optim::Params DefaultSearch();
 };

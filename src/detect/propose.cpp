@@ -1,7 +1,7 @@
 // Stage "propose": pose hypotheses for one round, best first. The default is many swarms per
 // model, seeded at the scene's clusters and run in lockstep (one batched reference-centric
-// fitness call per generation); optionally principal-axis proposals; or an external
-// generator (the FPFH baseline) instead.
+// fitness call per generation); optionally principal-axis proposals; an external generator
+// (the FPFH baseline) instead of them or beside them (ProposeOptions::generator_mode).
 #include <algorithm>
 #include <array>
 #include <map>
@@ -76,7 +76,9 @@ std::vector<optim::Box> SeedBoxes(const std::vector<Point>& pts, const std::vect
   return {PaddedBox(lo, hi, pad)};
 }
 
-// The external generator's hypotheses for this round.
+// The external generator's hypotheses for this round, appended to `out`; false when it was
+// interrupted. Its wall time counts as search only when it replaces the swarms (the swarms
+// count their own round otherwise), its CPU time always as generator_cpu.
 bool GeneratorProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
                         Run& run, std::vector<Proposal>& out) {
   GeneratorInput gi;
@@ -92,15 +94,19 @@ bool GeneratorProposals(const Round& round, const std::vector<Slot>& slots, cons
   gi.tau = ws.tau;
   gi.spacing = ws.spacing;
   gi.round = round.index;
+  const auto started = Clock::now();
+  const double cpu0 = CpuMs();
   for (const PoseHypothesis& h : run.o.propose.generator(gi))
     if (h.model >= 0 && h.model < int(slots.size())) out.push_back({h.model, h.pose});
+  run.res.timing.generator_cpu += CpuMs() - cpu0;
   run.res.rounds = round.index + 1;
-  run.res.timing.search += MsSince(round.started);
+  const bool replaces = run.o.propose.generator_mode == GeneratorMode::kReplace;
+  run.res.timing.search += MsSince(replaces ? round.started : started);
   if (Interrupted()) {
     run.res.status = optim::Status::kInterrupted;
     return false;
   }
-  return !out.empty();
+  return true;
 }
 
 // Every swarm of every model in one lockstep optimization; their best poses, best first.
@@ -213,10 +219,17 @@ void AxisProposals(const Round& round, const std::vector<Slot>& slots, const Wor
 
 bool Propose(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
              std::vector<Proposal>& out) {
-  if (run.o.propose.generator) return GeneratorProposals(round, slots, ws, run, out);
-  if (!SwarmProposals(round, slots, ws, run, out)) return false;
-  if (run.o.propose.axis_proposals) AxisProposals(round, slots, ws, run.o.propose, out);
-  return true;
+  const ProposeOptions& o = run.o.propose;
+  if (o.generator && o.generator_mode == GeneratorMode::kReplace)
+    return GeneratorProposals(round, slots, ws, run, out) && !out.empty();
+  // Union: the swarms' bests first (a budget cut in refine keeps them), then the generator's;
+  // refine drops the generator's poses that repeat a swarm's.
+  const bool swarmed = SwarmProposals(round, slots, ws, run, out);
+  if (run.res.status == optim::Status::kInterrupted) return false;
+  if (swarmed && o.axis_proposals) AxisProposals(round, slots, ws, o, out);
+  if (o.generator && !run.OverBudget() && !GeneratorProposals(round, slots, ws, run, out))
+    return false;
+  return !out.empty();
 }
 
 }  // namespace evorec::detect::stages

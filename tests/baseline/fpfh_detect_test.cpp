@@ -44,6 +44,42 @@ TEST(FpfhDetect, FindsInstancesInASmallClutterScene) {
   EXPECT_EQ(t.false_positives, 0);
 }
 
+// Beside the swarms (GeneratorMode::kUnion, `--method both`): the swarms run, the generator
+// is asked every round, and the union finds at least what FPFH alone finds.
+TEST(FpfhDetect, BesideTheSwarmsFindsWhatFpfhAloneFinds) {
+  scene::ClutterOptions co;
+  co.seed = 1000;
+  co.objects = 3;
+  co.points = 4000;
+  co.plane = true;
+  co.noise = 0.001;
+  const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
+  const auto& db = detect::testing::BuiltinDatabase();
+  const auto truth = detect::testing::TruthObjects(sc.truth);
+  detect::DetectOptions o;
+  o.scene.remove_plane = true;
+  auto backend = detect::testing::CpuBackend();
+  o.propose.generator = MakeFpfhGcGenerator();
+  const detect::DetectResult alone = detect::Detect(db, sc.cloud, o, *backend);
+  int calls = 0;
+  const detect::HypothesisGenerator fpfh = MakeFpfhGcGenerator();
+  o.propose.generator = [&](const detect::GeneratorInput& in) {
+    ++calls;
+    return fpfh(in);
+  };
+  o.propose.generator_mode = detect::GeneratorMode::kUnion;
+  const detect::DetectResult both = detect::Detect(db, sc.cloud, o, *backend);
+  EXPECT_EQ(calls, both.rounds);
+  EXPECT_GT(both.swarms, 0);
+  EXPECT_GT(both.timing.generator_cpu, 0.0);
+  const auto a = detect::testing::Evaluate(db, truth, alone.detections);
+  const auto t = detect::testing::Evaluate(db, truth, both.detections);
+  ASSERT_GT(t.relevant, 0);
+  EXPECT_GE(t.found, a.found);
+  EXPECT_EQ(t.found, t.relevant);
+  EXPECT_EQ(t.false_positives, 0);
+}
+
 TEST(FpfhDetect, BadOptionsAreUsageErrors) {
   FpfhDetectOptions o;
   o.gc_threshold = 1;

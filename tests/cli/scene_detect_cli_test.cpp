@@ -186,6 +186,20 @@ TEST_F(Detect, TimeBudgetGivesStatusTimeout) {
   EXPECT_EQ(nlohmann::json::parse(p.out)["status"], "timeout");
   EXPECT_LT(p.seconds, 20.0);
 }
+// --method fpfh replaces the swarms with FPFH + geometric consistency, --method both adds its
+// hypotheses to the swarms'; the result names what ran, and both find the mug.
+TEST_F(Detect, FpfhAndBothMethodsFindTheMugAndSayWhichRan) {
+  for (const auto& [method, name] :
+       {std::pair{"fpfh", "fpfh-gc"}, {"both", "pso-global+fpfh-gc"}}) {
+    const Proc p = Det(in_->target, {"--method", method});
+    if (p.code == 69) GTEST_SKIP() << "this build has no PCL baseline: " << p.err;
+    ASSERT_EQ(p.code, 0) << method << ": " << p.err;
+    const nlohmann::json j = nlohmann::json::parse(p.out);
+    EXPECT_EQ(j["method"], name);
+    ASSERT_FALSE(j["detections"].empty()) << method;
+    EXPECT_EQ(j["detections"][0]["model"], "mug") << method;
+  }
+}
 // Cases 16 and 17 for detect: NaN points and one point at 1e30 leave the detections as they were.
 TEST_F(Detect, NanPointsAndA1e30OutlierDoNotChangeTheDetections) {
   const Proc base = Det(in_->target);

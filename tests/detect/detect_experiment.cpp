@@ -1,7 +1,8 @@
 // Experiment (not a test): recall and precision of the detector on seeded clutter scenes of
 // 3-8 built-in objects, and its time; the swarms and the FPFH baseline on the same scenes.
 // Usage: detect_experiment [scenes] [backend] [points] [min objects] [max objects]
-// Environment: METHODS=pso,fpfh (default pso), FIRST=scene index to start at, DIAG=1 (why each
+// Environment: METHODS=pso,fpfh,both,oracle (default pso; both = swarms + FPFH, FPFH_*
+// overrides its options), FIRST=scene index to start at, DIAG=1 (why each
 // miss and false positive happened), SPLIT=odd|even (only odd / even scene indices: held-out
 // halves for calibration), THREADS=n (refinement threads, default all cores), DUMP=1 (every
 // detection in full precision), and the option overrides read below. PILES=DIR (a
@@ -28,7 +29,7 @@ namespace {
 
 struct Totals {
   int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0, scenes = 0;
-  double total_ms = 0, max_ms = 0, cpu_ms = 0, max_cpu_ms = 0;
+  double total_ms = 0, max_ms = 0, cpu_ms = 0, max_cpu_ms = 0, generator_cpu_ms = 0;
 };
 
 double Env(const char* name, double fallback) {
@@ -206,10 +207,18 @@ int main(int argc, char** argv) {
           return out;
         };
       }
-      if (method == "fpfh") {
+      if (method == "fpfh" || method == "both") {
 #ifdef EVOREC_HAVE_FPFH_DETECT
-        o.propose.generator = baseline::MakeFpfhGcGenerator();
+        baseline::FpfhDetectOptions fo;
+        fo.voxel = Env("FPFH_VOXEL", fo.voxel);
+        fo.feature_radius = Env("FPFH_FEATURE", fo.feature_radius);
+        fo.gc_size = Env("FPFH_GCSIZE", fo.gc_size);
+        if (std::getenv("FPFH_HYP")) fo.max_hypotheses = std::atoi(std::getenv("FPFH_HYP"));
+        if (std::getenv("FPFH_CORR")) fo.max_correspondences = std::atoi(std::getenv("FPFH_CORR"));
+        if (std::getenv("FPFH_GC")) fo.gc_threshold = std::atoi(std::getenv("FPFH_GC"));
+        o.propose.generator = baseline::MakeFpfhGcGenerator(fo);
         o.propose.generator_name = "fpfh-gc";
+        if (method == "both") o.propose.generator_mode = detect::GeneratorMode::kUnion;
 #else
         std::fprintf(stderr, "fpfh: this build has no PCL baseline\n");
         return 1;
@@ -226,11 +235,12 @@ int main(int argc, char** argv) {
       ++T.scenes, T.total_ms += ms, T.max_ms = std::max(T.max_ms, ms);
       T.relevant += t.relevant, T.found += t.found, T.dets += t.detections, T.fps += t.false_positives,
           T.ignored += t.ignored;
+      T.generator_cpu_ms += r.timing.generator_cpu;
       std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms (cpu %.0f ms) "
-                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, %d swarms, %d rounds) on %s\n",
+                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, generator cpu %.0f, %d swarms, %d rounds) on %s\n",
                   s, method.c_str(), co.objects, sc.cloud.size(), t.relevant, t.found, t.detections,
                   t.false_positives, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.timing.refine_cpu,
-                  r.swarms, r.rounds,
+                  r.timing.generator_cpu, r.swarms, r.rounds,
                   backend->name().c_str());
       if (std::getenv("VERBOSE")) {
         for (const auto& to : truth) {
@@ -278,11 +288,12 @@ int main(int argc, char** argv) {
     const Totals& T = totals[mi];
     const int counted = T.dets - T.ignored;
     std::printf("TOTAL [%s] %d scenes: recall %.3f (%d/%d) precision %.3f (%d/%d; %d wrong-pose detections of "
-                "instances under 40%% visible not counted; strict %.3f) mean time %.0f ms, max %.0f ms; process CPU time mean %.0f ms, max %.0f ms\n",
+                "instances under 40%% visible not counted; strict %.3f) mean time %.0f ms, max %.0f ms; process CPU time mean %.0f ms, max %.0f ms; "
+                "generator CPU mean %.0f ms\n",
                 methods[mi].c_str(), T.scenes, T.relevant ? double(T.found) / T.relevant : 1.0, T.found, T.relevant,
                 counted ? double(counted - T.fps) / counted : 1.0, counted - T.fps, counted, T.ignored,
                 T.dets ? double(T.dets - T.fps - T.ignored) / T.dets : 1.0, T.total_ms / std::max(1, T.scenes), T.max_ms,
-                T.cpu_ms / std::max(1, T.scenes), T.max_cpu_ms);
+                T.cpu_ms / std::max(1, T.scenes), T.max_cpu_ms, T.generator_cpu_ms / std::max(1, T.scenes));
   }
   return 0;
 }
