@@ -13,6 +13,7 @@
 
 #include "baseline/pcl_features.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace evorec::baseline {
 namespace {
@@ -79,6 +80,12 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
         mf->usable = mf->d.points->size() >= 3;
         if (mf->usable) mf->tree.setInputCloud(mf->d.features);
         st.models.push_back(std::move(mf));
+        // ~0.1 s per model on one core: an interrupt is honoured between models, and a
+        // partial cache is not kept.
+        if (Interrupted()) {
+          st.models.clear();
+          return std::vector<detect::PoseHypothesis>{};
+        }
       }
     }
     std::vector<detect::PoseHypothesis> out;
@@ -97,6 +104,7 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
     pcl::Indices idx(1);
     std::vector<float> d2(1);
     for (size_t k = 0; k < st.models.size(); ++k) {
+      if (Interrupted()) return out;
       const ModelFeatures& mf = *st.models[k];
       if (!mf.usable) continue;
       pcl::CorrespondencesPtr corr(new pcl::Correspondences);

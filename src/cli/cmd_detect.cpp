@@ -24,8 +24,17 @@
 namespace evorec::cli {
 namespace {
 
+// The swarms and FPFH's hypotheses together where the PCL baseline is built: on the held-out
+// piles 71 % recall at 81 % strict precision against the swarms' 64 % / 80 %, and the 48
+// clutter scenes and the Kinect milk scene no worse (docs/results/detect-piles.md).
+#ifdef EVOREC_HAVE_FPFH_DETECT
+constexpr const char* kDefaultMethod = "both";
+#else
+constexpr const char* kDefaultMethod = "pso";
+#endif
+
 struct DetectArgs {
-  std::string models, scene, backend = "auto", strategy = "field", method = "pso";
+  std::string models, scene, backend = "auto", strategy = "field", method = kDefaultMethod;
   std::string json, bop, save_labels, crop, viewpoint;
   int max_instances = 0, particles = 0, generations = -1, swarms = 0, rounds = 0;
   double min_score = -1, voxel = 0, max_range = 0, time_budget_ms = 0, tau = 0, field_voxel = 0;
@@ -238,7 +247,7 @@ Command AddDetectCommand(CLI::App& root) {
   app->add_option("--strategy", args->strategy, "field | exact")->capture_default_str();
   app->add_option("--method", args->method,
                   "pso | pso-ring | de | fpfh (FPFH + geometric consistency, PCL) | both (PSO "
-                  "swarms and FPFH hypotheses each round)")
+                  "swarms and FPFH hypotheses each round; the default where PCL is built)")
       ->capture_default_str();
   app->add_option("--max-instances", args->max_instances, "At most this many detections (0 = no limit)");
   app->add_option("--min-score", args->min_score, "Accept hypotheses scoring at least this, in [0, 1] (default 0.7)");

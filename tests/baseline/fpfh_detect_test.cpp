@@ -5,6 +5,7 @@
 #include "../detect/clutter_fixture.h"
 #include "baseline/fpfh_detect.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "fitness/backend.h"
 
 namespace evorec::baseline {
@@ -77,6 +78,41 @@ TEST(FpfhDetect, BesideTheSwarmsFindsWhatFpfhAloneFinds) {
   ASSERT_GT(t.relevant, 0);
   EXPECT_GE(t.found, a.found);
   EXPECT_EQ(t.found, t.relevant);
+  EXPECT_EQ(t.false_positives, 0);
+}
+
+// An interrupt while the models are described ends the round with nothing, and the generator
+// keeps no partial model cache: the next detection with it finds the instances as before.
+TEST(FpfhDetect, AnInterruptKeepsNoPartialModelFeatures) {
+  scene::ClutterOptions co;
+  co.seed = 1000;
+  co.objects = 3;
+  co.points = 4000;
+  co.plane = true;
+  co.noise = 0.001;
+  const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
+  const auto& db = detect::testing::BuiltinDatabase();
+  detect::DetectOptions o;
+  o.scene.remove_plane = true;
+  const detect::HypothesisGenerator fpfh = MakeFpfhGcGenerator();
+  bool interrupt = true;
+  o.propose.generator = [&](const detect::GeneratorInput& in) {
+    if (interrupt) RequestInterrupt();
+    const auto h = fpfh(in);
+    if (interrupt) {
+      EXPECT_TRUE(h.empty());
+    }
+    return h;
+  };
+  auto backend = detect::testing::CpuBackend();
+  const detect::DetectResult cut = detect::Detect(db, sc.cloud, o, *backend);
+  ClearInterrupt();
+  EXPECT_EQ(cut.status, optim::Status::kInterrupted);
+  interrupt = false;
+  const detect::DetectResult r = detect::Detect(db, sc.cloud, o, *backend);
+  const auto t = detect::testing::Evaluate(db, detect::testing::TruthObjects(sc.truth), r.detections);
+  ASSERT_GT(t.relevant, 0);
+  EXPECT_GE(t.found, t.relevant - 1) << "relevant " << t.relevant;
   EXPECT_EQ(t.false_positives, 0);
 }
 
