@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "clutter_fixture.h"
 #include "detect/preprocess.h"
@@ -23,6 +24,21 @@ struct MugPile {
 
 DetectResult DetectTurnedMug(const MugPile& p, double degrees, const DetectOptions& base);
 
+// Piles need Bullet; a build without it (the GPU machines' image) skips the tests that use one.
+scene::Scene RefinePile(const scene::PileOptions& po) {
+#if EVOREC_HAVE_BULLET
+  return scene::MakePile(testing::SceneModels(), po);
+#else
+  (void)po;
+  throw std::logic_error("built without Bullet: no piles");
+#endif
+}
+#if EVOREC_HAVE_BULLET
+#define SKIP_WITHOUT_BULLET() (void)0
+#else
+#define SKIP_WITHOUT_BULLET() GTEST_SKIP() << "piles need Bullet (libbullet-dev)"
+#endif
+
 // The first seeded laser pile of the built-in models whose mug is at least half visible and
 // accepted at its true pose (what verification rejects there is not the refine stage's).
 MugPile FindMugPile() {
@@ -33,7 +49,7 @@ MugPile FindMugPile() {
     po.objects = 5;
     po.sensor = scene::PileSensor::kLaser;
     MugPile p;
-    p.scene = scene::MakePile(testing::SceneModels(), po);
+    p.scene = RefinePile(po);
     for (const auto& t : testing::TruthObjects(p.scene.truth))
       if (t.model == "mug" && t.visible_fraction >= 0.5) {
         p.mug = t;
@@ -72,6 +88,7 @@ DetectResult DetectTurnedMug(const MugPile& p, double degrees, const DetectOptio
 // 0.77-0.84, the true pose's 0.90); the wide turns alone get 4 right. The mug's principal axes
 // are nearly isotropic, so none of them is its body's axis.
 TEST(Refine, MugProposedWithTheHandleTurnedComesOutAtTheRightTurn) {
+  SKIP_WITHOUT_BULLET();
   const MugPile p = FindMugPile();
   const io::Model& mug = *testing::BuiltinDatabase().Find("mug");
   int right = 0;
@@ -100,11 +117,12 @@ size_t ScreenedCount(const DetectResult& r) {
 // swarm ends on some surface and the inlier screen alone drops next to nothing, 0.1 screens out
 // more hypotheses and keeps the same detections; a screen above any score leaves nothing.
 TEST(Refine, SparseScoreScreenDropsHypothesesAndKeepsTheDetections) {
+  SKIP_WITHOUT_BULLET();
   scene::PileOptions po;
   po.seed = 3;
   po.objects = 5;
   po.sensor = scene::PileSensor::kLaser;
-  const scene::Scene pile = scene::MakePile(testing::SceneModels(), po);
+  const scene::Scene pile = RefinePile(po);
   auto run = [&](double screen_score) {
     DetectOptions o;
     o.scene.remove_plane = true;

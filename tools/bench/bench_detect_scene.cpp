@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "clutter_fixture.h"  // tests/detect: the built-in database
+#include "core/error.h"
 #include "core/random.h"
 #include "scene/pile.h"
 
@@ -48,9 +49,14 @@ scene::Scene MakeDetectScene(const std::string& kind, int instances, size_t poin
     po.seed = 14;  // 53 616 points from the depth camera with 5 objects, 46 121 from the laser
     po.objects = size_t(instances);
     po.sensor = kind == "pile-laser" ? scene::PileSensor::kLaser : scene::PileSensor::kDepthCamera;
+#if EVOREC_HAVE_BULLET
     scene::Scene sc = scene::MakePile(detect::testing::SceneModels(first), po);
     sc.cloud = Subset(sc.cloud, points);
     return sc;
+#else
+    Fail(ExitCode::kUnavailable,
+         "--scene " + kind + ": this build has no Bullet (libbullet-dev); use --scene clutter");
+#endif
   }
   const auto scene_models = detect::testing::SceneModels(names);
   scene::ClutterOptions co;
