@@ -7,6 +7,7 @@ evorec_test(cli_end_to_end_test
 if(EVOREC_HAVE_PNG)  # render's pictures and BOP's depth images are PNGs
   target_sources(cli_end_to_end_test PRIVATE render_cli_test.cpp bop_cli_test.cpp)
   target_link_libraries(cli_end_to_end_test PRIVATE PNG::PNG)
+  target_compile_definitions(cli_end_to_end_test PRIVATE EVOREC_TEST_HAVE_PNG)
 endif()
 target_compile_definitions(cli_end_to_end_test PRIVATE
   EVOREC_BIN="$<TARGET_FILE:evorec>" EVOREC_SCENE_BIN="$<TARGET_FILE:evorec-scene>")

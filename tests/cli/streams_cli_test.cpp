@@ -24,15 +24,19 @@ RunOptions StdoutTo(int fd, bool ignore_sigpipe) {
 class Streams : public CliTest {
  protected:
   std::vector<std::vector<std::string>> StdoutCommands() {
-    return {RecognizeArgs(in_->target),
-            {EvorecBin(), "detect", "--models", in_->db, "--scene", in_->target, "--backend", "cpu",
-             "--generations", "5", "--particles", "16"},
-            {EvorecBin(), "eval", "--truth", in_->truth, "--result", in_->result},
-            {EvorecBin(), "info", in_->target},
-            {EvorecBin(), "info", "--json", in_->target},
-            {EvorecBin(), "devices"},
-            {EvorecBin(), "render", "--scene", in_->target, "--result", in_->result, "--models", in_->db,
-             "--png", "-", "--width", "64", "--height", "48"}};
+    std::vector<std::vector<std::string>> commands = {
+        RecognizeArgs(in_->target),
+        {EvorecBin(), "detect", "--models", in_->db, "--scene", in_->target, "--backend", "cpu",
+         "--generations", "5", "--particles", "16"},
+        {EvorecBin(), "eval", "--truth", in_->truth, "--result", in_->result},
+        {EvorecBin(), "info", in_->target},
+        {EvorecBin(), "info", "--json", in_->target},
+        {EvorecBin(), "devices"}};
+#ifdef EVOREC_TEST_HAVE_PNG  // without libpng every PNG write is 69
+    commands.push_back({EvorecBin(), "render", "--scene", in_->target, "--result", in_->result,
+                        "--models", in_->db, "--png", "-", "--width", "64", "--height", "48"});
+#endif
+    return commands;
   }
 };
 
