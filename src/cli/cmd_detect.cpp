@@ -272,7 +272,7 @@ Command AddDetectCommand(CLI::App& root) {
   app->add_option("--time-budget-ms", args->time_budget_ms, "Wall-clock budget (0 = none; best so far, status timeout)");
   app->add_flag("--fail-if-none", args->fail_if_none, "Exit 1 when nothing is detected");
   app->add_flag("--device-loop", args->device_loop,
-                "On a GPU backend, run the swarms on the device loop (not yet checked on a GPU)");
+                "On a GPU backend, run the swarms on the device loop (opt-in: its kernels are checked on a GPU, the whole detector not yet)");
   app->footer(
       "Examples:\n"
       "  evorec detect --models scenes/models --scene scan.pcd --remove-plane\n"

@@ -76,7 +76,8 @@ struct ProposeOptions {
   /// also propose each model with its principal axes along a model-sized cluster's
   bool axis_proposals = false;
   /// Run the swarms on the device loop when the backend is on a GPU (the whole search on the
-  /// card, only the bests come back). Opt-in: checked on PoCL against the host objective, not
+  /// card, only the bests come back). Opt-in: its kernels match the host objective on PoCL and
+  /// on an H200 (resident/test_resident SceneObjective*), but the detector end to end has not
   /// yet run on a GPU.
   bool device_loop = false;
   HypothesisGenerator generator;  ///< when set, replaces or adds to the swarms (generator_mode)
