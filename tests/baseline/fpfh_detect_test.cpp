@@ -11,15 +11,11 @@
 namespace evorec::baseline {
 namespace {
 
+// detect_experiment's scene 0: three boxes, about half of each visible.
+scene::Scene ThreeBoxes() { return detect::testing::ClutterScene(1000, 3, 4000); }
+
 TEST(FpfhDetect, FindsInstancesInASmallClutterScene) {
-  scene::ClutterOptions co;
-  // detect_experiment's scene 0: three boxes, about half of each visible.
-  co.seed = 1000;
-  co.objects = 3;
-  co.points = 4000;
-  co.plane = true;
-  co.noise = 0.001;
-  const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
+  const scene::Scene sc = ThreeBoxes();
   const auto& db = detect::testing::BuiltinDatabase();
   detect::DetectOptions o;
   o.scene.remove_plane = true;
@@ -48,13 +44,7 @@ TEST(FpfhDetect, FindsInstancesInASmallClutterScene) {
 // Beside the swarms (GeneratorMode::kUnion, `--method both`): the swarms run, the generator
 // is asked every round, and the union finds at least what FPFH alone finds.
 TEST(FpfhDetect, BesideTheSwarmsFindsWhatFpfhAloneFinds) {
-  scene::ClutterOptions co;
-  co.seed = 1000;
-  co.objects = 3;
-  co.points = 4000;
-  co.plane = true;
-  co.noise = 0.001;
-  const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
+  const scene::Scene sc = ThreeBoxes();
   const auto& db = detect::testing::BuiltinDatabase();
   const auto truth = detect::testing::TruthObjects(sc.truth);
   detect::DetectOptions o;
@@ -84,13 +74,7 @@ TEST(FpfhDetect, BesideTheSwarmsFindsWhatFpfhAloneFinds) {
 // An interrupt while the models are described ends the round with nothing, and the generator
 // keeps no partial model cache: the next detection with it finds the instances as before.
 TEST(FpfhDetect, AnInterruptKeepsNoPartialModelFeatures) {
-  scene::ClutterOptions co;
-  co.seed = 1000;
-  co.objects = 3;
-  co.points = 4000;
-  co.plane = true;
-  co.noise = 0.001;
-  const scene::Scene sc = scene::MakeClutter(detect::testing::SceneModels(), co);
+  const scene::Scene sc = ThreeBoxes();
   const auto& db = detect::testing::BuiltinDatabase();
   detect::DetectOptions o;
   o.scene.remove_plane = true;

@@ -46,6 +46,19 @@ inline std::vector<scene::SceneModel> SceneModels(const std::vector<std::string>
   return out;
 }
 
+/// The tests' seeded clutter scan: `objects` of the built-in models (or of `names`) on a
+/// support plane, about `points` points, 1 mm noise.
+inline scene::Scene ClutterScene(uint64_t seed, size_t objects, size_t points,
+                                 const std::vector<std::string>& names = {}) {
+  scene::ClutterOptions co;
+  co.seed = seed;
+  co.objects = objects;
+  co.points = points;
+  co.plane = true;
+  co.noise = 0.001;
+  return scene::MakeClutter(SceneModels(names), co);
+}
+
 /// One ground-truth instance.
 struct TruthObject {
   std::string model;

@@ -32,13 +32,7 @@ TEST(DetectorOnTheDevice, FindsEveryVisibleInstanceInClutter) {
   std::string why;
   if (!Gpu(why)) GTEST_SKIP() << "no GPU backend: " << why;
   for (uint64_t seed : {11u, 12u}) {
-    scene::ClutterOptions co;
-    co.seed = seed;
-    co.objects = 4;
-    co.points = 1500;
-    co.plane = true;
-    co.noise = 0.001;
-    const scene::Scene sc = scene::MakeClutter(testing::SceneModels({}), co);
+    const scene::Scene sc = testing::ClutterScene(seed, 4, 1500);
     DetectOptions o;
     o.propose.device_loop = true;
     o.scene.remove_plane = true;

@@ -25,13 +25,7 @@ PoseHypothesis TruthHypothesis(const io::ModelDatabase& db, const GeneratorInput
 }
 
 scene::Scene Clutter(uint64_t seed, size_t objects, const std::vector<std::string>& names = {}) {
-  scene::ClutterOptions co;
-  co.seed = seed;
-  co.objects = objects;
-  co.points = 1500;
-  co.plane = true;
-  co.noise = 0.001;
-  return scene::MakeClutter(testing::SceneModels(names), co);
+  return testing::ClutterScene(seed, objects, 1500, names);
 }
 
 DetectOptions Options() {

@@ -12,15 +12,7 @@ namespace evorec::detect {
 // where file-scope helpers of different test files would clash.
 namespace propose_test {
 
-scene::Scene UnionScene() {
-  scene::ClutterOptions co;
-  co.seed = 11;
-  co.objects = 6;
-  co.points = 1500;
-  co.plane = true;
-  co.noise = 0.001;
-  return scene::MakeClutter(testing::SceneModels(), co);
-}
+scene::Scene UnionScene() { return testing::ClutterScene(11, 6, 1500); }
 
 // Swarms far too small for this scene: one swarm of 4 random particles per cluster.
 DetectOptions TinySwarms() {
