@@ -1,5 +1,5 @@
 set(_scene_sources mesh_builder.cpp models.cpp sampling.cpp sensor.cpp degrade.cpp scene_common.cpp
-    target.cpp clutter.cpp load.cpp)
+    ray_cut.cpp target.cpp clutter.cpp load.cpp)
 # Piles need Bullet (Debian's libbullet-dev) for the rigid-body settling.
 if(EVOREC_HAVE_BULLET)
   list(APPEND _scene_sources physics.cpp raycast.cpp scanner.cpp depth_camera.cpp pile.cpp

@@ -12,6 +12,7 @@
 #include "geometry/voxel.h"
 #include "scene/degrade.h"
 #include "scene/random.h"
+#include "scene/ray_cut.h"
 #include "scene/sampling.h"
 #include "scene/scene_common.h"
 
@@ -42,6 +43,26 @@ void PutPose(nlohmann::ordered_json& j, const Pose& pose) {
   j["T"] = T;
 }
 
+namespace {
+
+// The ray cut's board as a two-triangle mesh and the view it was cut from (eval renders it into
+// the target's depth image for BOP's VSD).
+nlohmann::ordered_json OccluderJson(const RangeSensor& s, const std::vector<Eigen::Vector3d>& board) {
+  auto xyz = [](const Eigen::Vector3d& v) { return nlohmann::ordered_json{v.x(), v.y(), v.z()}; };
+  nlohmann::ordered_json j;
+  j["kind"] = "board";
+  j["origin"] = xyz(s.origin);
+  j["look_at"] = xyz(s.look_at);
+  j["up"] = xyz(s.up);
+  j["vertices"] = nlohmann::ordered_json::array();
+  for (const auto& v : board) j["vertices"].push_back(xyz(v));
+  j["faces"] = board.empty() ? nlohmann::ordered_json::array()
+                             : nlohmann::ordered_json{{0, 1, 2}, {0, 2, 3}};
+  return j;
+}
+
+}  // namespace
+
 Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   CheckCommon(o.points, o.noise, o.dropout, o.voxel);
   if (!(o.occlusion >= 0.0 && o.occlusion < 1.0))
@@ -55,7 +76,8 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
 
   // Separate streams: changing the noise level or the sensor never changes the pose or samples.
   Rng pose_rng(StreamSeed(o.seed, 1)), sample_rng(StreamSeed(o.seed, 2)),
-      drop_rng(StreamSeed(o.seed, 3)), noise_rng(StreamSeed(o.seed, 4));
+      drop_rng(StreamSeed(o.seed, 3)), noise_rng(StreamSeed(o.seed, 4)),
+      occlusion_rng(StreamSeed(o.seed, 5));
   // The work is done relative to the mesh's origin O (zero unless the model file lies far from
   // zero): scene = O + pose(vertex). Poses and positions in the truth are in file coordinates.
   const Eigen::Vector3d O = model.mesh.origin;
@@ -97,7 +119,16 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
     const std::vector<uint32_t> owners(points.size(), 0);
     points = Select(points, VisibleIndices(image, points, QueryAll(image, points, owners), o.range_image));
   }
-  points = Select(points, OcclusionKeep(points, o.occlusion_axis, o.occlusion));
+  const bool ray_cut = o.occlusion_model == OcclusionModel::kRay;
+  std::vector<Eigen::Vector3d> board;
+  if (ray_cut) {
+    const double angle = occlusion_rng.Uniform(0.0, 2.0 * M_PI);
+    RayCut cut = RayCutKeep(points, sensor.origin, sensor.look_at, sensor.up, o.occlusion, angle);
+    points = Select(points, cut.keep);
+    board = std::move(cut.board);
+  } else {
+    points = Select(points, OcclusionKeep(points, o.occlusion_axis, o.occlusion));
+  }
   points = Select(points, DropoutKeep(points.size(), o.dropout, drop_rng));
   const size_t visible = points.size();
   if (visible < 3)
@@ -114,6 +145,7 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
     scene.cloud = FromAbsolute(points);
     sensor.origin += O;
     sensor.look_at += O;
+    for (auto& v : board) v += O;
     pose.t += O - pose.R * O;
   }
   if (o.sensor) scene.cloud.sensor_origin = sensor.origin;
@@ -131,7 +163,12 @@ Scene MakeTarget(const SceneModel& model, const TargetOptions& o) {
   d["noise"] = o.noise;
   d["noise_kind"] = o.noise_kind == NoiseKind::kUniform ? "uniform" : "gaussian";
   d["occlusion"] = o.occlusion;
-  d["occlusion_axis"] = std::string(1, "xyz"[o.occlusion_axis]);
+  if (ray_cut) {
+    d["occlusion_model"] = "ray";
+    d["occluder"] = OccluderJson(sensor, board);
+  } else {
+    d["occlusion_axis"] = std::string(1, "xyz"[o.occlusion_axis]);
+  }
   d["dropout"] = o.dropout;
   d["voxel"] = o.voxel;
   j["degradations"] = d;

@@ -25,6 +25,11 @@ struct SceneModel {
 /// with standard deviation `noise` along the ray from the sensor origin.
 enum class NoiseKind { kUniform, kGaussian };
 
+/// How --occlusion removes points: the paper's slab (the top fraction along occlusion_axis), or
+/// a board between the sensor and the object hiding what lies behind it along the sensor's rays
+/// (RayCutKeep; its edge turned by a seeded angle).
+enum class OcclusionModel { kSlab, kRay };
+
 /// A generated scan and its ground truth.
 struct Scene {
   Cloud cloud;
@@ -40,6 +45,7 @@ struct TargetOptions {
   NoiseKind noise_kind = NoiseKind::kUniform;
   double occlusion = 0.0;                ///< fraction removed from the top along occlusion_axis
   int occlusion_axis = 2;                ///< 0 x, 1 y, 2 z (scene frame)
+  OcclusionModel occlusion_model = OcclusionModel::kSlab;
   double translation = 0.1;              ///< random translation up to +-this per axis
   std::optional<Pose> pose;              ///< fixed pose instead of a random one
   bool sensor = false;                   ///< keep only what a range sensor sees

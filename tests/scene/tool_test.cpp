@@ -23,10 +23,12 @@ TEST_F(ToolCli, TargetAndClutterFilesAreByteIdenticalForTheSameSeed) {
     fs::create_directories(d);
     ASSERT_EQ(RunTool("target" + m + " --model mug --seed 3 --noise 0.002 --occlusion 0.2 --sensor --out " +
                   (d / "t.pcd").string() + " --truth " + (d / "t.json").string()), 0);
+    ASSERT_EQ(RunTool("target" + m + " --model horse --seed 5 --occlusion 0.6 --occlusion-model ray --out " +
+                  (d / "r.pcd").string() + " --truth " + (d / "r.json").string()), 0);
     ASSERT_EQ(RunTool("clutter" + m + " --objects 4 --points 1000 --plane --seed 3 --out " +
                   (d / "c.pcd").string() + " --truth " + (d / "c.json").string()), 0);
   }
-  for (const char* f : {"t.pcd", "t.json", "c.pcd", "c.json"}) {
+  for (const char* f : {"t.pcd", "t.json", "r.pcd", "r.json", "c.pcd", "c.json"}) {
     const std::string a = Slurp(dir_ / "a" / f), b = Slurp(dir_ / "b" / f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_EQ(a, b) << f;
@@ -38,6 +40,7 @@ TEST_F(ToolCli, BadOptionsAreUsageErrors) {
   const std::string out = " --out " + (dir_ / "x.pcd").string() + " --truth " + (dir_ / "x.json").string();
   EXPECT_EQ(RunTool("target" + m + " --model nope" + out), 64);
   EXPECT_EQ(RunTool("target" + m + " --model mug --occlusion 1.5" + out), 64);
+  EXPECT_EQ(RunTool("target" + m + " --model mug --occlusion-model cone" + out), 64);
   EXPECT_EQ(RunTool("target" + m + " --model mug --pose \"1 2 3\"" + out), 64);
   EXPECT_EQ(RunTool("target --models " + (dir_ / "missing").string() + " --model mug" + out), 66);
   EXPECT_EQ(RunTool("target" + m + " --model mug --noise -1" + out), 64);

@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
   models_cmd->footer("Example:\n  evorec-scene models --out scenes/models");
 
   scene::TargetOptions t;
-  std::string models_dir, model_name, cloud_out, truth_out, noise_kind = "uniform", axis = "z", pose;
+  std::string models_dir, model_name, cloud_out, truth_out, noise_kind = "uniform", axis = "z", occlusion_model = "slab", pose;
   SensorArgs target_sensor;
   CLI::App* target_cmd = app.add_subcommand("target", "One model under a random pose, degraded");
   target_cmd->add_option("--models", models_dir, "Model database folder")->required();
@@ -187,6 +187,11 @@ int main(int argc, char** argv) {
   target_cmd->add_option("--occlusion-axis", axis, "x|y|z (scene frame)")
       ->capture_default_str()
       ->check(CLI::IsMember({"x", "y", "z"}));
+  target_cmd->add_option("--occlusion-model", occlusion_model,
+                         "slab: the top fraction along the axis; ray: a board between the sensor "
+                         "and the model hides that fraction along the sensor's rays (seeded edge)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"slab", "ray"}));
   target_cmd->add_option("--translation", t.translation, "Random translation up to +-M per axis")->capture_default_str();
   target_cmd->add_option("--pose", pose, "Fixed pose: 16 numbers, row-major 4x4 model->scene");
   target_cmd->add_flag("--sensor", t.sensor, "Keep only what a virtual range sensor sees");
@@ -199,7 +204,8 @@ int main(int argc, char** argv) {
   target_sensor.Add(target_cmd);
   target_cmd->footer(
       "Degradations, in this order: sensor visibility (exact ray cast per sample; with --range-image\n"
-      "only the nearest sample per angular bin), occlusion (remove the top F of the points along the axis), dropout, noise, voxel.\n"
+      "only the nearest sample per angular bin), occlusion (remove the top F of the points along the axis, or with\n"
+      "--occlusion-model ray the F of them behind a board seen from the sensor), dropout, noise, voxel.\n"
       "Example:\n  evorec-scene target --models scenes/models --model mug --out t.pcd --truth t.json "
       "--seed 1 --noise 0.005 --occlusion 0.4");
 
@@ -260,6 +266,7 @@ int main(int argc, char** argv) {
     if (target_cmd->parsed()) {
       t.noise_kind = ParseNoiseKind(noise_kind);
       t.occlusion_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+      t.occlusion_model = occlusion_model == "ray" ? scene::OcclusionModel::kRay : scene::OcclusionModel::kSlab;
       if (!pose.empty()) t.pose = ParsePose(pose);
       target_sensor.Apply(t.sensor_params, t.sensor_origin);
       CheckOutputs(cloud_out, truth_out, force, models_dir);
