@@ -1,5 +1,5 @@
-// Squared-distance fields: their geometry (bounds + margin, voxel) and an exact builder that
-// queries a kd-tree once per voxel, seeded by the previous voxel's neighbour.
+// Squared-distance fields: their geometry (bounds + margin, voxel) and an exact builder (a
+// kd-tree radius query per block of samples, then a brute force over its candidates).
 #pragma once
 #include <vector>
 
@@ -24,7 +24,8 @@ FieldInfo PlanField(const std::vector<Point>& points, float voxel);
 /// reach - 2 sqrt(3) voxel read the same fitness and inliers from it as from the exact field:
 /// every cell with such a sample lies wholly beyond tau + sqrt(3) voxel, so its interpolated
 /// squared distances are above tau^2 either way.
+/// `simd` false: the portable brute force instead of AVX2 (the same values).
 std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads,
-                              double reach = 0.0);
+                              double reach = 0.0, bool simd = true);
 
 }  // namespace evorec::fitness
