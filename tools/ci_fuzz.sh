@@ -32,24 +32,34 @@ fi
 mkdir -p "$BUILD/artifacts" "$BUILD/corpus"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+# Each target is one libFuzzer process: run $JOBS of them at a time (the machine's cores), each for
+# the full SECONDS_PER_TARGET, then print the table in target order.
+fuzz_one() {
+  local t=$1 work="$BUILD/corpus/$1" log="$BUILD/artifacts/$1.log" seeds="tests/fuzz/corpus/$1"
+  mkdir -p "$work"
+  [ -d "$seeds" ] || { echo "missing seed corpus $seeds" >"$log"; echo missing >"$log.result"; return; }
+  if "$BUILD/tests/fuzz/$t" -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$BUILD/artifacts/$t-" "$work" "$seeds" >"$log" 2>&1; then
+    echo ok >"$log.result"
+  else
+    echo "FINDING (see $log)" >"$log.result"
+  fi
+}
+running=0
+for t in "${targets[@]}"; do
+  fuzz_one "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$JOBS" ]; then wait -n || true; running=$((running - 1)); fi
+done
+wait
 status=0
 printf '%-20s %10s %10s %8s %s\n' target execs exec/s corpus result
 for t in "${targets[@]}"; do
-  work="$BUILD/corpus/$t"
-  mkdir -p "$work"
   log="$BUILD/artifacts/$t.log"
-  seeds="tests/fuzz/corpus/$t"
-  [ -d "$seeds" ] || { echo "missing seed corpus $seeds" >&2; status=1; continue; }
-  if "$BUILD/tests/fuzz/$t" -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 \
-      -print_final_stats=1 -artifact_prefix="$BUILD/artifacts/$t-" "$work" "$seeds" >"$log" 2>&1; then
-    result=ok
-  else
-    result="FINDING (see $log)"
-    status=1
-  fi
+  result=$(cat "$log.result" 2>/dev/null || echo "no result")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-  printf '%-20s %10s %10s %8s %s\n' "$t" "${execs:-?}" "${rate:-?}" "$(ls "$work" | wc -l)" "$result"
-  [ "$result" = ok ] || tail -40 "$log"
+  printf '%-20s %10s %10s %8s %s\n' "$t" "${execs:-?}" "${rate:-?}" "$(ls "$BUILD/corpus/$t" | wc -l)" "$result"
+  [ "$result" = ok ] || { status=1; tail -40 "$log"; }
 done
 exit $status
