@@ -3,8 +3,7 @@ target_link_libraries(evorec_cli_common PUBLIC evorec_core evorec_io evorec_fitn
                       nlohmann_json::nlohmann_json CLI11::CLI11)
 evorec_target(evorec_cli_common)
 
-add_executable(evorec main.cpp cmd_devices.cpp cmd_recognize.cpp recognize_run.cpp recognize_many.cpp
-                      cmd_info.cpp cmd_eval.cpp
+add_executable(evorec main.cpp cmd_devices.cpp cmd_recognize.cpp cmd_info.cpp cmd_eval.cpp
                       cmd_detect.cpp cmd_render.cpp cmd_batch.cpp)
 target_link_libraries(evorec PRIVATE evorec_cli_common evorec_recognize evorec_eval evorec_detect
                       evorec_render)

@@ -10,7 +10,6 @@
 #include "cli/cloud_checks.h"
 #include "cli/command.h"
 #include "cli/options.h"
-#include "cli/recognize_run.h"
 #include "cli/result_json.h"
 #include "core/interrupt.h"
 #include "core/log.h"
@@ -20,13 +19,124 @@
 #include "io/model_db.h"
 #include "io/output_plan.h"
 #include "optim/optimizer.h"
+#include "recognize/recognizer.h"
+#ifdef EVOREC_HAVE_BASELINE
+#include "baseline/fpfh.h"
+#endif
 
 namespace evorec::cli {
 namespace {
 
+struct RecognizeArgs {
+  std::string models, target, method = "pso", backend = "auto", strategy = "field";
+  std::string refine = "icp", json, save_aligned;
+  int particles = 24, generations = 90, swarms = 4;
+  double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0, max_range = 0;
+  double multistart_step = 30;
+  double view_margin = 0.2;
+  int covering = 128;
+  uint64_t seed = 1;
+  bool device_loop = false;
+  size_t max_points = 4000, search_points = 1000;
+  std::string bop;  ///< BOP CSV of the recognized object ("" = none)
+  int scene_id = 0, im_id = 0;
+  BopInputArgs bop_input;
+};
+
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
+
+std::string StatusName(optim::Status s) {
+  switch (s) {
+    case optim::Status::kTimeout:
+      return "timeout";
+    case optim::Status::kInterrupted:
+      return "interrupted";
+    default:
+      return "ok";
+  }
+}
+
+// What both methods report, in the caller's coordinates.
+struct Outcome {
+  std::string backend, device, method;
+  recognize::RecognizeResult result;
+};
+
+Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& target) {
+  recognize::RecognizerOptions opt;
+  opt.search = optim::Params::Defaults(optim::ParseMethod(a.method));
+  opt.search.population = a.particles;
+  opt.search.generations = a.generations;
+  opt.search.seed = a.seed;
+  opt.search.time_budget_ms = a.time_budget_ms;
+  // Started now, after loading: the backend, the references' fields and every stage count.
+  opt.deadline = Deadline(a.time_budget_ms);
+  SetRunDeadline(opt.deadline);  // polled by the field build and the CPU fitness too
+  opt.swarms = a.swarms;
+  opt.translation_range = a.translation_range;
+  opt.max_target_points = opt.max_reference_points = a.max_points;
+  opt.search_target_points = std::min(a.search_points, a.max_points);
+  opt.refine = a.refine == "icp";
+  opt.multistart_step_deg = a.multistart_step;
+  opt.view_margin = a.view_margin;
+  opt.covering_rotations = a.covering;
+  opt.device_loop = a.device_loop;
+  opt.max_range = a.max_range;
+  fitness::BackendOptions bopt;
+  bopt.kind = ParseBackend(a.backend);
+  bopt.strategy = ParseStrategy(a.strategy);
+  bopt.field_voxel = float(a.field_voxel);
+
+  std::string note;
+  std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bopt, &note);
+  if (!note.empty()) log::Info(note);
+  recognize::Recognizer recognizer(db, *backend, opt);
+  const bool progress = log::ProgressEnabled();
+  Outcome out{backend->name(), backend->device(), optim::MethodName(opt.search.method), {}};
+  out.result = recognizer.Recognize(target, [&](int g, double best) {
+    if (progress)
+      std::fprintf(stderr, "\rgeneration %d/%d  best fitness %.3e", g, a.generations, best);
+  });
+  if (progress) std::fprintf(stderr, "\n");
+  return out;
+}
+
+#ifdef EVOREC_HAVE_BASELINE
+Outcome RunFpfh(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& input) {
+  baseline::FpfhOptions opt;
+  if (a.method == "fpfh-prerejective") opt.variant = baseline::FpfhVariant::kPrerejective;
+  opt.seed = a.seed;
+  opt.time_budget_ms = a.time_budget_ms;
+  if (a.refine == "none") opt.icp_iterations = 0;
+  std::vector<baseline::NamedCloud> models;
+  for (const io::Model& m : db.models) models.push_back({m.name, m.cloud});
+  Outcome out{"cpu", "PCL", a.method, {}};
+  recognize::RecognizeResult& r = out.result;
+  Cloud target = input;
+  r.dropped = DropNonFinite(target);
+  for (const baseline::FpfhCandidate& c : baseline::RecognizeFpfh(models, target, opt)) {
+    recognize::Candidate k;
+    k.model = c.name;
+    k.model_index = int(c.index);
+    // FPFH aligned the points as stored (relative to each cloud's origin): back to file frames.
+    k.pose = c.result.pose;
+    k.pose.t += target.origin - k.pose.R * db.models[c.index].cloud.origin;
+    k.fitness = c.result.fitness;
+    k.rmse = std::sqrt(c.result.fitness);
+    k.inlier_fraction = k.score = c.result.inlier_fraction;
+    k.refined = c.result.icp_used;
+    if (c.result.timed_out) r.status = optim::Status::kTimeout;
+    if (!c.result.found) r.warnings.push_back(log::Printable(c.name) + ": no FPFH hypothesis found");
+    r.timing.prepare += c.result.timing_ms.features;
+    r.timing.search += c.result.timing_ms.consensus;
+    r.timing.refine += c.result.timing_ms.icp;
+    r.candidates.push_back(k);
+  }
+  return out;
+}
+#endif
 
 // The multi-start runs an ICP from every swarm's best, from 3 (360 / step - 1) turns of the
 // search's best and from the covering's best: a small step means millions of ICPs (case 34).
@@ -46,9 +156,15 @@ void RequireIcpStarts(const RecognizeArgs& a) {
            "; use a step of at least " + Num(std::ceil(least * 100) / 100) + " degrees (0 = off)");
 }
 
-}  // namespace
-
-void CheckRecognizeArgs(const RecognizeArgs& a) {
+int Run(RecognizeArgs a) {
+  const auto t_start = std::chrono::steady_clock::now();
+  CheckSceneSource(a.bop_input, a.target, &a.models, "--target");
+  const bool from_bop = !a.bop_input.dataset.empty();
+  if (from_bop) {
+    a.scene_id = a.bop_input.scene_id;
+    a.im_id = a.bop_input.im_id;
+    a.target = io::BopSceneDir(FrameId(a.bop_input));  // for messages
+  }
   RequireRange("--particles", a.particles, 4, 100000);
   RequireRange("--generations", a.generations, 1, 10000000);
   RequireRange("--swarms", a.swarms, 1, 4096);
@@ -65,7 +181,8 @@ void CheckRecognizeArgs(const RecognizeArgs& a) {
   RequireIcpStarts(a);
   if (a.refine != "icp" && a.refine != "none")
     Fail(ExitCode::kUsage, "--refine '" + a.refine + "' is unknown: expected icp or none");
-  if (!a.fpfh()) {  // reject a bad --method before loading anything, naming every method
+  const bool fpfh = a.method == "fpfh" || a.method == "fpfh-prerejective";
+  if (!fpfh) {  // reject a bad --method before loading anything, naming every method
     try {
       optim::ParseMethod(a.method);
     } catch (const Error&) {
@@ -77,36 +194,17 @@ void CheckRecognizeArgs(const RecognizeArgs& a) {
   ParseBackend(a.backend);
   ParseStrategy(a.strategy);
 #ifndef EVOREC_HAVE_BASELINE
-  if (a.fpfh())
+  if (fpfh)
     Fail(ExitCode::kUnavailable,
          "--method " + a.method + " needs the PCL baseline, which this build lacks");
 #endif
-}
-
-namespace {
-
-int Run(RecognizeArgs a) {
-  const auto t_start = std::chrono::steady_clock::now();
-  if (ThroughputMode(a)) {
-    CheckRecognizeArgs(a);
-    return RecognizeMany(a);
-  }
-  std::string target = a.targets.empty() ? "" : a.targets.front();
-  CheckSceneSource(a.bop_input, target, &a.models, "--target");
-  const bool from_bop = !a.bop_input.dataset.empty();
-  if (from_bop) {
-    a.scene_id = a.bop_input.scene_id;
-    a.im_id = a.bop_input.im_id;
-    target = io::BopSceneDir(FrameId(a.bop_input));  // for messages
-  }
-  CheckRecognizeArgs(a);
 
   // Every output checked before anything is loaded: a bad --json fails now, not after the search.
   std::vector<std::string> inputs = io::ModelDatabaseFiles(a.models);
   if (from_bop) {
     for (const std::string& f : io::BopFrameFiles(FrameId(a.bop_input))) inputs.push_back(f);
   } else {
-    inputs.push_back(target);
+    inputs.push_back(a.target);
   }
   io::CheckOutputPlan({{"--json", a.json.empty() ? "-" : a.json},
                        {"--save-aligned", a.save_aligned, io::OutputKind::kCloud},
@@ -120,22 +218,77 @@ int Run(RecognizeArgs a) {
     frame = io::ReadBopFrame(FrameId(a.bop_input));
     info.warnings = frame.warnings;
   }
-  const Cloud cloud = from_bop ? std::move(frame.cloud) : io::ReadCloud(target, &info);
-  const std::vector<std::string> geometry = CheckCloudGeometry(cloud, "target");
+  const Cloud target = from_bop ? std::move(frame.cloud) : io::ReadCloud(a.target, &info);
+  const std::vector<std::string> geometry = CheckCloudGeometry(target, "target");
   const double load_ms = MsSince(t_start);
-  const Outcome o = TargetRunner(a, db, false).Run(cloud);
+#ifdef EVOREC_HAVE_BASELINE
+  const Outcome o = fpfh ? RunFpfh(a, db, target) : RunEvolutionary(a, db, target);
+#else
+  const Outcome o = RunEvolutionary(a, db, target);
+#endif
   const recognize::RecognizeResult& r = o.result;
   if (r.candidates.empty())
-    Fail(ExitCode::kDataErr, "no model could be aligned to '" + target + "'");
+    Fail(ExitCode::kDataErr, "no model could be aligned to '" + a.target + "'");
 
-  TargetContext context{db.warnings, load_ms, 0, nullptr};
-  context.warnings.insert(context.warnings.end(), info.warnings.begin(), info.warnings.end());
-  context.warnings.insert(context.warnings.end(), geometry.begin(), geometry.end());
+  nlohmann::ordered_json out = ResultSkeleton("recognize", StatusName(r.status), a.seed);
+  out["backend"] = {{"name", o.backend},
+                    {"device", o.device},
+                    {"strategy", a.strategy},
+                    {"device_loop", r.device_loop}};
+  out["models"] = ModelsField(a.models);
+  out["method"] = o.method;
+  out["timing_ms"] = {{"load", load_ms},
+                      {"prepare", r.timing.prepare},
+                      {"search", r.timing.search},
+                      {"refine", r.timing.refine},
+                      {"total", MsSince(t_start)}};
+  out["input"] = {
+      {"points", target.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
   if (from_bop)
-    context.bop_input = {{"dataset", a.bop_input.dataset}, {"split", a.bop_input.split},
-                         {"scene_id", a.scene_id}, {"im_id", a.im_id}, {"depth", frame.depth_path}};
-  context.total_ms = MsSince(t_start);
-  nlohmann::ordered_json out = RecognizeJson(a, o, cloud, context);
+    out["input"]["bop"] = {{"dataset", a.bop_input.dataset}, {"split", a.bop_input.split},
+                           {"scene_id", a.scene_id}, {"im_id", a.im_id}, {"depth", frame.depth_path}};
+  out["search"] = {{"particles", a.particles},
+                   {"generations", r.generations},
+                   {"swarms", a.swarms},
+                   {"evaluations", r.evaluations}};
+  for (const auto& w : db.warnings) out["warnings"].push_back(w);
+  for (const auto& w : info.warnings) out["warnings"].push_back(w);
+  for (const auto& w : geometry) out["warnings"].push_back(w);
+  for (const auto& w : r.warnings) out["warnings"].push_back(w);
+  if (!r.ambiguous.empty())
+    out["warnings"].push_back(
+        "pose ambiguous: " + std::to_string(r.ambiguous.size()) + " other pose(s) of " +
+        log::Printable(r.candidates.front().model) +
+        " explain the view as well as the one returned (what is visible cannot tell them "
+        "apart, e.g. a handle or knob out of view); they are listed in "
+        "detections[0].alternatives");
+  if (r.dropped.nan + r.dropped.inf > 0)
+    out["warnings"].push_back("dropped " + std::to_string(r.dropped.nan) + " NaN and " +
+                              std::to_string(r.dropped.inf) + " Inf target points");
+  for (size_t i = 0; i < r.candidates.size(); ++i) {
+    const recognize::Candidate& c = r.candidates[i];
+    nlohmann::ordered_json j = {{"model", c.model},
+                                {"score", c.score},
+                                {"fitness", c.fitness},
+                                {"inlier_fraction", c.inlier_fraction},
+                                {"rmse", c.rmse}};
+    j.update(PoseJson(c.pose));
+    j["refined"] = c.refined;
+    if (i == 0) {
+      nlohmann::ordered_json d = j;
+      d["margin"] = r.margin();
+      if (r.candidates.size() > 1) d["runner_up"] = r.candidates[1].model;
+      d["ambiguous"] = !r.ambiguous.empty();
+      d["alternatives"] = nlohmann::ordered_json::array();
+      for (const recognize::AlternativePose& alt : r.ambiguous) {
+        nlohmann::ordered_json a = {{"fitness", alt.fitness}, {"unexplained", alt.unexplained}};
+        a.update(PoseJson(alt.pose));
+        d["alternatives"].push_back(a);
+      }
+      out["detections"].push_back(d);
+    }
+    out["candidates"].push_back(j);
+  }
   for (const auto& w : out["warnings"]) log::Warn(w.get<std::string>());
 
   if (r.status == optim::Status::kInterrupted || Interrupted()) {
@@ -143,7 +296,15 @@ int Run(RecognizeArgs a) {
     return int(ExitCode::kInterrupted);
   }
   const recognize::Candidate& best = r.candidates.front();
-  log::Info(RecognizeSummary(o, MsSince(t_start)));
+  std::ostringstream summary;
+  summary << "recognized " << log::Printable(best.model) << " (fitness " << best.fitness << " m^2, rmse "
+          << best.rmse * 1000 << " mm, margin " << r.margin() << ") in " << MsSince(t_start)
+          << " ms on " << o.backend << (r.status == optim::Status::kTimeout ? " (timeout)" : "");
+  const Eigen::AngleAxisd aa(best.pose.R);
+  summary << "\npose: t = (" << best.pose.t.x() << ", " << best.pose.t.y() << ", "
+          << best.pose.t.z() << ") m, R = " << aa.angle() * 180.0 / M_PI << " deg about ("
+          << aa.axis().x() << ", " << aa.axis().y() << ", " << aa.axis().z() << ")";
+  log::Info(summary.str());
   if (!a.save_aligned.empty()) {
     const io::Model& m = db.models[size_t(best.model_index)];
     std::vector<Eigen::Vector3d> posed(m.cloud.size());  // in double: far scenes stay exact
@@ -166,12 +327,7 @@ Command AddRecognizeCommand(CLI::App& root) {
   auto args = std::make_shared<RecognizeArgs>();
   CLI::App* app = root.add_subcommand("recognize", "Recognize a single object and its pose");
   app->add_option("--models", args->models, "Model database folder (default with --bop-dataset: DIR/models)");
-  app->add_option("--target", args->targets,
-                  "Target cloud (PCD, PLY, XYZ; - for stdin); repeat it, or name a folder of "
-                  "clouds, with --out for many targets in one run");
-  app->add_option("--out", args->out,
-                  "Throughput mode: one result per target in this folder (DIR/<name>.json), the "
-                  "database loaded once; finished targets are skipped on a rerun");
+  app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)");
   AddBopInputOptions(app, &args->bop_input);
   app->add_option("--bop", args->bop, "Also write the recognized object as a BOP CSV row");
   app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP row (with --target)")->capture_default_str();
@@ -225,8 +381,7 @@ Command AddRecognizeCommand(CLI::App& root) {
   app->footer(
       "Examples:\n"
       "  evorec recognize --models scenes/models --target scenes/target.pcd\n"
-      "  evorec recognize --models db --target scan.ply --method de --swarms 4 --json out.json\n"
-      "  evorec recognize --models db --target scans/ --out results/");
+      "  evorec recognize --models db --target scan.ply --method de --swarms 4 --json out.json");
   return {app, [args] { return Run(*args); }};
 }
 
