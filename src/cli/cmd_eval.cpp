@@ -1,6 +1,8 @@
 // `evorec eval`: a result JSON against ground truth (per-object errors and success, scene
 // precision/recall/F1), `--summary` over many pairs, and an optional BOP CSV export.
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -84,6 +86,10 @@ void Report(const eval::SceneEval& s) {
                     e.model.c_str(), e.instance, e.success ? "success" : "failure",
                     e.detected_model->c_str(), e.re_deg, e.te_m * 1000.0, e.symmetric ? "ADD-S" : "ADD",
                     e.symmetric ? e.adds_rel : e.add_rel);
+      if (e.ambiguous)
+        std::snprintf(line + std::strlen(line), sizeof line - std::strlen(line), "; ambiguous: %s",
+                      e.ambiguity_aware_success ? "success counting its alternatives"
+                                                : "no alternative within");
     }
     log::Info(line);
   }
@@ -116,6 +122,7 @@ int Run(const EvalArgs& a) {
     truths.push_back(eval::ReadTruth(truth_path));
     results.push_back(eval::ReadResult(result_path));
     inputs.insert(inputs.end(), {truth_path, result_path});
+    if (!truths.back().cloud.empty()) inputs.push_back(truths.back().cloud);
     folders.push_back(ModelsFolder(a, truths.back()));
     if (std::find(folders.begin(), folders.end() - 1, folders.back()) == folders.end() - 1)
       for (const std::string& f : io::ModelDatabaseFiles(folders.back())) inputs.push_back(f);
@@ -150,9 +157,10 @@ int Run(const EvalArgs& a) {
     for (const auto& s : evals) out["pairs"].push_back(eval::ToJson(s));
     const auto& sum = out["summary"];
     char line[200];
-    std::snprintf(line, sizeof line, "%zu pairs, %zu objects: success rate %.3f, F1 %.3f",
+    std::snprintf(line, sizeof line,
+                  "%zu pairs, %zu objects: success rate %.3f (ambiguity-aware %.3f), F1 %.3f",
                   evals.size(), sum["objects"].get<size_t>(), sum["success_rate"].get<double>(),
-                  sum["f1"].get<double>());
+                  sum["ambiguity_aware_success_rate"].get<double>(), sum["f1"].get<double>());
     log::Info(line);
   } else {
     out = eval::ToJson(evals[0]);
@@ -187,6 +195,15 @@ Command AddEvalCommand(CLI::App& root) {
   app->add_option("--im-id", args->im_id, "BOP im_id (default: the truth's bop.im_id, else 0)");
   app->footer(
       "Success: the correct model and ADD (ADD-S for symmetric models) < 0.1 x diameter.\n"
+      "Ambiguity-aware success: that, or a recognize answer flagged \"ambiguous\" one of whose\n"
+      "\"alternatives\" passes the same test. AR (BOP) = mean of AR_VSD, AR_MSSD, AR_MSPD; a "
+      "generated\n"
+      "target (evorec-scene target) is seen by Linemod's 640x480 camera from the generator's "
+      "sensor\n"
+      "(the --sensor view, the ray cut's view, else noise_origin towards the cloud's centroid), "
+      "its\n"
+      "depth image made of its points and the ray cut's board (the cloud file must be beside the "
+      "truth).\n"
       "Examples:\n"
       "  evorec eval --truth scenes/target_truth.json --result r.json\n"
       "  evorec eval --summary --truth runs/truth --result runs/results --json summary.json");

@@ -29,6 +29,12 @@ class BopScorer {
     if (!truth.camera) return;
     const TruthCamera& c = *truth.camera;
     K_ = {c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), c.width, c.height};
+    if (c.depth_image) {
+      if (c.depth_image->width != c.width || c.depth_image->height != c.height)
+        Fail(ExitCode::kDataErr, truth.path + ": the depth image's size is not the camera's");
+      test_ = *c.depth_image;
+      return;
+    }
     if (c.depth.empty()) return;
     namespace fs = std::filesystem;
     const fs::path p(c.depth);
@@ -57,11 +63,15 @@ class BopScorer {
     const EvalModel& m = models_.at(g.model);
     PairErrors e;
     e.mssd = Mssd(d.pose, g.pose, m.bop_points, m.symmetries);
-    if (HasMspd()) e.mspd = Mspd(d.pose, g.pose, truth_.camera->K, m.bop_points, m.symmetries);
+    if (!HasMspd()) return cache_.emplace(key, e).first->second;
+    // MSPD and VSD see the poses from the camera (a generated target's is not the scene frame).
+    const Pose& cam = truth_.camera->world_to_camera;
+    const Pose est = cam * d.pose, gt = cam * g.pose;
+    e.mspd = Mspd(est, gt, truth_.camera->K, m.bop_points, m.symmetries);
     if (HasVsd(m)) {
       std::vector<double> taus;
       for (double f : BopFractions()) taus.push_back(f * m.diameter);
-      e.vsd = Vsd(test_, Rendered(est_depth_, di, d.pose, m), Rendered(gt_depth_, gi, g.pose, m),
+      e.vsd = Vsd(test_, Rendered(est_depth_, di, est, m), Rendered(gt_depth_, gi, gt, m),
                   truth_.camera->K, kVsdDelta, taus);
     }
     return cache_.emplace(key, e).first->second;

@@ -3,15 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "core/error.h"
 #include "core/log.h"
 #include "core/metrics.h"
-#include "eval/json_read.h"
-#include "io/json_text.h"
 #include "eval/bop_metrics.h"
+#include "eval/json_read.h"
+#include "eval/target_view.h"
 #include "io/cloud_io.h"
+#include "io/json_text.h"
 #include "io/model_db.h"
 
 namespace evorec::eval {
@@ -79,6 +81,19 @@ Truth ReadTruth(const std::string& path) {
     t.objects.push_back(o);
   }
   if (j.contains("camera")) t.camera = ReadCamera(j, path);
+  if (IsGeneratedTarget(j) && j.contains("cloud") && j["cloud"].is_string()) {
+    // The cloud gives the target's camera its depth image; without it only MSSD is scored.
+    const std::filesystem::path c(j["cloud"].get<std::string>());
+    const std::string cloud =
+        c.is_absolute() ? c.string() : (std::filesystem::path(path).parent_path() / c).string();
+    if (!c.empty() && std::filesystem::is_regular_file(cloud)) {
+      const Cloud points = io::ReadCloud(cloud);
+      std::vector<Eigen::Vector3d> abs;
+      for (size_t i = 0; i < points.size(); ++i) abs.push_back(Absolute(points, i));
+      t.camera = GeneratedTargetCamera(j, abs);
+      t.cloud = cloud;
+    }
+  }
   if (j.contains("bop") && j["bop"].is_object()) {
     const auto& b = j["bop"];
     if (b.contains("scene_id")) t.bop_scene_id = int(NeedNumber(b, "scene_id", path, "bop"));
@@ -105,6 +120,18 @@ Result ReadResult(const std::string& path) {
     d.model = NeedString(detections[i], "model", path, where);
     if (detections[i].contains("score")) d.score = NeedNumber(detections[i], "score", path, where);
     d.pose = NeedPose(detections[i], path, where);
+    if (detections[i].contains("ambiguous") && detections[i]["ambiguous"].is_boolean())
+      d.ambiguous = detections[i]["ambiguous"].get<bool>();
+    if (detections[i].contains("alternatives")) {
+      const auto& alts = detections[i]["alternatives"];
+      if (!alts.is_array())
+        Fail(ExitCode::kDataErr, path + ": " + where +
+                                     ".alternatives: expected an array of poses, found " +
+                                     io::JsonExcerpt(alts));
+      for (size_t k = 0; k < alts.size(); ++k)
+        d.alternatives.push_back(
+            NeedPose(alts[k], path, where + ".alternatives[" + std::to_string(k) + "]"));
+    }
     r.detections.push_back(d);
   }
   return r;
@@ -139,6 +166,12 @@ ObjectEval Compare(const Detection& est, const TruthObject& truth, const EvalMod
   // double) so the float points stay small and the metrics exact for models far from zero.
   auto from_points = [&](const Pose& p) { return Pose{p.R, p.R * model.origin + p.t}; };
   const Pose est_pose = from_points(est.pose), truth_pose = from_points(truth.pose);
+  // The one success test: the right model within threshold * diameter in ADD (ADD-S if symmetric).
+  auto within = [&](const Pose& p) {
+    const double err =
+        model.symmetric ? AddS(p, truth_pose, model.points) : Add(p, truth_pose, model.points);
+    return est.model == truth.model && err < threshold * model.diameter;
+  };
   e.re_deg = RotationErrorDeg(est.pose, truth.pose);
   e.te_m = TranslationError(est_pose, truth_pose, model.centroid - model.origin);
   e.add = Add(est_pose, truth_pose, model.points);
@@ -147,7 +180,12 @@ ObjectEval Compare(const Detection& est, const TruthObject& truth, const EvalMod
   e.add_rel = model.diameter > 0 ? e.add / model.diameter : 0.0;
   e.adds_rel = model.diameter > 0 ? e.adds / model.diameter : 0.0;
   e.symmetric = model.symmetric;
-  e.success = e.correct_model && (model.symmetric ? e.adds : e.add) < threshold * model.diameter;
+  e.success = within(est_pose);
+  e.ambiguous = est.ambiguous;
+  e.ambiguity_aware_success = e.success;
+  if (est.ambiguous)
+    for (const Pose& alt : est.alternatives)
+      e.ambiguity_aware_success = e.ambiguity_aware_success || within(from_points(alt));
   return e;
 }
 
@@ -290,6 +328,8 @@ nlohmann::ordered_json ToJson(const SceneEval& s) {
     o["visible_fraction"] = e.visible_fraction;
     o["required"] = e.required;
     o["success"] = e.success;
+    o["ambiguous"] = e.ambiguous;
+    o["ambiguity_aware_success"] = e.ambiguity_aware_success;
     objects.push_back(o);
   }
   nlohmann::ordered_json j;
@@ -330,7 +370,7 @@ nlohmann::ordered_json Stats(std::vector<double> v) {
 
 nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals) {
   std::vector<double> re, te, add_rel, adds_rel, err_rel, times;
-  size_t required = 0, successes = 0, correct = 0;
+  size_t required = 0, successes = 0, correct = 0, aware = 0, flagged = 0;
   SceneEval total;
   for (const SceneEval& s : evals) {
     total.bop += s.bop;
@@ -342,6 +382,8 @@ nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals) {
       if (!e.required) continue;
       ++required;
       successes += e.success ? 1 : 0;
+      aware += e.ambiguity_aware_success ? 1 : 0;
+      flagged += e.ambiguous ? 1 : 0;
       correct += e.correct_model ? 1 : 0;
       if (!e.detected_model) continue;
       re.push_back(e.re_deg);
@@ -356,6 +398,8 @@ nlohmann::ordered_json Summarize(const std::vector<SceneEval>& evals) {
   j["pairs"] = evals.size();
   j["objects"] = required;
   j["success_rate"] = required ? double(successes) / double(required) : 0.0;
+  j["ambiguity_aware_success_rate"] = required ? double(aware) / double(required) : 0.0;
+  j["ambiguous"] = flagged;
   j["correct_model_rate"] = required ? double(correct) / double(required) : 0.0;
   j["re_deg"] = Stats(re);
   j["te_m"] = Stats(te);

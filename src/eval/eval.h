@@ -1,15 +1,15 @@
 // Evaluation of recognition and detection results against ground truth (interface.md): per
 // object RE, TE, ADD, ADD-S and success; for scenes greedy matching and precision/recall/F1.
 #pragma once
-#include <nlohmann/json.hpp>
-
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/cloud.h"
 #include "core/pose.h"
+#include "render/raster.h"
 
 namespace evorec::eval {
 
@@ -38,12 +38,17 @@ struct TruthObject {
   double visible_fraction = 1.0;
 };
 
-/// The camera of a ground-truth scene (from-bop writes it): what MSPD and VSD need.
+/// The camera of a ground-truth scene (from-bop writes it; GeneratedTargetCamera makes one for
+/// a generated target): what MSPD and VSD need.
 struct TruthCamera {
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   int width = 0, height = 0;
   std::string depth;         ///< the measured depth PNG ("" = none: no VSD), as written
   double depth_scale = 1.0;  ///< mm per PNG unit
+  /// Scene -> camera: BOP truths are in the camera's frame (identity), generated ones are not.
+  Pose world_to_camera = Pose::Identity();
+  /// The measured depth itself (metres, 0 = none), used instead of `depth` when set.
+  std::optional<render::DepthImage> depth_image = std::nullopt;
 };
 
 /// A ground-truth file.
@@ -52,6 +57,7 @@ struct Truth {
   std::string models;  ///< "models" field: folder relative to the truth file ("" when absent)
   std::vector<TruthObject> objects;
   std::optional<TruthCamera> camera;  ///< "camera" (and "bop".depth), when present
+  std::string cloud;  ///< a generated target's cloud, read for its camera ("" when not read)
   int bop_scene_id = -1, bop_im_id = -1;  ///< "bop".scene_id / im_id (-1: not a BOP image)
 };
 
@@ -60,6 +66,9 @@ struct Detection {
   std::string model;
   double score = 0.0;
   Pose pose;
+  /// recognize's `ambiguous` flag and its alternatives: poses the view could not tell apart.
+  bool ambiguous = false;
+  std::vector<Pose> alternatives = {};
 };
 
 /// A result file of `evorec recognize` or `evorec detect`.
@@ -85,6 +94,10 @@ struct ObjectEval {
   double diameter = 0;
   bool symmetric = false;
   bool success = false;
+  bool ambiguous = false;  ///< the detection was flagged ambiguous
+  /// Ambiguity-aware success: `success`, or the detection is flagged ambiguous and one of its
+  /// alternatives passes the same ADD(-S) test (the right model, < threshold * diameter).
+  bool ambiguity_aware_success = false;
   std::optional<size_t> detection;  ///< index in the result's detections of the compared one
   std::optional<double> mssd, mspd;  ///< BOP's errors of that detection (m, px)
   std::vector<double> vsd;           ///< VSD per tau of BopFractions() x diameter
