@@ -5,7 +5,7 @@ if(NOT (TARGET evorec_recognize AND TARGET evorec_scene))
   return()
 endif()
 add_executable(evorec-experiments main.cpp runner.cpp timing.cpp)
-target_link_libraries(evorec-experiments PRIVATE evorec_recognize evorec_scene evorec_io
+target_link_libraries(evorec-experiments PRIVATE evorec_recognize evorec_scene evorec_eval evorec_io
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET evorec_baseline)
   target_link_libraries(evorec-experiments PRIVATE evorec_baseline)

@@ -42,6 +42,8 @@ struct Plan {
   std::set<std::string> conditions;  ///< recognition: condition labels to run (empty = all)
   fitness::BackendKind backend = fitness::BackendKind::kCpu;  ///< of the evolutionary methods
   bool device_loop = false;                                   ///< with cuda: the search on the card
+  scene::OcclusionModel occlusion_model =
+      scene::OcclusionModel::kSlab;  ///< of every occluded target
 };
 
 /// Share of the time box per experiment: recognition among ten references costs the most.
@@ -76,6 +78,7 @@ Job Base(const Plan& p, const std::string& experiment, const std::string& method
   j.search_seed = 1 + uint64_t(run);
   j.backend = p.backend;
   j.device_loop = p.device_loop;
+  j.occlusion_model = p.occlusion_model;
   return j;
 }
 
@@ -124,8 +127,9 @@ std::vector<Job> Fig4(const Plan& p) {
 void Degrade(Job& j, double noise, double occlusion) {
   j.noise = noise;
   j.occlusion = occlusion;
+  const bool ray = j.occlusion_model == scene::OcclusionModel::kRay;
   j.condition = noise > 0       ? Label("noise", noise)
-                : occlusion > 0 ? Label("occlusion", occlusion)
+                : occlusion > 0 ? Label(ray ? "raycut" : "occlusion", occlusion)
                                 : "clean";
 }
 
@@ -238,7 +242,13 @@ int Main(int argc, char** argv) {
   app.add_option("--first-rep", plan.first_rep,
                  "recognition: first repetition index (extends an earlier run with new seeds)")
       ->capture_default_str();
-  std::string configs = "paper,evorec", conditions;
+  std::string configs = "paper,evorec", conditions, occlusion_model = "slab";
+  app.add_option(
+         "--occlusion-model", occlusion_model,
+         "occlusion of the targets: slab (the top fraction along z, the paper's; conditions "
+         "occlusionF) or ray (a board seen from the generator's sensor; conditions raycutF)")
+      ->check(CLI::IsMember({"slab", "ray"}))
+      ->capture_default_str();
   app.add_option("--configs", configs,
                  "recognition: configurations to run (paper = 1 swarm, no ICP; evorec = the "
                  "recognize defaults)")
@@ -303,6 +313,8 @@ int Main(int argc, char** argv) {
       if (!e.empty()) out.insert(e);
     return out;
   };
+  plan.occlusion_model =
+      occlusion_model == "ray" ? scene::OcclusionModel::kRay : scene::OcclusionModel::kSlab;
   plan.configs = split(configs);
   for (const auto& c : plan.configs)
     if (c != "paper" && c != "evorec")
@@ -345,6 +357,7 @@ int Main(int argc, char** argv) {
   meta["first_rep"] = plan.first_rep;
   meta["recognition_points"] = plan.recognition_points;
   meta["configs"] = plan.configs;
+  meta["occlusion_model"] = occlusion_model;
   meta["conditions"] = plan.conditions;
   meta["backend"] = backend;
   meta["device_loop"] = plan.device_loop;

@@ -17,6 +17,9 @@ for name in fig3 fig4 fig5 recognition timing; do
   echo "ok: $name.csv ($rows rows)"
 done
 [ -s "$out/csv/meta.json" ] || { echo "FAIL: meta.json missing"; exit 1; }
+# evorec eval's criteria and BOP's AR on every recognition row (issue 20).
+head -1 "$out/csv/recognition.csv" | grep -q ',add_ok,aware_ok,ar_vsd,ar_mssd,ar_mspd,ar$' ||
+  { echo "FAIL: recognition.csv lacks the add_ok .. ar columns"; exit 1; }
 
 py=/usr/bin/python3
 if [ ! -x "$py" ] || ! "$py" -c "import matplotlib, numpy, scipy" 2>/dev/null; then
@@ -28,6 +31,7 @@ report="$out/report/README.md"
 [ -s "$report" ] || { echo "FAIL: $report missing"; exit 1; }
 tables=$(grep -c '^|' "$report" || true)
 [ "$tables" -ge 20 ] || { echo "FAIL: $report has only $tables table lines"; exit 1; }
+grep -q '^## Every level, counted honestly' "$report" || { echo "FAIL: $report lacks the issue 20 table"; exit 1; }
 for png in fig3 fig4 fig5 fig7 timing; do
   f="$out/report/$png.png"
   [ -s "$f" ] || { echo "FAIL: $f missing"; exit 1; }

@@ -36,7 +36,10 @@ def read_csv(path):
                   "diameter_m", "fitness", "time_ms"):
             if k in r:
                 r[k] = float(r[k])
-        for k in ("correct", "pose_ok", "symmetric", "generations", "target_seed"):
+        for k in ("ar", "ar_vsd", "ar_mssd", "ar_mspd", "ambiguous"):
+            if k in r:
+                r[k] = float(r[k])
+        for k in ("correct", "pose_ok", "symmetric", "generations", "target_seed", "add_ok", "aware_ok"):
             if k in r:
                 r[k] = int(r[k])
     return rows
@@ -367,6 +370,35 @@ def recognition(rows, out, points):
     return text
 
 
+RAYCUT = ["raycut0.2", "raycut0.4", "raycut0.6", "raycut0.8"]
+
+
+def honest(rows):
+    """Issue 20: evorec's recognize defaults at every level, counted three ways and with BOP's AR."""
+    rows = pick([r for r in rows if "aware_ok" in r], method="pso-global", config="evorec")
+    conds = [c for c in ["clean"] + NOISE + OCCL + RAYCUT if pick(rows, condition=c)]
+    if not conds:
+        return ""
+    lines = []
+    for cond in conds:
+        rs = pick(rows, condition=cond)
+        n = len(rs)
+        mean = lambda k: f"{sum(r[k] for r in rs) / n:.3f}"
+        lines.append([cond, str(n), pct(sum(r["pose_ok"] for r in rs), n), pct(sum(r["add_ok"] for r in rs), n),
+                      pct(sum(r["aware_ok"] for r in rs), n), str(sum(1 for r in rs if r["ambiguous"] > 0)),
+                      mean("ar"), mean("ar_vsd"), mean("ar_mssd"), mean("ar_mspd"),
+                      fmt(np.median([r["time_ms"] for r in rs]))])
+    return ("\n## Every level, counted honestly (issue 20): ADD(-S), ambiguity-aware, BOP's AR\n\n"
+            "evorec's `recognize` defaults (config evorec). \"pose\": RE < 5° and TE < 5 mm, or ADD-S < 0.1·d "
+            "for symmetric models; \"ADD(-S)\": `evorec eval`'s success (the right model and ADD, ADD-S if "
+            "symmetric, < 0.1·d); \"ambiguity-aware\": that, or the answer is flagged `ambiguous` and one of its "
+            "alternatives passes the same test; \"flagged\": answers flagged ambiguous. AR = mean of AR_VSD, "
+            "AR_MSSD, AR_MSPD (BOP 2020's thresholds), seen by Linemod's 640×480 camera from the generator's "
+            "sensor (eval/target_view.h).\n\n"
+            + table(["condition", "targets", "pose", "ADD(-S)", "ambiguity-aware", "flagged", "AR", "AR_VSD",
+                     "AR_MSSD", "AR_MSPD", "time median (ms)"], lines))
+
+
 TIMING_HEADER = ["configuration", "device", "target points", "refs × particles", "generations × repeats",
                  "search (ms, median)", "90 generations", "speed-up", "setup (ms)"]
 
@@ -501,6 +533,7 @@ def main():
         parts.append(fig5(f5, f3, a.out))
     if rec:
         parts.append(recognition(rec, a.out, meta.get("recognition_points", "?")))
+        parts.append(honest(rec))
     if tim:
         parts.append(timing(tim, a.out, None if a.gpu_timing else a.gpu_note))
     if a.gpu_timing:

@@ -14,6 +14,8 @@
 
 #include "core/error.h"
 #include "core/metrics.h"
+#include "eval/bop_metrics.h"
+#include "eval/target_view.h"
 #include "fitness/backend.h"
 #include "io/cloud_io.h"
 #include "recognize/multistart.h"
@@ -124,6 +126,7 @@ class Worker {
     to.noise_kind = scene::NoiseKind::kUniform;
     to.occlusion = job.occlusion;
     to.occlusion_axis = 2;
+    to.occlusion_model = job.occlusion_model;
     const scene::Scene target = scene::MakeTarget(models_.scene[size_t(job.model)], to);
     const Pose truth = TruthPose(target.truth);
 
@@ -162,6 +165,7 @@ class Worker {
         recognize::UnexplainedFraction(seen_index, seen, view_points, true_model_pose, tau);
     row.truth_unexplained =
         recognize::UnexplainedFraction(seen_index, seen, view_points, truth, tau);
+    ScoreAsEval(target, truth, row);
     return row;
   }
 
@@ -178,6 +182,9 @@ class Worker {
     row.recognized = best.model;
     row.fitness = best.fitness;
     row.ambiguous = r.ambiguous.size();
+    answer_ = {best.model, best.score, best.pose};
+    answer_.ambiguous = !r.ambiguous.empty();
+    for (const auto& a : r.ambiguous) answer_.alternatives.push_back(a.pose);
     for (const auto& c : r.candidates)
       if (c.model == models_.db.models[size_t(job.model)].name) true_pose = c.pose;
   }
@@ -239,6 +246,7 @@ class Worker {
     row.time_ms = MsSince(t0);
     const baseline::FpfhCandidate& best = ranked.at(0);
     row.recognized = best.result.found ? best.name : "none";
+    answer_ = {row.recognized, best.result.fitness, best.result.pose};
     row.fitness = best.result.fitness;
     row.status = best.result.found ? "ok" : "not_found";
     const io::Model& truth_model = models_.db.models[size_t(job.model)];
@@ -263,7 +271,31 @@ class Worker {
   std::vector<baseline::NamedCloud> named_;
 #endif
 
+  // evorec eval on the answer: its success criteria and BOP's AR, the target's camera made as
+  // eval makes it for a generated truth file.
+  void ScoreAsEval(const scene::Scene& target, const Pose& truth_pose, Row& row) const {
+    eval::Truth truth;
+    truth.path = "generated";
+    truth.objects.push_back(
+        {row.model, truth_pose, target.truth["objects"][0]["visible_fraction"].get<double>()});
+    std::vector<Eigen::Vector3d> cloud;
+    for (size_t i = 0; i < target.cloud.size(); ++i) cloud.push_back(Absolute(target.cloud, i));
+    truth.camera = eval::GeneratedTargetCamera(nlohmann::json::parse(target.truth.dump()), cloud);
+    eval::Result result;
+    result.command = "recognize";
+    if (answer_.model != "none") result.detections.push_back(answer_);
+    const eval::SceneEval s = eval::Evaluate(truth, result, models_.eval);
+    row.add_ok = s.objects.at(0).success;
+    row.aware_ok = s.objects.at(0).ambiguity_aware_success;
+    const nlohmann::ordered_json ar = eval::ArJson(s.bop);
+    row.ar_vsd = ar["ar_vsd"].get<double>();
+    row.ar_mssd = ar["ar_mssd"].get<double>();
+    row.ar_mspd = ar["ar_mspd"].get<double>();
+    row.ar = ar["ar"].get<double>();
+  }
+
   const ModelSet& models_;
+  eval::Detection answer_;  ///< the last run's answer as a result file would hold it
   std::map<std::string, std::unique_ptr<Engine>> engines_;
 };
 
@@ -289,6 +321,20 @@ ModelSet MakeModelSet(size_t points_per_model) {
     m.centroid = Centroid(m.cloud.points);
     m.diameter = Diameter(m.cloud.points);
     set.metric_points.push_back(recognize::Subsample(m.cloud.points, 1000));
+    eval::EvalModel e;
+    e.name = m.name;
+    e.points = set.metric_points.back();
+    e.centroid = m.centroid;
+    e.diameter = m.diameter;
+    e.symmetric = m.symmetric;
+    e.mesh = b.mesh;
+    for (const Point& v : b.mesh.vertices) e.bop_points.push_back(v.cast<double>());
+    // MSSD's symmetries: the RE's group, about the (exact) surface centroid.
+    const Eigen::Vector3d c = scene::SurfaceCentroid(b.mesh);
+    e.symmetries.clear();
+    for (const Eigen::Matrix3d& S : SymmetryGroup(m.name))
+      e.symmetries.push_back(Pose{S, c - S * c});
+    set.eval[m.name] = std::move(e);
     set.db.models.push_back(std::move(m));
     set.scene.push_back({b.name, b.symmetric, std::move(b.mesh)});
   }
@@ -337,7 +383,8 @@ std::string CsvHeader() {
          "model,"
          "recognized,correct,re_deg,re_raw_deg,te_m,add_m,adds_m,diameter_m,symmetric,pose_ok,"
          "fitness,time_ms,"
-         "generations,status,truth_fitness,unexplained,truth_unexplained,ambiguous";
+         "generations,status,truth_fitness,unexplained,truth_unexplained,ambiguous,occlusion_model,"
+         "add_ok,aware_ok,ar_vsd,ar_mssd,ar_mspd,ar";
 }
 
 std::string CsvLine(const Row& r) {
@@ -350,7 +397,10 @@ std::string CsvLine(const Row& r) {
          (r.symmetric ? "1" : "0") + "," + (r.pose_ok ? "1" : "0") + "," + Num(r.fitness) + "," +
          Num(r.time_ms) + "," + std::to_string(r.generations) + "," + r.status + "," +
          Num(r.truth_fitness) + "," + Num(r.unexplained) + "," + Num(r.truth_unexplained) + "," +
-         std::to_string(r.ambiguous);
+         std::to_string(r.ambiguous) + "," +
+         (j.occlusion_model == scene::OcclusionModel::kRay ? "ray" : "slab") + "," +
+         (r.add_ok ? "1" : "0") + "," + (r.aware_ok ? "1" : "0") + "," + Num(r.ar_vsd) + "," +
+         Num(r.ar_mssd) + "," + Num(r.ar_mspd) + "," + Num(r.ar);
 }
 
 }  // namespace evorec::experiments

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "eval/eval.h"
 #include "fitness/backend.h"
 #include "io/model_db.h"
 #include "scene/target.h"
@@ -21,7 +22,8 @@ struct Job {
   std::string config = "paper";  ///< "paper" (1 swarm, no ICP) or "evorec" (restarts + ICP)
   std::string condition = "clean";  ///< label of the degradation
   double noise = 0.0;               ///< uniform half-range (m)
-  double occlusion = 0.0;           ///< fraction removed from the top along z
+  double occlusion = 0.0;           ///< fraction removed (the slab's top along z, or the ray cut's)
+  scene::OcclusionModel occlusion_model = scene::OcclusionModel::kSlab;
   int model = 0;                    ///< index of the target's model in the built-in set
   bool all_references = false;      ///< recognize among all ten models (else the target's own only)
   int generations = 90;             ///< evolutionary methods
@@ -65,6 +67,12 @@ struct Row {
   double unexplained = 0, truth_unexplained = 0;
   /// Poses the recognizer reported as equally good as its answer (RecognizeResult::ambiguous).
   size_t ambiguous = 0;
+  /// evorec eval's criteria on the answer (candidates[0] and its alternatives): ADD(-S) < 0.1 d
+  /// with the right model, and that or an alternative within it when flagged ambiguous.
+  bool add_ok = false, aware_ok = false;
+  /// BOP's average recalls of this one target (eval::ArJson): the fraction of thresholds met,
+  /// seen by eval's camera for generated targets (eval/target_view.h).
+  double ar_vsd = 0, ar_mssd = 0, ar_mspd = 0, ar = 0;
   double time_ms = 0;  ///< the recognition call alone (target generation excluded)
   int generations = 0;
   std::string status = "ok";
@@ -75,6 +83,7 @@ struct ModelSet {
   io::ModelDatabase db;                           ///< 4000 surface samples per model, with normals
   std::vector<scene::SceneModel> scene;           ///< meshes for the target generator
   std::vector<std::vector<Point>> metric_points;  ///< <= 1000 model points for ADD/ADD-S
+  eval::ModelMap eval;  ///< the same models as evorec eval sees them (meshes, symmetries)
 };
 ModelSet MakeModelSet(size_t points_per_model);
 
