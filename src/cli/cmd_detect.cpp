@@ -40,6 +40,7 @@ struct DetectArgs {
   double min_score = -1, voxel = 0, max_range = 0, time_budget_ms = 0, tau = 0, field_voxel = 0;
   uint64_t seed = 1;
   bool remove_plane = false, sor = false, fail_if_none = false, device_loop = false;
+  bool compete = detect::CompeteOptions{}.enabled;
   int scene_id = 0, im_id = 0;
   BopInputArgs bop_input;
 };
@@ -100,6 +101,7 @@ int Run(DetectArgs a, const CLI::App& app) {
   opt.propose.search.stagnation_generations = base.stagnation_generations;
   if (app.count("--particles")) opt.propose.search.population = a.particles;
   opt.propose.device_loop = a.device_loop;
+  opt.compete.enabled = a.compete;
   if (app.count("--generations")) opt.propose.search.generations = a.generations;
   if (app.count("--swarms")) opt.propose.swarms_per_seed = a.swarms;
   if (app.count("--rounds")) opt.select.max_rounds = a.rounds;
@@ -271,6 +273,9 @@ Command AddDetectCommand(CLI::App& root) {
   app->add_option("--field-voxel", args->field_voxel, "Distance-field voxel (m, 0 = default)");
   app->add_option("--time-budget-ms", args->time_budget_ms, "Wall-clock budget (0 = none; best so far, status timeout)");
   app->add_flag("--fail-if-none", args->fail_if_none, "Exit 1 when nothing is detected");
+  app->add_flag("--compete,!--no-compete", args->compete,
+                "After the rounds, propose each detection's region again with every model and keep what explains it best")
+      ->capture_default_str();
   app->add_flag("--device-loop", args->device_loop,
                 "On a GPU backend, run the swarms on the device loop (opt-in: its kernels are checked on a GPU, the whole detector not yet)");
   app->footer(

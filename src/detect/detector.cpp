@@ -1,5 +1,6 @@
 // Detect(): the stages of stages.h in order. Per explain-away round: the points no accepted
-// detection explains -> propose -> refine -> verify -> select; then the final selection.
+// detection explains -> propose -> refine -> verify -> select; then, opt-in, the accepted
+// detections' regions proposed again with every model (compete); then the final selection.
 #include "detect/detector.h"
 
 #include <algorithm>
@@ -141,6 +142,14 @@ DetectResult Detect(const io::ModelDatabase& db, const Cloud& input, const Detec
     tm.refine += MsSince(t_refine);
     tm.refine_cpu += CpuMs() - cpu_refine;
     if (fresh == 0 || res.status == optim::Status::kTimeout) break;
+  }
+  if (o.compete.enabled && res.status == optim::Status::kOk) {
+    std::vector<Hypothesis> unused;
+    try {
+      Compete(FinalSelect(pool, o.select, unused), slots, ws, run, pool, rejected);
+    } catch (const DeadlinePassed&) {
+      res.status = optim::Status::kTimeout;
+    }
   }
   std::vector<Hypothesis> lost;  // passed a round but lost the final selection
   accepted = FinalSelect(std::move(pool), o.select, lost);

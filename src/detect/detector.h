@@ -31,7 +31,7 @@ struct Detection {
   size_t free_space = 0;          ///< model points seen through (free-space violations)
   double clutter_fraction = 0.0;  ///< unexplained nearby scene points / explained ones
   std::vector<int> scene_points;  ///< indices into DetectResult::scene it explains
-  int round = 0;                  ///< explain-away round that produced it
+  int round = 0;  ///< explain-away round that produced it (SelectOptions::max_rounds: compete)
   /// Why it is not a detection: "" (accepted), "screen" (under 40 % inliers with the sparse
   /// model), "thresholds" (score, inlier fraction, evidence or expected fraction too low),
   /// "conflict" (shares too many points with a better hypothesis in its round), "final-conflict"
@@ -48,6 +48,7 @@ struct DetectTiming {
   double refine_cpu = 0;  ///< CPU time of the refine stage with select, every thread (ms)
   double search_cpu = 0, select_cpu = 0, verify_cpu = 0, total_cpu = 0;
   double generator_cpu = 0;  ///< the part of search_cpu spent in ProposeOptions::generator (ms)
+  double compete_cpu = 0;    ///< the compete stage, proposals to selection (ms; CompeteOptions)
 };
 
 struct DetectResult {

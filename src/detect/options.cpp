@@ -85,6 +85,10 @@ void ValidateOptions(const DetectOptions& o) {
     Require(std::isfinite(v) && v >= 0 && v <= 90, name, v, "degrees in [0, 90]");
   Require(std::isfinite(o.verify.continuation_tol_tau) && o.verify.continuation_tol_tau >= 0,
           "verify.continuation_tol_tau", o.verify.continuation_tol_tau, ">= 0");
+  Require(o.compete.swarms >= 0 && o.compete.swarms <= 256, "compete.swarms", o.compete.swarms,
+          "0 .. 256");
+  Require(std::isfinite(o.compete.generator_reach) && o.compete.generator_reach >= 0,
+          "compete.generator_reach", o.compete.generator_reach, ">= 0");
   Require(o.threads >= 0 && o.threads <= 4096, "--threads", o.threads, "0 (all cores) .. 4096");
   Require(o.models.search_points >= 10, "--search-points", double(o.models.search_points), ">= 10");
   Require(o.models.verify_points >= 10, "--verify-points", double(o.models.verify_points), ">= 10");

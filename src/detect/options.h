@@ -178,6 +178,23 @@ struct SelectOptions {
   int max_rounds = 2;     ///< explain-away rounds
 };
 
+/// Compete: after the explain-away rounds, each accepted detection's region is proposed again
+/// with every model (its own too, at other starts), refined and verified like any round's
+/// hypotheses, and the final selection chooses among them by what they explain. A small box
+/// accepted on part of a missed larger object, or a statuette at a wrong turn, has nothing to
+/// compete with otherwise: its points are taken, so later rounds propose around them.
+struct CompeteOptions {
+  bool enabled = false;
+  /// swarms per (accepted detection, model), seeded where the model's centroid can be if the
+  /// detection's points lie on it (0 = no swarms; none either with GeneratorMode::kReplace)
+  int swarms = 2;
+  /// The generator (when set) proposes too, on the scene points within the detection's radius
+  /// plus `generator_reach` largest-model radii of its centre. Off by default: on three odd
+  /// pile scans the FPFH generator there changed no count and cost ~5x the swarms (reach 2).
+  bool generator = false;
+  double generator_reach = 2.0;
+};
+
 struct DetectOptions {
   SceneOptions scene;
   ModelOptions models;
@@ -185,6 +202,7 @@ struct DetectOptions {
   RefineOptions refine;
   VerifyOptions verify;
   SelectOptions select;
+  CompeteOptions compete;
   double tau = 0.0;  ///< robust truncation (m); 0 = 5 % of the median model diameter, >= 2.5 x the
                      ///< scene spacing
   double time_budget_ms = 0.0;  ///< 0 = none

@@ -61,11 +61,77 @@ std::vector<optim::Box> SeedBoxes(const std::vector<Point>& pts, const std::vect
   }
   // A cluster much smaller than the model cannot be most of a visible instance of it.
   if (b.Extent().norm() < min_fraction * slot.diameter) return {};
-  const double pad = 0.5 * slot.radius;
   if (b.Extent().maxCoeff() > 1.5 * slot.diameter)
-    return GridBoxes(pts, cluster, b, slot, min_points, max_seeds, pad);
+    return GridBoxes(pts, cluster, b, slot, min_points, max_seeds, 0.5 * slot.radius);
+  return {CentroidBox(b, slot)};
+}
+
+bool GeneratorProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
+                        Run& run, std::vector<Proposal>& out) {
+  return RegionGeneratorProposals(round, round.rest.points, slots, ws, run, out);
+}
+
+// Every swarm of every model in one lockstep optimization; their best poses, best first.
+bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
+                    Run& run, std::vector<Proposal>& out) {
+  const DetectOptions& o = run.o;
+  std::vector<optim::Box> boxes;
+  std::vector<int> box_slot;
+  for (size_t k = 0; k < slots.size(); ++k)
+    for (const auto& cluster : round.clusters)
+      for (const optim::Box& b :
+           SeedBoxes(round.rest.points, cluster, slots[k], o.verify.min_inliers,
+                     o.propose.max_seeds_per_cluster, o.propose.min_cluster_fraction))
+        for (int r = 0; r < o.propose.swarms_per_seed; ++r)
+          boxes.push_back(b), box_slot.push_back(int(k));
+  return RunSwarms(round, slots, ws, run, boxes, box_slot, out);
+}
+
+// A cluster about the size of a model, with the model's axes laid along the cluster's (every
+// sign, the two longest either way). An upright mallet whose swarms settle on its head with
+// the handle astray is caught this way.
+void AxisProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
+                   const ProposeOptions& o, std::vector<Proposal>& out) {
+  const std::vector<Point>& pts = round.rest.points;
+  for (const auto& cluster : round.clusters) {
+    std::vector<Point> members;
+    for (int i : cluster) members.push_back(pts[size_t(i)]);
+    const geometry::PrincipalFrame frame = geometry::PrincipalAxesOf(members);
+    const Eigen::Vector3d& c = frame.centroid;
+    const Eigen::Matrix3d& A = frame.axes;
+    const Bounds b = ComputeBounds(members);
+    for (size_t k = 0; k < slots.size(); ++k) {
+      const Slot& slot = slots[k];
+      if (b.Extent().norm() < o.min_cluster_fraction * slot.diameter ||
+          b.Extent().maxCoeff() > 1.5 * slot.diameter)
+        continue;
+      for (int swap = 0; swap < 2; ++swap) {
+        Eigen::Matrix3d As = A;
+        if (swap) As.col(1).swap(As.col(2));
+        for (int sign = 0; sign < 4; ++sign) {
+          Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+          D(1, 1) = (sign & 1) ? -1 : 1;
+          D(2, 2) = (sign & 2) ? -1 : 1;
+          Pose p;
+          p.R = As * D * slot.axes.transpose();
+          if (p.R.determinant() < 0)
+            p.R = As * D * Eigen::Vector3d(-1, 1, 1).asDiagonal() * slot.axes.transpose();
+          // The visible half lies towards the sensor: the centroid sits a bit behind.
+          const Eigen::Vector3d away = (c - ws.viewpoint).normalized();
+          p.t = c + 0.3 * slot.radius * away;
+          out.push_back({int(k), p});
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+optim::Box CentroidBox(const Bounds& b, const Slot& slot) {
   // The centroid of an instance lies within the model radius of each of its points: the
-  // box shrinks to where that holds for the cluster's extremes (with a margin for noise).
+  // box shrinks to where that holds for the points' extremes (with a margin for noise).
+  const double pad = 0.5 * slot.radius;
   const double reach = 1.1 * slot.radius;
   Eigen::Vector3d lo = b.min, hi = b.max;
   for (int a = 0; a < 3; ++a) {
@@ -73,16 +139,16 @@ std::vector<optim::Box> SeedBoxes(const std::vector<Point>& pts, const std::vect
     hi[a] = std::min(b.max[a] + pad, b.min[a] + reach) - pad;
     if (lo[a] > hi[a]) lo[a] = hi[a] = 0.5 * (b.min[a] + b.max[a]);
   }
-  return {PaddedBox(lo, hi, pad)};
+  return PaddedBox(lo, hi, pad);
 }
 
-// The external generator's hypotheses for this round, appended to `out`; false when it was
-// interrupted. Its wall time counts as search only when it replaces the swarms (the swarms
+// The generator's wall time counts as search only when it replaces the swarms (the swarms
 // count their own round otherwise), its CPU time always as generator_cpu.
-bool GeneratorProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
-                        Run& run, std::vector<Proposal>& out) {
+bool RegionGeneratorProposals(const Round& round, const std::vector<Point>& rest,
+                              const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
+                              std::vector<Proposal>& out) {
   GeneratorInput gi;
-  gi.rest = &round.rest.points;
+  gi.rest = &rest;
   gi.viewpoint = ws.viewpoint;
   for (const Slot& slot : slots) {
     gi.models.push_back(&slot.verify);
@@ -109,19 +175,10 @@ bool GeneratorProposals(const Round& round, const std::vector<Slot>& slots, cons
   return true;
 }
 
-// Every swarm of every model in one lockstep optimization; their best poses, best first.
-bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
-                    Run& run, std::vector<Proposal>& out) {
+bool RunSwarms(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
+               const std::vector<optim::Box>& boxes, const std::vector<int>& box_slot,
+               std::vector<Proposal>& out) {
   const DetectOptions& o = run.o;
-  std::vector<optim::Box> boxes;
-  std::vector<int> box_slot;
-  for (size_t k = 0; k < slots.size(); ++k)
-    for (const auto& cluster : round.clusters)
-      for (const optim::Box& b :
-           SeedBoxes(round.rest.points, cluster, slots[k], o.verify.min_inliers,
-                     o.propose.max_seeds_per_cluster, o.propose.min_cluster_fraction))
-        for (int r = 0; r < o.propose.swarms_per_seed; ++r)
-          boxes.push_back(b), box_slot.push_back(int(k));
   if (boxes.empty()) return false;
   DetectResult& res = run.res;
   res.swarms += int(boxes.size());
@@ -175,47 +232,6 @@ bool SwarmProposals(const Round& round, const std::vector<Slot>& slots, const Wo
   }
   return true;
 }
-
-// A cluster about the size of a model, with the model's axes laid along the cluster's (every
-// sign, the two longest either way). An upright mallet whose swarms settle on its head with
-// the handle astray is caught this way.
-void AxisProposals(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws,
-                   const ProposeOptions& o, std::vector<Proposal>& out) {
-  const std::vector<Point>& pts = round.rest.points;
-  for (const auto& cluster : round.clusters) {
-    std::vector<Point> members;
-    for (int i : cluster) members.push_back(pts[size_t(i)]);
-    const geometry::PrincipalFrame frame = geometry::PrincipalAxesOf(members);
-    const Eigen::Vector3d& c = frame.centroid;
-    const Eigen::Matrix3d& A = frame.axes;
-    const Bounds b = ComputeBounds(members);
-    for (size_t k = 0; k < slots.size(); ++k) {
-      const Slot& slot = slots[k];
-      if (b.Extent().norm() < o.min_cluster_fraction * slot.diameter ||
-          b.Extent().maxCoeff() > 1.5 * slot.diameter)
-        continue;
-      for (int swap = 0; swap < 2; ++swap) {
-        Eigen::Matrix3d As = A;
-        if (swap) As.col(1).swap(As.col(2));
-        for (int sign = 0; sign < 4; ++sign) {
-          Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-          D(1, 1) = (sign & 1) ? -1 : 1;
-          D(2, 2) = (sign & 2) ? -1 : 1;
-          Pose p;
-          p.R = As * D * slot.axes.transpose();
-          if (p.R.determinant() < 0)
-            p.R = As * D * Eigen::Vector3d(-1, 1, 1).asDiagonal() * slot.axes.transpose();
-          // The visible half lies towards the sensor: the centroid sits a bit behind.
-          const Eigen::Vector3d away = (c - ws.viewpoint).normalized();
-          p.t = c + 0.3 * slot.radius * away;
-          out.push_back({int(k), p});
-        }
-      }
-    }
-  }
-}
-
-}  // namespace
 
 bool Propose(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
              std::vector<Proposal>& out) {

@@ -26,7 +26,8 @@ size_t MaxInstances(const SelectOptions& o) {
   return o.max_instances > 0 ? size_t(o.max_instances) : SIZE_MAX;
 }
 
-// Final fit with the denser model and a tighter correspondence radius.
+}  // namespace
+
 void FineFit(Hypothesis& h, const Slot& slot, const WorkingScene& ws) {
   const IcpSchedule fine{ws.tau, 0.4 * ws.tau, 30};
   const Pose refined =
@@ -34,8 +35,6 @@ void FineFit(Hypothesis& h, const Slot& slot, const WorkingScene& ws) {
   Evidence e = Verify(slot.verify, refined, ws.ctx, &slot.search);
   if (e.score >= h.evidence.score) h.pose = refined, h.evidence = std::move(e);
 }
-
-}  // namespace
 
 size_t SelectRound(int round, std::vector<Hypothesis> round_h, const std::vector<Slot>& slots,
                    const WorkingScene& ws, const DetectOptions& o, std::vector<bool>& taken,

@@ -6,6 +6,7 @@
 //     Refine  -> ICP, the sparse screen, turns and shifts judged by verification
 //     Verify  -> the evidence (verify.h) and the acceptance thresholds (Passes)
 //     Select  -> cross-model conflicts, the final ICP and explain-away
+//   Compete -> each accepted detection's region proposed again with every model (opt-in)
 //   FinalSelect -> the best non-conflicting set over every round.
 #pragma once
 #include <atomic>
@@ -21,6 +22,7 @@
 #include "detect/verify.h"
 #include "fitness/backend.h"
 #include "geometry/neighbours.h"
+#include "optim/optimizer.h"
 
 namespace evorec::search {
 class PoseSearch;
@@ -125,6 +127,20 @@ std::vector<Slot> PrepareModels(const io::ModelDatabase& db, const std::vector<d
 bool Propose(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
              std::vector<Proposal>& out);
 
+/// The swarms' search over `boxes` (box_slot: the model of each), their best poses best first
+/// into `out`; false when there is nothing to search or the search was interrupted.
+bool RunSwarms(const Round& round, const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
+               const std::vector<optim::Box>& boxes, const std::vector<int>& box_slot,
+               std::vector<Proposal>& out);
+/// A swarm box (any rotation) whose translations are where the centroid of an instance of
+/// `slot` can lie when points spanning `b` lie on it.
+optim::Box CentroidBox(const Bounds& b, const Slot& slot);
+/// The generator's hypotheses for the scene points `rest`, appended to `out`; false when it
+/// was interrupted.
+bool RegionGeneratorProposals(const Round& round, const std::vector<Point>& rest,
+                              const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
+                              std::vector<Proposal>& out);
+
 /// Refined hypotheses of the round in the proposals' order, repeats skipped, the screened ones
 /// into `screened`; the thresholds are not applied yet.
 std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& proposals,
@@ -155,6 +171,15 @@ size_t SelectRound(int round, std::vector<Hypothesis> round_h, const std::vector
                    const WorkingScene& ws, const DetectOptions& o, std::vector<bool>& taken,
                    std::vector<Hypothesis>& accepted, std::vector<Hypothesis>& rejected,
                    std::vector<Hypothesis>& pool);
+/// The final fit of an accepted hypothesis: ICP with the verification model at a tighter
+/// radius, kept when it scores at least as well.
+void FineFit(Hypothesis& h, const Slot& slot, const WorkingScene& ws);
+/// Compete: every hypothesis of `winners` (the rounds' final selection) has its region proposed
+/// again with every model (CompeteOptions); the passing hypotheses join `pool`, the others
+/// `rejected`. Returns how many joined.
+size_t Compete(const std::vector<Hypothesis>& winners, const std::vector<Slot>& slots,
+               const WorkingScene& ws, Run& run, std::vector<Hypothesis>& pool,
+               std::vector<Hypothesis>& rejected);
 /// The final selection over every round's passing hypotheses: accepted ones, the others
 /// (accepted in their round, lost here) into `lost`.
 std::vector<Hypothesis> FinalSelect(std::vector<Hypothesis> pool, const SelectOptions& o,

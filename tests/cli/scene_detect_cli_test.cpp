@@ -200,6 +200,20 @@ TEST_F(Detect, FpfhAndBothMethodsFindTheMugAndSayWhichRan) {
     EXPECT_EQ(j["detections"][0]["model"], "mug") << method;
   }
 }
+// --compete / --no-compete: the accepted regions proposed again with every model (more
+// swarms: the competition's own) or not; on the small scene both find the mug.
+TEST_F(Detect, CompeteAndNoCompeteFindTheMug) {
+  std::vector<int> swarms;
+  for (const char* flag : {"--compete", "--no-compete"}) {
+    const Proc p = Det(in_->target, {flag, "--method", "pso"});
+    ASSERT_EQ(p.code, 0) << flag << ": " << p.err;
+    const nlohmann::json j = nlohmann::json::parse(p.out);
+    ASSERT_FALSE(j["detections"].empty()) << flag;
+    EXPECT_EQ(j["detections"][0]["model"], "mug") << flag;
+    swarms.push_back(j["search"]["swarms"].get<int>());
+  }
+  EXPECT_GT(swarms[0], swarms[1]);
+}
 // Cases 16 and 17 for detect: NaN points and one point at 1e30 leave the detections as they were.
 TEST_F(Detect, NanPointsAndA1e30OutlierDoNotChangeTheDetections) {
   const Proc base = Det(in_->target);

@@ -3,7 +3,7 @@ if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET
    AND TARGET evorec_scene
    AND EXISTS ${PROJECT_SOURCE_DIR}/src/detect/detector.cpp)
   list(APPEND _detect_tests detector_test.cpp detect_device_test.cpp real_data_test.cpp verify_test.cpp
-       refine_test.cpp propose_test.cpp)
+       refine_test.cpp propose_test.cpp compete_test.cpp)
   # The recall/precision/time experiment (not a test): build it with --target detect_experiment.
   add_executable(detect_experiment EXCLUDE_FROM_ALL detect_experiment.cpp)
   target_link_libraries(detect_experiment PRIVATE evorec_detect evorec_scene)

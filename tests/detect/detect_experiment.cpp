@@ -29,7 +29,7 @@ namespace {
 
 struct Totals {
   int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0, scenes = 0;
-  double total_ms = 0, max_ms = 0, cpu_ms = 0, max_cpu_ms = 0, generator_cpu_ms = 0;
+  double total_ms = 0, max_ms = 0, cpu_ms = 0, max_cpu_ms = 0, generator_cpu_ms = 0, compete_cpu_ms = 0;
 };
 
 double Env(const char* name, double fallback) {
@@ -190,6 +190,10 @@ int main(int argc, char** argv) {
       if (std::getenv("STAG")) o.propose.search.stagnation_generations = std::atoi(std::getenv("STAG"));
       if (std::getenv("METHOD")) o.propose.search.method = optim::ParseMethod(std::getenv("METHOD"));
       if (std::getenv("THREADS")) o.threads = std::atoi(std::getenv("THREADS"));
+      if (std::getenv("COMPETE")) o.compete.enabled = std::atoi(std::getenv("COMPETE")) != 0;
+      if (std::getenv("COMPETE_SWARMS")) o.compete.swarms = std::atoi(std::getenv("COMPETE_SWARMS"));
+      o.compete.generator_reach = Env("COMPETE_REACH", o.compete.generator_reach);
+      if (std::getenv("COMPETE_GEN")) o.compete.generator = std::atoi(std::getenv("COMPETE_GEN")) != 0;
       if (method == "oracle") {
         // The truth poses as the only hypotheses: what verification makes of the right answer.
         o.propose.generator = [&truth, &db](const detect::GeneratorInput& in) {
@@ -236,11 +240,12 @@ int main(int argc, char** argv) {
       T.relevant += t.relevant, T.found += t.found, T.dets += t.detections, T.fps += t.false_positives,
           T.ignored += t.ignored;
       T.generator_cpu_ms += r.timing.generator_cpu;
+      T.compete_cpu_ms += r.timing.compete_cpu;
       std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms (cpu %.0f ms) "
-                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, generator cpu %.0f, %d swarms, %d rounds) on %s\n",
+                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, generator cpu %.0f, compete cpu %.0f, %d swarms, %d rounds) on %s\n",
                   s, method.c_str(), co.objects, sc.cloud.size(), t.relevant, t.found, t.detections,
                   t.false_positives, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.timing.refine_cpu,
-                  r.timing.generator_cpu, r.swarms, r.rounds,
+                  r.timing.generator_cpu, r.timing.compete_cpu, r.swarms, r.rounds,
                   backend->name().c_str());
       if (std::getenv("VERBOSE")) {
         for (const auto& to : truth) {
@@ -289,11 +294,12 @@ int main(int argc, char** argv) {
     const int counted = T.dets - T.ignored;
     std::printf("TOTAL [%s] %d scenes: recall %.3f (%d/%d) precision %.3f (%d/%d; %d wrong-pose detections of "
                 "instances under 40%% visible not counted; strict %.3f) mean time %.0f ms, max %.0f ms; process CPU time mean %.0f ms, max %.0f ms; "
-                "generator CPU mean %.0f ms\n",
+                "generator CPU mean %.0f ms, compete CPU mean %.0f ms\n",
                 methods[mi].c_str(), T.scenes, T.relevant ? double(T.found) / T.relevant : 1.0, T.found, T.relevant,
                 counted ? double(counted - T.fps) / counted : 1.0, counted - T.fps, counted, T.ignored,
                 T.dets ? double(T.dets - T.fps - T.ignored) / T.dets : 1.0, T.total_ms / std::max(1, T.scenes), T.max_ms,
-                T.cpu_ms / std::max(1, T.scenes), T.max_cpu_ms, T.generator_cpu_ms / std::max(1, T.scenes));
+                T.cpu_ms / std::max(1, T.scenes), T.max_cpu_ms, T.generator_cpu_ms / std::max(1, T.scenes),
+                T.compete_cpu_ms / std::max(1, T.scenes));
   }
   return 0;
 }
