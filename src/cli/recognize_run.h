@@ -1,0 +1,53 @@
+// `recognize` without its files: the options (the CLI's flags), their checks, and one run on a
+// loaded database and target that builds the result JSON. The `evorec recognize` command and the
+// Python package (src/python) share it, so both take the same options and give the same JSON.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/bop_input.h"
+#include "core/cloud.h"
+#include "io/model_db.h"
+#include "recognize/recognizer.h"
+
+namespace evorec::cli {
+
+struct RecognizeArgs {
+  std::string models, target, method = "pso", backend = "auto", strategy = "field";
+  std::string refine = "icp", json, save_aligned;
+  int particles = 24, generations = 90, swarms = 4;
+  double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0, max_range = 0;
+  double multistart_step = 30;
+  double view_margin = 0.2;
+  int covering = 128;
+  uint64_t seed = 1;
+  bool device_loop = false;
+  size_t max_points = 4000, search_points = 1000;
+  std::string bop;  ///< BOP CSV of the recognized object ("" = none)
+  int scene_id = 0, im_id = 0;
+  BopInputArgs bop_input;
+};
+
+/// Every `evorec recognize` option, bound to `args`.
+void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args);
+/// The checks that need no file: ranges, names, search sizes (Error kUsage / kUnavailable).
+void CheckRecognizeArgs(const RecognizeArgs& args);
+
+/// A finished recognition: what ran, the result, and its JSON (interface.md) without input.bop.
+struct RecognizeRun {
+  std::string backend, device, method;
+  recognize::RecognizeResult result;
+  nlohmann::ordered_json json;
+};
+
+/// Recognizes `target` among `db`'s models. `input_warnings` are the reader's; `args.models`
+/// names the database in the JSON and `args.target` the target in messages. Error kDataErr when
+/// no model could be aligned.
+RecognizeRun RunRecognize(const RecognizeArgs& args, const io::ModelDatabase& db,
+                          const Cloud& target, const std::vector<std::string>& input_warnings,
+                          std::chrono::steady_clock::time_point t_start, double load_ms);
+
+}  // namespace evorec::cli
