@@ -21,6 +21,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(EvorecTarget)
 include(EvorecDependencies)
+include(EvorecPython)
 
 add_subdirectory(src)
 add_subdirectory(tools)
@@ -29,4 +30,4 @@ if(EVOREC_TESTS)
   add_subdirectory(tests)
 endif()
 
-message(STATUS "evorec: OpenCL=${EVOREC_HAVE_OPENCL} CUDA=${EVOREC_HAVE_CUDA} PCL=${EVOREC_HAVE_PCL}")
+message(STATUS "evorec: OpenCL=${EVOREC_HAVE_OPENCL} CUDA=${EVOREC_HAVE_CUDA} PCL=${EVOREC_HAVE_PCL} Python=${EVOREC_HAVE_PYTHON}")

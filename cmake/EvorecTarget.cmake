@@ -2,6 +2,12 @@
 function(evorec_target target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   get_target_property(_type ${target} TYPE)
+  # Libraries are position-independent so that the Python module (a shared object) can link
+  # them; no semantic interposition keeps GCC inlining their global functions as in an executable.
+  if(_type STREQUAL "STATIC_LIBRARY" OR _type STREQUAL "OBJECT_LIBRARY")
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-semantic-interposition>)
+  endif()
   target_compile_options(${target} PRIVATE
     $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wno-unused-parameter>)
   if(EVOREC_SANITIZE)

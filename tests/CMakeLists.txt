@@ -25,7 +25,7 @@ function(evorec_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(layer core geometry io render fitness optim resident search recognize scene eval baseline detect cli)
+foreach(layer core geometry io render fitness optim resident search recognize scene eval baseline detect cli python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt AND NOT layer IN_LIST EVOREC_SKIP_LAYERS)
     add_subdirectory(${layer})
   endif()

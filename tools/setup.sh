@@ -9,7 +9,8 @@ shift || true
 packages=(build-essential cmake pkg-config libeigen3-dev libpcl-dev libflann-dev libnanoflann-dev
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo libgtest-dev libcli11-dev
   nlohmann-json3-dev libspdlog-dev libfmt-dev librandom123-dev python3-numpy python3-matplotlib
-  python3-scipy libbullet-dev libpng-dev libfreetype-dev fonts-dejavu-core libjs-three)
+  python3-scipy libbullet-dev libpng-dev libfreetype-dev fonts-dejavu-core libjs-three
+  python3-dev pybind11-dev python3-pytest python3-venv ccache)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
