@@ -11,7 +11,8 @@ cd "$(dirname "$0")/.."
 venv=${EVOREC_VENV:-build-venv}
 t0=$(date +%s)
 rm -rf "$venv"
-python3 -m venv --system-site-packages "$venv"  # Debian's numpy and pytest
+# Debian's interpreter (not whatever python3 is first on PATH), with its numpy and pytest.
+/usr/bin/python3 -m venv --system-site-packages "$venv"
 "$venv/bin/pip" install -q ray
 t1=$(date +%s)
 echo "ci_python: ray installed in $((t1 - t0)) s"
