@@ -80,16 +80,16 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
         mf->usable = mf->d.points->size() >= 3;
         if (mf->usable) mf->tree.setInputCloud(mf->d.features);
         st.models.push_back(std::move(mf));
-        // ~0.1 s per model on one core: an interrupt is honoured between models, and a
-        // partial cache is not kept.
-        if (Interrupted()) {
+        // ~0.1 s per model on one core: an interrupt or the spent budget is honoured between
+        // models, and a partial cache is not kept.
+        if (Interrupted() || (in.over_budget && in.over_budget())) {
           st.models.clear();
           return std::vector<detect::PoseHypothesis>{};
         }
       }
     }
     std::vector<detect::PoseHypothesis> out;
-    if (!in.rest || in.rest->size() < 3) return out;
+    if (!in.rest || in.rest->size() < 3 || (in.over_budget && in.over_budget())) return out;
     // GC's RANSAC draws from std::rand: reseed so that a round's hypotheses are repeatable.
     std::srand(static_cast<unsigned>(o.seed + uint64_t(in.round)));
     const Described scene = internal::Describe(ToPcl(*in.rest), st.voxel, st.normal_radius,
@@ -104,7 +104,7 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
     pcl::Indices idx(1);
     std::vector<float> d2(1);
     for (size_t k = 0; k < st.models.size(); ++k) {
-      if (Interrupted()) return out;
+      if (Interrupted() || (in.over_budget && in.over_budget())) return out;
       const ModelFeatures& mf = *st.models[k];
       if (!mf.usable) continue;
       pcl::CorrespondencesPtr corr(new pcl::Correspondences);

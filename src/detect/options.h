@@ -28,6 +28,9 @@ struct GeneratorInput {
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> centroids;  ///< each model's centroid in its file frame
   int round = 0;
+  /// True once the run's time budget is spent: a generator polls it between its steps and
+  /// returns what it has (nothing half-built kept), as for an interrupt.
+  std::function<bool()> over_budget;
 };
 /// One pose hypothesis: centred model `model` -> working-frame scene.
 struct PoseHypothesis {

@@ -160,6 +160,7 @@ bool RegionGeneratorProposals(const Round& round, const std::vector<Point>& rest
   gi.tau = ws.tau;
   gi.spacing = ws.spacing;
   gi.round = round.index;
+  gi.over_budget = [&run] { return run.OverBudget(); };
   const auto started = Clock::now();
   const double cpu0 = CpuMs();
   for (const PoseHypothesis& h : run.o.propose.generator(gi))

@@ -88,6 +88,9 @@ RunResult Run(const Params& params, const std::vector<Box>& boxes, detail::Evalu
 
   std::vector<Swarm> swarms(n_swarms);
   for (int s = 0; s < n_swarms; ++s) {
+    // Drawing a huge population takes seconds: SIGINT/SIGTERM stops it per swarm (the loop
+    // below then ends before any evaluation).
+    if (Interrupted()) break;
     Swarm& w = swarms[s];
     for (int d = 0; d < kDim; ++d) {
       w.lo[d] = boxes[s].lower[d];

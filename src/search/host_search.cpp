@@ -1,7 +1,9 @@
 // The host loop: optim::Optimize with every generation's poses evaluated on the backend.
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
+#include "core/interrupt.h"
 #include "optim/encoding.h"
 #include "search/pose_search.h"
 
@@ -36,8 +38,15 @@ class HostSearch final : public PoseSearch {
     const size_t pop = size_t(std::max(1, r.params.population));
     return [this, &r, pop](const std::vector<optim::Vec>& x, std::vector<double>& f) {
       queries_.resize(x.size());
-      for (size_t i = 0; i < x.size(); ++i)
+      for (size_t i = 0; i < x.size(); ++i) {
+        // Decoding millions of poses takes a second: SIGINT/SIGTERM discards the batch (the
+        // optimizer sees the flag and stops).
+        if (i % 4096 == 0 && Interrupted()) {
+          f.assign(x.size(), std::numeric_limits<double>::infinity());
+          return;
+        }
         queries_[i] = fitness::QueryFor(r.swarm_reference[i / pop], optim::DecodeRigid(x[i]));
+      }
       backend_.EvaluateTargetCentric(queries_, values_);
       f.assign(values_.begin(), values_.end());
     };
