@@ -9,7 +9,7 @@ out=${1:-build/demo}
 tools/setup.sh build
 mkdir -p "$out"
 build/tools/scene/evorec-scene models --out "$out/models" --force
-# Seed 1 views the mug with its handle in sight, so one pose explains it (RE 0.4 deg); views
+# Seed 1 views the mug with its handle in sight, so one pose explains it (RE 0.7 deg); views
 # that hide the handle (seed 7) get an "ambiguous" answer listing the other turns, as they should.
 build/tools/scene/evorec-scene target --models "$out/models" --model mug --seed 1 \
   --noise 0.001 --occlusion 0.2 --out "$out/target.pcd" --truth "$out/truth.json" --force

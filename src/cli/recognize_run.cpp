@@ -50,8 +50,9 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   SetRunDeadline(opt.deadline);  // polled by the field build and the CPU fitness too
   opt.swarms = a.swarms;
   opt.translation_range = a.translation_range;
-  opt.max_target_points = opt.max_reference_points = a.max_points;
-  opt.search_target_points = std::min(a.search_points, a.max_points);
+  opt.max_reference_points = a.max_points;
+  opt.max_target_points = std::min(a.target_points, a.max_points);
+  opt.search_target_points = std::min(a.search_points, opt.max_target_points);
   opt.refine = a.refine == "icp";
   opt.multistart_step_deg = a.multistart_step;
   opt.view_margin = a.view_margin;
@@ -62,6 +63,7 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   bopt.kind = ParseBackend(a.backend);
   bopt.strategy = ParseStrategy(a.strategy);
   bopt.field_voxel = float(a.field_voxel);
+  bopt.field_samples = a.field_samples;
 
   std::string note;
   std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bopt, &note);
@@ -170,12 +172,14 @@ void CheckRecognizeArgs(const RecognizeArgs& a) {
   RequireRange("--time-budget-ms", a.time_budget_ms, 0.0, 1e10);
   RequireRange("--translation-range", a.translation_range, 1e-6, 1e3);
   RequireRange("--field-voxel", a.field_voxel, 0.0, 1.0);
+  RequireRange("--field-samples", a.field_samples, 2, 1024);
   RequireRange("--max-range", a.max_range, 0.0, 1e12);
   RequireRange("--multistart-step", a.multistart_step, 0.0, 180.0);
   RequireRange("--view-margin", a.view_margin, 0.0, 10.0);
   RequireRange("--covering", a.covering, 0, 100000);
   RequireRange("--max-points", a.max_points, size_t(3), size_t(100000000));
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
+  RequireRange("--target-points", a.target_points, size_t(3), size_t(100000000));
   RequireSearchSize(a.particles, a.generations, a.swarms, a.time_budget_ms);
   RequireIcpStarts(a);
   if (a.refine != "icp" && a.refine != "none")
@@ -275,10 +279,16 @@ void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args) {
                   "Translation search box ± around the target centroid (m)")
       ->capture_default_str();
   app->add_option("--field-voxel", args->field_voxel, "Distance-field voxel (m, 0 = default)");
+  app->add_option("--field-samples", args->field_samples,
+                  "With --field-voxel 0: distance-field samples along each model's longest side")
+      ->capture_default_str();
   app->add_option("--max-points", args->max_points, "Subsample clouds above this many points")
       ->capture_default_str();
   app->add_option("--search-points", args->search_points,
-                  "Target points the search evaluates (ranking and ICP use --max-points)")
+                  "Target points the search evaluates (ranking and ICP use --target-points)")
+      ->capture_default_str();
+  app->add_option("--target-points", args->target_points,
+                  "Target points the exact ranking, ICP and view check use (at most --max-points)")
       ->capture_default_str();
   app->add_option("--max-range", args->max_range,
                   "Drop target points this far (m) from its median (0 = 10 model diameters)");

@@ -23,9 +23,13 @@ struct RecognizeArgs {
   double multistart_step = 30;
   double view_margin = 0.2;
   int covering = 128;
+  // The CPU path's defaults (issue 18): 64 field samples per model, 500 target points for the
+  // search and 2000 for the exact ranking and ICP took half the CPU of 128 / 1000 / 4000 at the
+  // same success on the issue-6 targets (docs/results/recognize-cpu.md).
+  int field_samples = 64;
   uint64_t seed = 1;
   bool device_loop = false;
-  size_t max_points = 4000, search_points = 1000;
+  size_t max_points = 4000, target_points = 2000, search_points = 500;
   std::string bop;  ///< BOP CSV of the recognized object ("" = none)
   int scene_id = 0, im_id = 0;
   BopInputArgs bop_input;

@@ -59,6 +59,9 @@ struct BackendOptions {
   BackendKind kind = BackendKind::kAuto;
   Strategy strategy = Strategy::kField;
   float field_voxel = 0.0f;  ///< field resolution (m); 0 picks the measured default
+  /// With field_voxel 0: samples along the longest side of each field's padded box (0 = the
+  /// default, 128), so every model gets the same relative resolution.
+  int field_samples = 0;
   int threads = 0;           ///< CPU threads; 0 = all cores
   int device_index = 0;      ///< GPU / OpenCL device ordinal
   FieldBuild field_build = FieldBuild::kAuto;  ///< where fields are built

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "fitness/backend.h"
+#include "fitness/field_builder.h"
 #include "fitness/layout.h"
 
 namespace evorec::fitness {
@@ -16,13 +17,17 @@ struct RunParams {
   int visibility = 0;       ///< apply the visibility test
   float viewpoint[3] = {0, 0, 0};
   float empty_value = EVOREC_FAR;  ///< fitness when no point counts
-  int max_query = 0;        ///< largest query count over the jobs
+  int max_query = 0;               ///< largest query count over the jobs
 };
 
 class BackendBase : public Backend {
  public:
   explicit BackendBase(const BackendOptions& options)
-      : layout_(options.field_voxel, options.threads), field_build_(options.field_build), strategy_(options.strategy) {}
+      : layout_(options.field_voxel,
+                options.field_samples > 0 ? options.field_samples : kDefaultFieldSamples,
+                options.threads),
+        field_build_(options.field_build),
+        strategy_(options.strategy) {}
   Strategy strategy() const override { return strategy_; }
   int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
   void ClearReferences() override { layout_.ClearReferences(); }
@@ -30,12 +35,15 @@ class BackendBase : public Backend {
   size_t ReferencePoints(int reference) const override {
     return size_t(layout_.ReferencePoints(reference));
   }
-  void EvaluateTargetCentric(const std::vector<PoseQuery>& queries, std::vector<float>& fitness) override;
-  void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries, std::vector<float>& fitness,
+  void EvaluateTargetCentric(const std::vector<PoseQuery>& queries,
+                             std::vector<float>& fitness) override;
+  void EvaluateTargetCentricExact(const std::vector<PoseQuery>& queries,
+                                  std::vector<float>& fitness,
                                   const std::vector<float>* inlier_distance = nullptr,
                                   std::vector<uint32_t>* inliers = nullptr) override;
-  void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries, const ReferenceCentricOptions& options,
-                                std::vector<float>& fitness, std::vector<uint32_t>& inliers) override;
+  void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,
+                                const ReferenceCentricOptions& options, std::vector<float>& fitness,
+                                std::vector<uint32_t>& inliers) override;
   FieldInfo ReferenceField(int reference) const override {
     return strategy_ == Strategy::kField ? layout_.ReferenceField(reference) : FieldInfo{};
   }
@@ -53,8 +61,8 @@ class BackendBase : public Backend {
 
  protected:
   /// Evaluates `jobs` with the static buffer of layout_; fills one fitness and inlier count each.
-  virtual void Run(const std::vector<evorec_job>& jobs, const RunParams& params, std::vector<float>& fitness,
-                   std::vector<uint32_t>& inliers) = 0;
+  virtual void Run(const std::vector<evorec_job>& jobs, const RunParams& params,
+                   std::vector<float>& fitness, std::vector<uint32_t>& inliers) = 0;
   /// Whether the device computes this field (GPU backends override; the CPU never does).
   virtual bool BuildOnDevice(const FieldInfo& info, int points) const { return false; }
   Layout layout_;
@@ -64,8 +72,8 @@ class BackendBase : public Backend {
   static bool Policy(const FieldInfo& info, int points, const void* self) {
     return static_cast<const BackendBase*>(self)->BuildOnDevice(info, points);
   }
-  void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, bool exact, RunParams params,
-                std::vector<float>& fitness, std::vector<uint32_t>& inliers);
+  void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, bool exact,
+                RunParams params, std::vector<float>& fitness, std::vector<uint32_t>& inliers);
   Strategy strategy_;
   std::vector<evorec_job> jobs_;
 };

@@ -19,33 +19,35 @@
 
 namespace evorec::fitness {
 
-FieldInfo PlanField(const std::vector<Point>& points, float voxel) {
+FieldInfo PlanField(const std::vector<Point>& points, float voxel, int samples) {
   if (points.empty())
     Fail(ExitCode::kDataErr, "field: the cloud is empty; expected at least one point");
   Bounds b = ComputeBounds(points);
   Eigen::Vector3d ext = b.Extent();
   double longest = std::max(ext.maxCoeff(), 1e-3);  // a single point still gets a 1 mm box
   double margin = kFieldMarginFraction * longest;
-  double h = voxel > 0 ? voxel : (longest + 2 * margin) / (kDefaultFieldSamples - 1);
+  double h = voxel > 0 ? voxel : (longest + 2 * margin) / (std::max(2, samples) - 1);
   if (voxel > 0) margin = std::max(margin, 2.0 * h);
   FieldInfo info;
   info.voxel = static_cast<float>(h);
-  size_t samples = 1;
+  size_t total = 1;
   for (int i = 0; i < 3; ++i) {
     info.origin[i] = static_cast<float>(b.min[i] - margin);
     double n = std::ceil((ext[i] + 2 * margin) / h - 1e-6) + 1;
     if (n > 1e6) n = 1e6;  // the byte check below refuses such a field anyway
     info.dims[i] = std::max(2, static_cast<int>(n));
-    samples *= static_cast<size_t>(info.dims[i]);
+    total *= static_cast<size_t>(info.dims[i]);
   }
-  info.bytes = samples * sizeof(float);
+  info.bytes = total * sizeof(float);
   return info;
 }
 
 namespace {
 
-/// A block of kBlock^3 samples shares one candidate list (see BuildField's comment).
-constexpr int kBlock = 8;  // a multiple of 4
+/// The edge of the cubes of samples that share one candidate list (see BuildField's comment),
+/// a multiple of 4 (the row kernels' width). On the six Stanford models 8 beat 4 and 16 at 128
+/// samples per side (0.77 CPU-s against ~1.0 for 16) and tied with 4 at 64.
+constexpr int kBlock = 8;
 
 /// Candidates of one block, nearest to its centre first, as separate coordinate arrays.
 struct Candidates {
@@ -127,7 +129,7 @@ void FillBlock(const std::vector<Point>& points, const geometry::KdTree& tree,
                const FieldInfo& info, int x0, int y0, int z0, double reach, RowFn row,
                std::vector<geometry::Neighbour>& found, Candidates& cand, float* field) {
   const int nx = info.dims[0], ny = info.dims[1], nz = info.dims[2];
-  const int last = kBlock - 1;
+  const int block = kBlock, last = block - 1;
   const Eigen::Vector3d lo(Sample(info, 0, x0), Sample(info, 1, y0), Sample(info, 2, z0));
   const Eigen::Vector3d hi(Sample(info, 0, x0 + last), Sample(info, 1, y0 + last),
                            Sample(info, 2, z0 + last));
@@ -147,12 +149,12 @@ void FillBlock(const std::vector<Point>& points, const geometry::KdTree& tree,
   if (any) tree.Radius(centre, radius * (1.0 + 1e-9) + 1e-12, found);
   cand.Take(points, found);
   const double reach_bound = std::nextafter(reach2, INFINITY);  // the kd-tree's bound at reach
-  for (int z = z0; z < std::min(z0 + kBlock, nz); ++z) {
+  for (int z = z0; z < std::min(z0 + block, nz); ++z) {
     const double qz = Sample(info, 2, z);
-    for (int y = y0; y < std::min(y0 + kBlock, ny); ++y) {
+    for (int y = y0; y < std::min(y0 + block, ny); ++y) {
       const double qy = Sample(info, 1, y);
       float* out = field + (static_cast<size_t>(z) * ny + y) * nx;
-      for (int x4 = x0; x4 < std::min(x0 + kBlock, nx); x4 += 4) {  // four samples at a time
+      for (int x4 = x0; x4 < std::min(x0 + block, nx); x4 += 4) {  // four samples at a time
         double qx[4], best[4];
         double reach_row = 0.0;
         for (int l = 0; l < 4; ++l) {
@@ -173,11 +175,12 @@ void FillBlock(const std::vector<Point>& points, const geometry::KdTree& tree,
 
 }  // namespace
 
-// Blocks of 4^3 samples: the kd-tree finds the block centre's nearest distance d_c and then
+// Blocks of 8^3 samples: the kd-tree finds the block centre's nearest distance d_c and then
 // every point within d_c + 2 h of the centre (h the block's half diagonal), which holds each
 // sample's nearest point; the samples are then brute-forced over that list four at a time, in
 // double, so every value is the exact nearest squared distance rounded once to float, as the
-// per-sample kd-tree query gave it before (about 5x the speed on 4k-point models).
+// per-sample kd-tree query gave it before (0.35x its CPU on the six Stanford models at 128
+// samples per side: evorec-bench recognize-cpu).
 std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo& info, int threads,
                               double reach, bool simd) {
   if (info.bytes > kMaxFieldBytes) {
@@ -191,7 +194,8 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
   const geometry::KdTree tree(points);
   const int nx = info.dims[0], ny = info.dims[1], nz = info.dims[2];
   std::vector<float> field(static_cast<size_t>(nx) * ny * nz);
-  const int slabs = (nz + kBlock - 1) / kBlock;
+  const int block = kBlock;
+  const int slabs = (nz + block - 1) / block;
   if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = std::min(threads, slabs);
   const RowFn row = simd ? PickRow() : RowScalar;
@@ -200,9 +204,9 @@ std::vector<float> BuildField(const std::vector<Point>& points, const FieldInfo&
     Candidates cand;
     // SIGINT/SIGTERM or the run's time budget: per slab of blocks
     for (int s = t; s < slabs && !Interrupted() && !RunDeadlinePassed(); s += threads)
-      for (int y = 0; y < ny; y += kBlock)
-        for (int x = 0; x < nx; x += kBlock)
-          FillBlock(points, tree, info, x, y, s * kBlock, reach, row, found, cand, field.data());
+      for (int y = 0; y < ny; y += block)
+        for (int x = 0; x < nx; x += block)
+          FillBlock(points, tree, info, x, y, s * block, reach, row, found, cand, field.data());
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);

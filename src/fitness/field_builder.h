@@ -16,8 +16,10 @@ constexpr double kFieldMarginFraction = 0.1;
 /// Largest field evorec builds (a scene of 1 m^3 at 2 mm with its margin is ~0.87 GB).
 constexpr size_t kMaxFieldBytes = size_t(2) << 30;
 
-/// Geometry of the field of `points` at `voxel` metres (0: the default resolution).
-FieldInfo PlanField(const std::vector<Point>& points, float voxel);
+/// Geometry of the field of `points` at `voxel` metres (0: `samples` along the longest side of
+/// the padded box; at least 2).
+FieldInfo PlanField(const std::vector<Point>& points, float voxel,
+                    int samples = kDefaultFieldSamples);
 /// Exact squared distance from each sample to the nearest point, x fastest, then y, then z.
 /// `reach` > 0: a sample with no point within `reach` holds reach^2 instead of its distance (the
 /// kd-tree stops there, which is most of a scene's box). Evaluations truncated at tau <=

@@ -81,7 +81,7 @@ Layout::Entry Layout::Append(const Cloud& cloud, const char* what) {
     }
   }
   e.normals = AppendFloats(packed.data(), packed.size());
-  e.info = PlanField(cloud.points, voxel_);
+  e.info = PlanField(cloud.points, voxel_, samples_);
   return e;
 }
 

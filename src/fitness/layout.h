@@ -12,7 +12,8 @@ namespace evorec::fitness {
 /// The packed static buffer and the clouds' places in it; appends in place, compacts on demand.
 class Layout {
  public:
-  Layout(float field_voxel, int threads) : voxel_(field_voxel), threads_(threads) {}
+  Layout(float field_voxel, int field_samples, int threads)
+      : voxel_(field_voxel), samples_(field_samples), threads_(threads) {}
 
   int AddReference(const Cloud& reference);
   /// Drops every reference (the target stays); the buffer is compacted and marked for a full
@@ -41,8 +42,8 @@ class Layout {
   /// `tau` > 0: the reference-centric evaluation truncates at tau, so a host-built target field
   /// needs exact samples only out to tau + 2 sqrt(3) voxel (BuildField's reach; the same
   /// answers); a field built for a smaller tau is rebuilt. 0: exact fields.
-  void EnsureFields(bool reference_centric, DeviceBuildPolicy policy = nullptr, const void* self = nullptr,
-                    double tau = 0.0);
+  void EnsureFields(bool reference_centric, DeviceBuildPolicy policy = nullptr,
+                    const void* self = nullptr, double tau = 0.0);
   /// The reserved fields the device must compute now (after uploading the buffer); clears them.
   std::vector<PendingField> TakePendingFields();
   /// After a full re-upload (the device buffer was reallocated), the device's fields are gone.
@@ -65,7 +66,7 @@ class Layout {
     size_t normals = 0;  // float index of the float4 normals (zeros when the cloud has none)
     int count = 0;
     bool has_normals = false;
-    long field = -1;     // float index of the field, -1 until built
+    long field = -1;  // float index of the field, -1 until built
     FieldInfo info;
     bool on_device = false;  // field computed by the device (the host copy holds zeros)
     bool pending = false;    // reserved but not computed yet
@@ -77,6 +78,7 @@ class Layout {
   void Compact();
 
   float voxel_;
+  int samples_;  ///< PlanField's samples along the longest side when voxel_ is 0
   int threads_;
   std::vector<float> data_;
   std::vector<Entry> refs_;

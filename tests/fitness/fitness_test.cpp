@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "fitness/backend.h"
+#include "fitness/backends.h"
 #include "oracle.h"
 
 namespace evorec::fitness::test {
@@ -379,6 +380,33 @@ TEST(FitnessFactory, AutoPicksAndSaysWhich) {
     std::cout << "[ device   ] " << d.backend << ": " << d.name << " — " << d.detail << "\n";
 }
 
+// Issue 18 item 3: an OpenCL device on the host's own cores (PoCL) is slower than the cpu backend
+// on the same cores (evorec-bench recognize-cpu --opencl: 2.3x the CPU), so auto passes over it
+// and its log line says why; where no CUDA GPU outranks both.
+TEST(FitnessFactory, AutoPassesOverAnOpenClDeviceOnTheHost) {
+#ifndef EVOREC_HAVE_OPENCL
+  GTEST_SKIP() << "this build has no OpenCL";
+#else
+  std::string why;
+  const std::vector<DeviceInfo> cl = ListOpenClDevices(&why);
+  if (cl.empty() || !cl[0].on_host) GTEST_SKIP() << "no OpenCL device on the host's cores";
+#ifdef EVOREC_HAVE_CUDA
+  if (!ListCudaDevices(&why).empty()) GTEST_SKIP() << "a CUDA GPU: auto picks it first";
+#endif
+  std::string note;
+  const std::unique_ptr<Backend> b = CreateBackend(BackendOptions{}, &note);
+  EXPECT_EQ(b->kind(), BackendKind::kCpu) << note;
+  EXPECT_EQ(note.rfind("backend auto: cpu (", 0), 0u) << note;
+  EXPECT_NE(note.find("opencl: " + cl[0].name +
+                      " runs on the host's cores, where the cpu backend is faster"),
+            std::string::npos)
+      << note;
+  std::string pick;
+  ListDevices(&pick);
+  EXPECT_EQ(pick, "cpu");
+#endif
+}
+
 }  // namespace
 }  // namespace evorec::fitness::test
 
@@ -467,7 +495,7 @@ TEST(FitnessField, CpuSceneFieldOutToTheTruncationGivesTheExactFieldsAnswers) {
       std::vector<uint32_t> iw, ie, ir, ir_wide;
       exact->EvaluateReferenceCentric(queries, wide, fw, iw);  // the field for 1 m: exact
       exact->EvaluateReferenceCentric(queries, narrow, fe, ie);
-      reach->EvaluateReferenceCentric(queries, narrow, fr, ir);  // the field for 1 cm
+      reach->EvaluateReferenceCentric(queries, narrow, fr, ir);          // the field for 1 cm
       reach->EvaluateReferenceCentric(queries, wide, fr_wide, ir_wide);  // rebuilt
       for (size_t j = 0; j < queries.size(); ++j) {
         EXPECT_EQ(fr[j], fe[j]) << "query " << j;

@@ -52,6 +52,7 @@ RecognizeResult RecognizeAtDefaults(const io::ModelDatabase& db, const Cloud& ta
   fitness::BackendOptions bo;
   bo.kind = fitness::BackendKind::kCpu;
   bo.strategy = fitness::Strategy::kField;
+  bo.field_samples = 64;
   std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bo);
   RecognizerOptions opt;
   opt.search = optim::Params::Defaults(optim::Method::kPsoGlobal);
@@ -59,8 +60,9 @@ RecognizeResult RecognizeAtDefaults(const io::ModelDatabase& db, const Cloud& ta
   opt.search.generations = 90;
   opt.search.seed = 1;
   opt.swarms = 4;
-  opt.max_target_points = opt.max_reference_points = 4000;
-  opt.search_target_points = 1000;
+  opt.max_reference_points = 4000;
+  opt.max_target_points = 2000;
+  opt.search_target_points = 500;
   Recognizer recognizer(db, *backend, opt);
   return recognizer.Recognize(target);
 }

@@ -26,7 +26,7 @@ if(_bench_all AND TARGET evorec_resident)
 endif()
 # The recognition-latency table, when the recognizer and the scene generator are built.
 if(_bench_all AND TARGET evorec_recognize AND TARGET evorec_scene)
-  target_sources(evorec-bench PRIVATE bench_recognize.cpp)
+  target_sources(evorec-bench PRIVATE bench_recognize.cpp bench_recognize_cpu.cpp)
   target_link_libraries(evorec-bench PRIVATE evorec_recognize evorec_scene evorec_io)
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RECOGNIZE=1)
 endif()

@@ -27,6 +27,8 @@ Table MakeResidentTable();  ///< bench_resident.cpp: host loop vs device loop (s
 #endif
 #ifdef EVOREC_BENCH_RECOGNIZE
 Table MakeRecognizeTable();  ///< bench_recognize.cpp: recognition latency and success
+/// bench_recognize_cpu.cpp: the CPU path, today's defaults against the fast one
+Table MakeRecognizeCpuTable();
 #endif
 
 inline double Now() {

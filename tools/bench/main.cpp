@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
 #endif
 #ifdef EVOREC_BENCH_RECOGNIZE
   tables.push_back(MakeRecognizeTable());
+  tables.push_back(MakeRecognizeCpuTable());
 #endif
 #ifdef EVOREC_BENCH_DETECT
   tables.push_back(MakeDetectTable());

@@ -35,6 +35,10 @@ struct Plan {
   int swarms = 4;           ///< evorec configuration: swarms per reference
   int fpfh_reps = 0;        ///< recognition repetitions for FPFH (0 = reps); it costs ~10x more
   size_t recognition_points = 1000;  ///< recognition: target subsampled to this for the search
+  // recognition, evorec config (evorec recognize's defaults): --target-points, --search-points,
+  // --field-samples
+  size_t evorec_points = 2000, evorec_search_points = 500;
+  int evorec_field_samples = 64;
   double field_voxel = 0;  ///< 0 = default; quick: coarse fields build in a fraction of the time
   int first_rep = 0;       ///< recognition: first repetition (to extend an earlier run's seeds)
   double minutes = 0;      ///< time box of the whole run (0 = none), shared by the experiments
@@ -173,11 +177,12 @@ std::vector<Job> Recognition(const Plan& p, int n_models) {
     j.max_target_points = p.recognition_points;
     j.target_seed = 100000 + uint64_t(r) * 100 + uint64_t(model);
     if (config == "evorec") {
-      // evorec recognize's defaults: the search sees the subsample, ranking and ICP 4000 points.
+      // evorec recognize's defaults: the search sees a subsample, ranking and ICP a larger one.
       j.swarms = p.swarms;
       j.refine = true;
-      j.max_target_points = 4000;
-      j.search_target_points = p.recognition_points;
+      j.max_target_points = p.evorec_points;
+      j.search_target_points = p.evorec_search_points;
+      j.field_samples = p.evorec_field_samples;
     }
     Degrade(j, noise, occlusion);
     if (!p.configs.count(config) || (!p.conditions.empty() && !p.conditions.count(j.condition)))
@@ -231,6 +236,17 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--recognition-points", plan.recognition_points,
                  "recognition: target points the search uses (subsampled)")
+      ->capture_default_str();
+  app.add_option("--evorec-points", plan.evorec_points,
+                 "recognition, evorec config: target points the ranking and ICP use "
+                 "(recognize --target-points)")
+      ->capture_default_str();
+  app.add_option("--evorec-search-points", plan.evorec_search_points,
+                 "recognition, evorec config: target points the search uses (--search-points)")
+      ->capture_default_str();
+  app.add_option("--evorec-field-samples", plan.evorec_field_samples,
+                 "recognition, evorec config: field samples along each model's longest side "
+                 "(--field-samples)")
       ->capture_default_str();
   app.add_option("--minutes", plan.minutes,
                  "time box (0 = none): each experiment stops starting runs once the run passes its "
@@ -356,6 +372,9 @@ int Main(int argc, char** argv) {
   meta["minutes"] = plan.minutes;
   meta["first_rep"] = plan.first_rep;
   meta["recognition_points"] = plan.recognition_points;
+  meta["evorec_points"] = plan.evorec_points;
+  meta["evorec_search_points"] = plan.evorec_search_points;
+  meta["evorec_field_samples"] = plan.evorec_field_samples;
   meta["configs"] = plan.configs;
   meta["occlusion_model"] = occlusion_model;
   meta["conditions"] = plan.conditions;

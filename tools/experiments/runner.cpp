@@ -104,7 +104,8 @@ namespace {
 std::string EngineKey(const Job& j) {
   return (j.all_references ? std::string("all") : std::to_string(j.model)) + "|" + j.method + "|" +
          std::to_string(j.max_target_points) + "|" + std::to_string(j.search_target_points) + "|" +
-         std::to_string(j.field_voxel) + "|" + std::to_string(j.generations) + "|" +
+         std::to_string(j.field_voxel) + "|" + std::to_string(j.field_samples) + "|" +
+         std::to_string(j.generations) + "|" +
          std::to_string(j.particles) + "|" + std::to_string(j.swarms) + "|" +
          (j.refine ? "icp" : "none") + "|" + std::to_string(int(j.backend)) +
          (j.device_loop ? "|device" : "");
@@ -205,6 +206,7 @@ class Worker {
     bo.strategy = fitness::Strategy::kField;
     bo.threads = 1;  // parallelism comes from the worker pool
     bo.field_voxel = float(job.field_voxel);
+    bo.field_samples = job.field_samples;
     e->backend = fitness::CreateBackend(bo);
     recognize::RecognizerOptions ro;
     ro.search = optim::Params::Defaults(optim::ParseMethod(job.method));

@@ -39,6 +39,7 @@ struct Job {
   size_t max_target_points = 4000;  ///< the recognizer subsamples the target to this
   size_t search_target_points = 0;  ///< target points the search uses (0 = max_target_points)
   double field_voxel = 0;           ///< distance-field voxel (m); 0 = the backend's default
+  int field_samples = 0;            ///< with field_voxel 0: samples along a model's longest side
   /// Fitness backend of the evolutionary methods: cpu (one thread per worker), or cuda (every
   /// worker's backend on the one GPU), which makes the recognition experiment affordable.
   fitness::BackendKind backend = fitness::BackendKind::kCpu;
