@@ -12,7 +12,8 @@ if(TARGET evorec_baseline)
 endif()
 evorec_target(evorec_cli_run)
 
-add_executable(evorec main.cpp cmd_devices.cpp cmd_recognize.cpp cmd_info.cpp cmd_eval.cpp
+add_executable(evorec main.cpp cmd_devices.cpp cmd_recognize.cpp recognize_many.cpp cmd_info.cpp
+                      cmd_eval.cpp
                       cmd_detect.cpp cmd_render.cpp cmd_batch.cpp)
 target_link_libraries(evorec PRIVATE evorec_cli_run evorec_eval evorec_render)
 evorec_target(evorec)

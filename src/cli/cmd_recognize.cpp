@@ -27,6 +27,11 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 int Run(RecognizeArgs a) {
   const auto t_start = std::chrono::steady_clock::now();
+  if (ThroughputMode(a)) {
+    CheckRecognizeArgs(a);
+    return RecognizeMany(a);
+  }
+  if (!a.targets.empty()) a.target = a.targets.front();
   CheckSceneSource(a.bop_input, a.target, &a.models, "--target");
   const bool from_bop = !a.bop_input.dataset.empty();
   if (from_bop) {
@@ -106,7 +111,8 @@ Command AddRecognizeCommand(CLI::App& root) {
   app->footer(
       "Examples:\n"
       "  evorec recognize --models scenes/models --target scenes/target.pcd\n"
-      "  evorec recognize --models db --target scan.ply --method de --swarms 4 --json out.json");
+      "  evorec recognize --models db --target scan.ply --method de --swarms 4 --json out.json\n"
+      "  evorec recognize --models db --target scans/ --out results/");
   return {app, [args] { return Run(*args); }};
 }
 

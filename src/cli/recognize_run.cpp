@@ -38,16 +38,16 @@ struct Outcome {
   recognize::RecognizeResult result;
 };
 
-Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& target) {
+recognize::RecognizerOptions EvolutionaryOptions(const RecognizeArgs& a, bool per_target_budget) {
   recognize::RecognizerOptions opt;
   opt.search = optim::Params::Defaults(optim::ParseMethod(a.method));
   opt.search.population = a.particles;
   opt.search.generations = a.generations;
   opt.search.seed = a.seed;
   opt.search.time_budget_ms = a.time_budget_ms;
-  // Started now, after loading: the backend, the references' fields and every stage count.
-  opt.deadline = Deadline(a.time_budget_ms);
-  SetRunDeadline(opt.deadline);  // polled by the field build and the CPU fitness too
+  // One target: started now, after loading, so the backend, the references' fields and every
+  // stage count. Many: each Recognize call starts its own (the fields are shared).
+  if (!per_target_budget) opt.deadline = Deadline(a.time_budget_ms);
   opt.swarms = a.swarms;
   opt.translation_range = a.translation_range;
   opt.max_reference_points = a.max_points;
@@ -59,24 +59,7 @@ Outcome RunEvolutionary(const RecognizeArgs& a, const io::ModelDatabase& db, con
   opt.covering_rotations = a.covering;
   opt.device_loop = a.device_loop;
   opt.max_range = a.max_range;
-  fitness::BackendOptions bopt;
-  bopt.kind = ParseBackend(a.backend);
-  bopt.strategy = ParseStrategy(a.strategy);
-  bopt.field_voxel = float(a.field_voxel);
-  bopt.field_samples = a.field_samples;
-
-  std::string note;
-  std::unique_ptr<fitness::Backend> backend = fitness::CreateBackend(bopt, &note);
-  if (!note.empty()) log::Info(note);
-  recognize::Recognizer recognizer(db, *backend, opt);
-  const bool progress = log::ProgressEnabled();
-  Outcome out{backend->name(), backend->device(), optim::MethodName(opt.search.method), {}};
-  out.result = recognizer.Recognize(target, [&](int g, double best) {
-    if (progress)
-      std::fprintf(stderr, "\rgeneration %d/%d  best fitness %.3e", g, a.generations, best);
-  });
-  if (progress) std::fprintf(stderr, "\n");
-  return out;
+  return opt;
 }
 
 #ifdef EVOREC_HAVE_BASELINE
@@ -203,19 +186,50 @@ void CheckRecognizeArgs(const RecognizeArgs& a) {
 #endif
 }
 
-RecognizeRun RunRecognize(const RecognizeArgs& a, const io::ModelDatabase& db, const Cloud& target,
-                          const std::vector<std::string>& input_warnings,
-                          std::chrono::steady_clock::time_point t_start, double load_ms) {
+RecognizeSession::RecognizeSession(const RecognizeArgs& args, const io::ModelDatabase& db,
+                                   bool per_target_budget)
+    : args_(args), db_(db), per_target_budget_(per_target_budget) {
+  if (args.method == "fpfh" || args.method == "fpfh-prerejective") return;
+  const recognize::RecognizerOptions opt = EvolutionaryOptions(args, per_target_budget);
+  SetRunDeadline(opt.deadline);  // polled by the field build and the CPU fitness too
+  fitness::BackendOptions bopt;
+  bopt.kind = ParseBackend(args.backend);
+  bopt.strategy = ParseStrategy(args.strategy);
+  bopt.field_voxel = float(args.field_voxel);
+  bopt.field_samples = args.field_samples;
+  std::string note;
+  backend_ = fitness::CreateBackend(bopt, &note);
+  if (!note.empty()) log::Info(note);
+  recognizer_ = std::make_unique<recognize::Recognizer>(db, *backend_, opt);
+}
+
+RecognizeSession::~RecognizeSession() = default;
+
+RecognizeRun RecognizeSession::Run(const Cloud& target, const std::string& name,
+                                   const std::vector<std::string>& input_warnings,
+                                   std::chrono::steady_clock::time_point t_start, double load_ms,
+                                   bool generation_progress) {
+  const RecognizeArgs& a = args_;
+  const io::ModelDatabase& db = db_;
   const std::vector<std::string> geometry = CheckCloudGeometry(target, "target");
+  Outcome o;
+  if (recognizer_) {
+    if (per_target_budget_) SetRunDeadline(Deadline(a.time_budget_ms));
+    const bool progress = generation_progress && log::ProgressEnabled();
+    o = {backend_->name(), backend_->device(), optim::MethodName(optim::ParseMethod(a.method)), {}};
+    o.result = recognizer_->Recognize(target, [&](int g, double best) {
+      if (progress)
+        std::fprintf(stderr, "\rgeneration %d/%d  best fitness %.3e", g, a.generations, best);
+    });
+    if (progress) std::fprintf(stderr, "\n");
+  } else {
 #ifdef EVOREC_HAVE_BASELINE
-  const bool fpfh = a.method == "fpfh" || a.method == "fpfh-prerejective";
-  const Outcome o = fpfh ? RunFpfh(a, db, target) : RunEvolutionary(a, db, target);
-#else
-  const Outcome o = RunEvolutionary(a, db, target);
+    o = RunFpfh(a, db, target);
 #endif
+  }
   const recognize::RecognizeResult& r = o.result;
   if (r.candidates.empty())
-    Fail(ExitCode::kDataErr, "no model could be aligned to '" + a.target + "'");
+    Fail(ExitCode::kDataErr, "no model could be aligned to '" + name + "'");
 
   nlohmann::ordered_json out = ResultSkeleton("recognize", StatusName(r.status), a.seed);
   out["backend"] = {{"name", o.backend},
@@ -253,10 +267,21 @@ RecognizeRun RunRecognize(const RecognizeArgs& a, const io::ModelDatabase& db, c
   return {o.backend, o.device, o.method, r, std::move(out)};
 }
 
+RecognizeRun RunRecognize(const RecognizeArgs& args, const io::ModelDatabase& db,
+                          const Cloud& target, const std::vector<std::string>& input_warnings,
+                          std::chrono::steady_clock::time_point t_start, double load_ms) {
+  return RecognizeSession(args, db, false).Run(target, args.target, input_warnings, t_start, load_ms);
+}
+
 void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args) {
   app->add_option("--models", args->models,
                   "Model database folder (default with --bop-dataset: DIR/models)");
-  app->add_option("--target", args->target, "Target cloud (PCD, PLY, XYZ; - for stdin)");
+  app->add_option("--target", args->targets,
+                  "Target cloud (PCD, PLY, XYZ; - for stdin); repeat it, or name a folder of "
+                  "clouds, with --out for many targets in one run");
+  app->add_option("--out", args->out,
+                  "Throughput mode: one result per target in this folder (DIR/<name>.json), the "
+                  "database loaded once; finished targets are skipped on a rerun");
   AddBopInputOptions(app, &args->bop_input);
   app->add_option("--bop", args->bop, "Also write the recognized object as a BOP CSV row");
   app->add_option("--bop-scene-id", args->scene_id, "scene_id of the BOP row (with --target)")

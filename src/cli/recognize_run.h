@@ -4,12 +4,14 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "cli/bop_input.h"
 #include "core/cloud.h"
+#include "fitness/backend.h"
 #include "io/model_db.h"
 #include "recognize/recognizer.h"
 
@@ -17,6 +19,8 @@ namespace evorec::cli {
 
 struct RecognizeArgs {
   std::string models, target, method = "pso", backend = "auto", strategy = "field";
+  std::vector<std::string> targets;  ///< every --target (throughput mode: files or folders)
+  std::string out;                   ///< throughput mode: one DIR/<name>.json per target
   std::string refine = "icp", json, save_aligned;
   int particles = 24, generations = 90, swarms = 4;
   double time_budget_ms = 0, translation_range = 0.1, field_voxel = 0, max_range = 0;
@@ -46,6 +50,36 @@ struct RecognizeRun {
   recognize::RecognizeResult result;
   nlohmann::ordered_json json;
 };
+
+/// Recognizes targets one after another among `db`'s models: the evolutionary methods create
+/// the backend and prepare every reference (fields) once, at construction. `args` and `db`
+/// must outlive it.
+class RecognizeSession {
+ public:
+  /// `per_target_budget`: each Run gets --time-budget-ms of its own (throughput mode); else the
+  /// budget starts now and also covers the backend and the fields (one target).
+  RecognizeSession(const RecognizeArgs& args, const io::ModelDatabase& db, bool per_target_budget);
+  ~RecognizeSession();
+  /// One recognition, as RunRecognize; `name` is the target in messages; `generation_progress`:
+  /// the per-generation line on a terminal.
+  RecognizeRun Run(const Cloud& target, const std::string& name,
+                   const std::vector<std::string>& input_warnings,
+                   std::chrono::steady_clock::time_point t_start, double load_ms,
+                   bool generation_progress = true);
+
+ private:
+  const RecognizeArgs& args_;
+  const io::ModelDatabase& db_;
+  bool per_target_budget_;
+  std::unique_ptr<fitness::Backend> backend_;
+  std::unique_ptr<recognize::Recognizer> recognizer_;
+};
+
+/// --out or several --target: many targets in one run (a --target may then be a folder).
+bool ThroughputMode(const RecognizeArgs& args);
+/// Throughput mode (recognize_many.cpp): every target of args.targets through one session,
+/// DIR/<name>.json each; returns the exit code.
+int RecognizeMany(const RecognizeArgs& args);
 
 /// Recognizes `target` among `db`'s models. `input_warnings` are the reader's; `args.models`
 /// names the database in the JSON and `args.target` the target in messages. Error kDataErr when

@@ -19,8 +19,8 @@ std::mutex& RunMutex() {
 }
 
 const std::vector<std::string> kRecognizeFiles = {
-    "models",    "target",      "json",  "save_aligned", "bop",  "bop_scene_id",
-    "bop_im_id", "bop_dataset", "split", "scene_id",     "im_id"};
+    "models",    "target",      "out",   "json",     "save_aligned", "bop",
+    "bop_scene_id", "bop_im_id", "bop_dataset", "split", "scene_id", "im_id"};
 const std::vector<std::string> kDetectFiles = {"models", "scene",        "json",      "save_labels",
                                                "bop",    "bop_scene_id", "bop_im_id", "bop_dataset",
                                                "split",  "scene_id",     "im_id"};
