@@ -8,6 +8,7 @@
 #include "cli/command.h"
 #include "cli/detect_run.h"
 #include "cli/result_json.h"
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/log.h"
@@ -20,10 +21,6 @@
 
 namespace evorec::cli {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // BOP's obj_id: the id models_info.json gives, else the model's place in the database (1..n).
 std::string BopCsv(const detect::DetectResult& r, const io::ModelDatabase& db, int scene_id,

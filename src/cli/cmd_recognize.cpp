@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "cli/recognize_run.h"
 #include "cli/result_json.h"
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/log.h"
@@ -20,10 +21,6 @@
 
 namespace evorec::cli {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 int Run(RecognizeArgs a) {
   const auto t_start = std::chrono::steady_clock::now();

@@ -7,6 +7,7 @@
 #include "cli/cloud_checks.h"
 #include "cli/options.h"
 #include "cli/result_json.h"
+#include "core/deadline.h"
 #include "core/log.h"
 #ifdef EVOREC_HAVE_FPFH_DETECT
 #include "baseline/fpfh_detect.h"
@@ -14,21 +15,6 @@
 
 namespace evorec::cli {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string StatusName(optim::Status s) {
-  switch (s) {
-    case optim::Status::kTimeout:
-      return "timeout";
-    case optim::Status::kInterrupted:
-      return "interrupted";
-    default:
-      return "ok";
-  }
-}
 
 nlohmann::json DetectionJson(const detect::Detection& d) {
   nlohmann::json j = {{"model", d.model},
@@ -147,7 +133,7 @@ DetectRun RunDetect(const DetectArgs& a, const DetectSetup& setup, const io::Mod
       });
   if (progress) std::fprintf(stderr, "\n");
 
-  nlohmann::json out = ResultSkeleton("detect", StatusName(r.status), a.seed);
+  nlohmann::json out = ResultSkeleton("detect", r.status, a.seed);
   out["backend"] = {
       {"name", backend->name()}, {"device", backend->device()}, {"strategy", a.strategy}};
   out["models"] = ModelsField(a.models);

@@ -14,6 +14,7 @@
 
 #include "cli/recognize_run.h"
 #include "cli/result_json.h"
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/log.h"
@@ -25,10 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 std::string Fixed(double v, int decimals) {
   char buf[48];

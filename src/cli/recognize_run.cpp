@@ -8,6 +8,7 @@
 #include "cli/cloud_checks.h"
 #include "cli/options.h"
 #include "cli/result_json.h"
+#include "core/deadline.h"
 #include "core/log.h"
 #include "optim/optimizer.h"
 #ifdef EVOREC_HAVE_BASELINE
@@ -16,21 +17,6 @@
 
 namespace evorec::cli {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string StatusName(optim::Status s) {
-  switch (s) {
-    case optim::Status::kTimeout:
-      return "timeout";
-    case optim::Status::kInterrupted:
-      return "interrupted";
-    default:
-      return "ok";
-  }
-}
 
 // What both methods report, in the caller's coordinates.
 struct Outcome {
@@ -231,7 +217,7 @@ RecognizeRun RecognizeSession::Run(const Cloud& target, const std::string& name,
   if (r.candidates.empty())
     Fail(ExitCode::kDataErr, "no model could be aligned to '" + name + "'");
 
-  nlohmann::ordered_json out = ResultSkeleton("recognize", StatusName(r.status), a.seed);
+  nlohmann::ordered_json out = ResultSkeleton("recognize", r.status, a.seed);
   out["backend"] = {{"name", o.backend},
                     {"device", o.device},
                     {"strategy", a.strategy},

@@ -25,9 +25,24 @@ nlohmann::ordered_json PoseJson(const Pose& pose) {
   return {{"R", R}, {"t", t}, {"T", T}};
 }
 
-nlohmann::ordered_json ResultSkeleton(const std::string& command, const std::string& status,
+namespace {
+
+std::string StatusName(optim::Status s) {
+  switch (s) {
+    case optim::Status::kTimeout:
+      return "timeout";
+    case optim::Status::kInterrupted:
+      return "interrupted";
+    default:
+      return "ok";
+  }
+}
+
+}  // namespace
+
+nlohmann::ordered_json ResultSkeleton(const std::string& command, optim::Status status,
                               uint64_t seed) {
-  return {{"evorec_version", kVersion}, {"command", command}, {"status", status},
+  return {{"evorec_version", kVersion}, {"command", command}, {"status", StatusName(status)},
           {"seed", seed},               {"detections", nlohmann::ordered_json::array()},
           {"candidates", nlohmann::ordered_json::array()}, {"warnings", nlohmann::ordered_json::array()}};
 }

@@ -8,6 +8,11 @@
 
 namespace evorec {
 
+/// Milliseconds of wall time since `t0` (the stage timings of the result JSON).
+inline double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 class Deadline {
  public:
   using Clock = std::chrono::steady_clock;
