@@ -25,13 +25,11 @@
 #define EVOREC_CFG_METHOD 2 /* 0 PSO global, 1 PSO ring, 2 DE */
 #define EVOREC_CFG_ADAPTIVE 3
 #define EVOREC_CFG_GENS 4
-#define EVOREC_CFG_SEED_LO 5
-#define EVOREC_CFG_SEED_HI 6
-#define EVOREC_CFG_CHUNKS 7
-#define EVOREC_CFG_STAGNATION 8
-#define EVOREC_CFG_SCENE 9
-#define EVOREC_CFG_VISIBILITY 10
-#define EVOREC_CFG_COUNT 11
+#define EVOREC_CFG_CHUNKS 5
+#define EVOREC_CFG_STAGNATION 6
+#define EVOREC_CFG_SCENE 7
+#define EVOREC_CFG_VISIBILITY 8
+#define EVOREC_CFG_COUNT 9
 
 #define EVOREC_COEF_OMEGA 0
 #define EVOREC_COEF_PHI1 1
@@ -51,19 +49,21 @@
 #define EVOREC_STATE_PARAMS                                                                           \
   EVOREC_GLOBAL const int *cfg, EVOREC_GLOBAL const evorec_real *coef, EVOREC_GLOBAL const int *ref, \
       EVOREC_GLOBAL const evorec_real *lo, EVOREC_GLOBAL const evorec_real *hi,                      \
-      EVOREC_GLOBAL const int *per, EVOREC_GLOBAL evorec_real *x, EVOREC_GLOBAL evorec_real *v,      \
+      EVOREC_GLOBAL const int *per, EVOREC_GLOBAL const int *rng, EVOREC_GLOBAL evorec_real *x, EVOREC_GLOBAL evorec_real *v,      \
       EVOREC_GLOBAL evorec_real *pb, EVOREC_GLOBAL evorec_real *tr, EVOREC_GLOBAL evorec_real *pf,   \
       EVOREC_GLOBAL evorec_real *fi, EVOREC_GLOBAL evorec_real *cri, EVOREC_GLOBAL evorec_real *tfp, \
       EVOREC_GLOBAL evorec_real *tcrp, EVOREC_GLOBAL int *best, EVOREC_GLOBAL int *stag,             \
       EVOREC_GLOBAL int *running, EVOREC_GLOBAL evorec_real *res_x, EVOREC_GLOBAL evorec_real *res_f, \
       EVOREC_GLOBAL evorec_real *hist, EVOREC_GLOBAL int *gens_run, EVOREC_GLOBAL float *pose
 #define EVOREC_STATE_ARGS                                                                         \
-  cfg, coef, ref, lo, hi, per, x, v, pb, tr, pf, fi, cri, tfp, tcrp, best, stag, running, res_x, \
+  cfg, coef, ref, lo, hi, per, rng, x, v, pb, tr, pf, fi, cri, tfp, tcrp, best, stag, running, res_x, \
       res_f, hist, gens_run, pose
 
-EVOREC_FUNC evorec_u64 evorec_search_seed(EVOREC_GLOBAL const int* cfg) {
-  return (evorec_u64)(evorec_u32)cfg[EVOREC_CFG_SEED_LO] |
-         ((evorec_u64)(evorec_u32)cfg[EVOREC_CFG_SEED_HI] << 32);
+/* Swarm s draws from the stream (seed, swarm) = (rng[3s] | rng[3s + 1] << 32, rng[3s + 2]): a
+   run's own (seed, s), or in a batch of searches each search's seed and its swarm's index there,
+   so a batched search draws exactly what it would alone. */
+EVOREC_FUNC evorec_u64 evorec_search_seed(EVOREC_GLOBAL const int* rng, int s) {
+  return (evorec_u64)(evorec_u32)rng[3 * s] | ((evorec_u64)(evorec_u32)rng[3 * s + 1] << 32);
 }
 
 /* The job the host builds for a pose (src/fitness/layout.cpp): target-centric, target points go
@@ -103,8 +103,8 @@ EVOREC_KERNEL void evorec_search_init(EVOREC_STATE_PARAMS) {
   s = p / P;
   i = p - s * P;
   evorec_init_particle(x + EVOREC_DIM * p, de ? 0 : v + EVOREC_DIM * p, lo + EVOREC_DIM * s,
-                       hi + EVOREC_DIM * s, coef[EVOREC_COEF_VMAX], evorec_search_seed(cfg),
-                       (evorec_u32)s, (evorec_u32)i);
+                       hi + EVOREC_DIM * s, coef[EVOREC_COEF_VMAX], evorec_search_seed(rng, s),
+                       (evorec_u32)rng[3 * s + 2], (evorec_u32)i);
   for (d = 0; d < EVOREC_DIM; ++d) {
     pb[EVOREC_DIM * p + d] = x[EVOREC_DIM * p + d];
     tr[EVOREC_DIM * p + d] = x[EVOREC_DIM * p + d];
@@ -316,7 +316,8 @@ EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_
   const int P = cfg[EVOREC_CFG_POP], chunks = cfg[EVOREC_CFG_CHUNKS], G = cfg[EVOREC_CFG_GENS];
   const int method = cfg[EVOREC_CFG_METHOD], de = method == 2;
   const int base = s * P;
-  const evorec_u64 seed = evorec_search_seed(cfg);
+  const evorec_u64 seed = evorec_search_seed(rng, s);
+  const evorec_u32 stream = (evorec_u32)rng[3 * s + 2];
   const evorec_real count = (evorec_real)tmpl[ref[s]].query_count;
   const int scene = cfg[EVOREC_CFG_SCENE];
   int i, d;
@@ -389,10 +390,10 @@ EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_
       if (de) {
         evorec_real fp = coef[EVOREC_COEF_F], crp = coef[EVOREC_COEF_CR];
         if (cfg[EVOREC_CFG_ADAPTIVE])
-          evorec_jde_adapt(fi[p], cri[p], seed, (evorec_u32)s, (evorec_u32)gn, (evorec_u32)i, &fp, &crp);
+          evorec_jde_adapt(fi[p], cri[p], seed, stream, (evorec_u32)gn, (evorec_u32)i, &fp, &crp);
         tfp[p] = fp;
         tcrp[p] = crp;
-        evorec_de_trial(x + EVOREC_DIM * base, P, i, b, fp, crp, slo, shi, sper, seed, (evorec_u32)s,
+        evorec_de_trial(x + EVOREC_DIM * base, P, i, b, fp, crp, slo, shi, sper, seed, stream,
                         (evorec_u32)gn, tr + EVOREC_DIM * p);
         evorec_search_write_pose(tr + EVOREC_DIM * p, cfg[EVOREC_CFG_SCENE], pose + 12 * p);
       } else {
@@ -400,7 +401,7 @@ EVOREC_FUNC void evorec_search_step_swarm(int s, int g, int lid, int nt, EVOREC_
         evorec_pso_particle(x + EVOREC_DIM * p, v + EVOREC_DIM * p, pb + EVOREC_DIM * p,
                             pb + EVOREC_DIM * (base + nb), slo, shi, sper, omega,
                             coef[EVOREC_COEF_PHI1], coef[EVOREC_COEF_PHI2], coef[EVOREC_COEF_VMAX], seed,
-                            (evorec_u32)s, (evorec_u32)gn, (evorec_u32)i);
+                            stream, (evorec_u32)gn, (evorec_u32)i);
         evorec_search_write_pose(x + EVOREC_DIM * p, cfg[EVOREC_CFG_SCENE], pose + 12 * p);
       }
     }

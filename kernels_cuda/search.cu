@@ -15,9 +15,10 @@
 // clang-format on
 #include "search_launch.h"
 
-#define EVOREC_ST(st)                                                                                       \
-  st.cfg, st.coef, st.ref, st.lo, st.hi, st.per, st.x, st.v, st.pb, st.tr, st.pf, st.fi, st.cri, st.tfp,  \
-      st.tcrp, st.best, st.stag, st.running, st.res_x, st.res_f, st.hist, st.gens_run, st.pose
+#define EVOREC_ST(st)                                                                            \
+  st.cfg, st.coef, st.ref, st.lo, st.hi, st.per, st.rng, st.x, st.v, st.pb, st.tr, st.pf, st.fi, \
+      st.cri, st.tfp, st.tcrp, st.best, st.stag, st.running, st.res_x, st.res_f, st.hist,        \
+      st.gens_run, st.pose
 
 cudaError_t EvorecSearchInit(const EvorecSearchState& st, int particles, cudaStream_t stream) {
   const int threads = 64;

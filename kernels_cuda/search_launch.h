@@ -13,6 +13,7 @@ struct EvorecSearchState {
   int* ref;
   double *lo, *hi;
   int* per;
+  int* rng;  // swarms x 3: seed low, seed high, stream swarm
   double *x, *v, *pb, *tr, *pf, *fi, *cri, *tfp, *tcrp;
   int *best, *stag, *running;
   double *res_x, *res_f, *hist;

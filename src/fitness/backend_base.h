@@ -32,6 +32,8 @@ class BackendBase : public Backend {
   int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
   void ClearReferences() override { layout_.ClearReferences(); }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
+  /// The clouds a batch of device-loop searches fits (Layout::SetBatchTargets).
+  void SetBatchTargets(const std::vector<Cloud>& targets) { layout_.SetBatchTargets(targets); }
   size_t ReferencePoints(int reference) const override {
     return size_t(layout_.ReferencePoints(reference));
   }

@@ -103,6 +103,13 @@ void Layout::SetTarget(const Cloud& target) {
   if (garbage_ > data_.size() / 2) Compact();
 }
 
+void Layout::SetBatchTargets(const std::vector<Cloud>& targets) {
+  for (const Entry& e : batch_) garbage_ += 8 * static_cast<size_t>(e.count);
+  batch_.clear();
+  for (const Cloud& t : targets) batch_.push_back(Append(t, "batch target"));
+  if (garbage_ > data_.size() / 2) Compact();
+}
+
 void Layout::Compact() {
   std::vector<float> old;
   old.swap(data_);
@@ -114,6 +121,7 @@ void Layout::Compact() {
   };
   for (Entry& e : refs_) move(e);
   if (target_.count > 0) move(target_);
+  for (Entry& e : batch_) move(e);
   garbage_ = 0;
   dirty_from_ = 0;
 }
@@ -173,9 +181,19 @@ std::vector<Layout::PendingField> Layout::TakePendingFields() {
   return out;
 }
 
-void Layout::MakeJobs(const std::vector<PoseQuery>& queries, bool reference_centric, bool visibility,
-                      std::vector<evorec_job>& jobs, int& max_query) const {
-  if (target_.count == 0) Fail(ExitCode::kSoftware, "fitness: evaluate called before SetTarget");
+void Layout::MakeJobs(const std::vector<PoseQuery>& queries, bool reference_centric,
+                      bool visibility, std::vector<evorec_job>& jobs, int& max_query,
+                      int batch_target) const {
+  if (batch_target >= 0 && reference_centric)
+    Fail(ExitCode::kSoftware,
+         "fitness: batch targets have no field; reference-centric jobs run over the target");
+  if (batch_target >= static_cast<int>(batch_.size())) {
+    Fail(ExitCode::kSoftware, "fitness: jobs over batch target " + std::to_string(batch_target) +
+                                  " asked for, but " + std::to_string(batch_.size()) +
+                                  " are uploaded");
+  }
+  const Entry& target = batch_target >= 0 ? batch_[size_t(batch_target)] : target_;
+  if (target.count == 0) Fail(ExitCode::kSoftware, "fitness: evaluate called before SetTarget");
   jobs.assign(queries.size(), evorec_job{});
   max_query = 0;
   for (size_t j = 0; j < queries.size(); ++j) {
@@ -186,8 +204,8 @@ void Layout::MakeJobs(const std::vector<PoseQuery>& queries, bool reference_cent
                                     std::to_string(refs_.size()) + " are uploaded");
     }
     const Entry& ref = refs_[q.reference];
-    const Entry& query = reference_centric ? ref : target_;
-    const Entry& data = reference_centric ? target_ : ref;
+    const Entry& query = reference_centric ? ref : target;
+    const Entry& data = reference_centric ? target : ref;
     evorec_job& job = jobs[j];
     if (reference_centric) {
       for (int i = 0; i < 9; ++i) job.r[i] = q.R[i];

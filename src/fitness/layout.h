@@ -20,6 +20,10 @@ class Layout {
   /// re-upload.
   void ClearReferences();
   void SetTarget(const Cloud& target);
+  /// The targets of a batch of target-centric searches (the device loop's RunBatch), replacing
+  /// the previous batch's; MakeJobs' `batch_target` picks one. SetTarget's target stays.
+  void SetBatchTargets(const std::vector<Cloud>& targets);
+  size_t batch_targets() const { return batch_.size(); }
   size_t references() const { return refs_.size(); }
   /// Points of reference `r` (0 for an index not uploaded).
   int ReferencePoints(int r) const {
@@ -49,8 +53,9 @@ class Layout {
   /// After a full re-upload (the device buffer was reallocated), the device's fields are gone.
   void MarkDeviceFieldsStale();
   /// One job per query; `max_query` receives the largest query count (it sizes the grid).
+  /// `batch_target` >= 0: target-centric jobs over that batch target instead of the target.
   void MakeJobs(const std::vector<PoseQuery>& queries, bool reference_centric, bool visibility,
-                std::vector<evorec_job>& jobs, int& max_query) const;
+                std::vector<evorec_job>& jobs, int& max_query, int batch_target = -1) const;
 
   const std::vector<float>& data() const { return data_; }
   /// Floats from this index on changed since MarkUploaded (data().size() when none did).
@@ -83,6 +88,7 @@ class Layout {
   std::vector<float> data_;
   std::vector<Entry> refs_;
   Entry target_;
+  std::vector<Entry> batch_;  // SetBatchTargets' clouds (points only; no fields)
   size_t garbage_ = 0;
   size_t dirty_from_ = 0;
 };

@@ -19,7 +19,7 @@ namespace cu = device::cuda;
 
 /// Where each array of a run lives inside the in / work / out allocations.
 struct Offsets {
-  size_t cfg, coef, ref, lo, hi, per, tmpl, in_bytes;
+  size_t cfg, coef, ref, lo, hi, per, rng, tmpl, in_bytes;
   size_t x, v, pb, tr, pf, fi, cri, tfp, tcrp, best, stag, running, pose, partial, counter,
       work_bytes;
   size_t res_x, res_f, hist, gens_run, out_bytes;
@@ -32,6 +32,7 @@ struct Offsets {
     lo = in.Add(S * 6 * D);
     hi = in.Add(S * 6 * D);
     per = in.Add(S * 6 * I);
+    rng = in.Add(S * 3 * I);
     tmpl = in.Add(r.tmpl.size() * sizeof(evorec_job));
     in_bytes = in.total();
     Arena w;
@@ -104,17 +105,19 @@ class CudaEngine final : public EngineBase {
 };
 
 /// One 3-D texture per reference field (made from the backend's device buffer, where fields the
-/// device built exist only), float or half (options_.texture_half); true when new.
+/// device built exist only), float or half (options_.texture_half); true when new. A batch's
+/// jobs over its other targets share the references' textures (HostRun::tmpl).
 bool CudaEngine::Textures(const HostRun& r, const float* buf) {
+  const std::vector<evorec_job> fields(r.tmpl.begin(), r.tmpl.begin() + r.references);
   std::vector<int> offsets;
-  for (const evorec_job& job : r.tmpl) offsets.push_back(job.field_offset);
+  for (const evorec_job& job : fields) offsets.push_back(job.field_offset);
   if (!textures_.empty() && offsets == tex_offsets_) return false;
   DropTextures();
   tex_offsets_ = offsets;
   const bool half = options_.texture_half;
   std::vector<float> field;
   std::vector<__half> halves;
-  for (const evorec_job& job : r.tmpl) {
+  for (const evorec_job& job : fields) {
     const size_t n = size_t(job.dims[0]) * job.dims[1] * job.dims[2];
     cu::Texture3D tex;
     const cudaChannelFormatDesc fmt =
@@ -174,10 +177,11 @@ void CudaEngine::Execute(const HostRun& r, RawResult& out) {
   std::memcpy(h + o.lo, r.lo.data(), r.lo.size() * sizeof(double));
   std::memcpy(h + o.hi, r.hi.data(), r.hi.size() * sizeof(double));
   std::memcpy(h + o.per, r.per.data(), r.per.size() * sizeof(int));
+  std::memcpy(h + o.rng, r.rng.data(), r.rng.size() * sizeof(int));
   auto* tmpl = reinterpret_cast<evorec_job*>(h + o.tmpl);
   std::copy(r.tmpl.begin(), r.tmpl.end(), tmpl);
   for (size_t k = 0; texture && k < r.tmpl.size(); ++k) {
-    tmpl[k].texture = static_cast<int>(k);
+    tmpl[k].texture = static_cast<int>(k % size_t(r.references));
     tmpl[k].texture_scale = options_.texture_half ? tmpl[k].voxel * tmpl[k].voxel : 1.0f;
   }
   // auto, as measured on an H100 (tools/bench/NOTES-resident.md): texture lookups are fastest
@@ -242,6 +246,7 @@ void CudaEngine::Enqueue(const HostRun& r, const Offsets& o, const float* buf, b
   st.lo = at(in, o.lo, st.lo);
   st.hi = at(in, o.hi, st.hi);
   st.per = at(in, o.per, st.per);
+  st.rng = at(in, o.rng, st.rng);
   st.x = at(w, o.x, st.x);
   st.v = at(w, o.v, st.v);
   st.pb = at(w, o.pb, st.pb);

@@ -19,8 +19,6 @@ enum Cfg {
   kMethod,
   kAdaptive,
   kGens,
-  kSeedLo,
-  kSeedHi,
   kChunks,
   kStagnation,
   kScene,
@@ -71,8 +69,8 @@ bool Supports(const optim::Params& params, std::string* why) {
   return reason.empty();
 }
 
-HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box>& boxes,
-                            const std::vector<int>& swarm_reference, bool keep_population,
+HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<BatchSearch>& searches,
+                            bool batch, bool keep_population,
                             const fitness::SceneObjective* scene) {
   std::string why;
   const bool supported = Supports(p, &why);
@@ -83,10 +81,8 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   Check(p.generations >= 0, "generations must be >= 0 (got " + std::to_string(p.generations) + ")");
   Check(p.stagnation_generations >= 0, "stagnation generations must be >= 0");
   Check(!std::isnan(p.fitness_threshold), "fitness threshold must not be NaN");
-  Check(swarm_reference.size() == boxes.size(), "one reference per box expected, got " +
-                                                    std::to_string(swarm_reference.size()) + " for " +
-                                                    std::to_string(boxes.size()) + " boxes");
-  Check(layout().has_target(), "no target set; hint: call SetTarget first");
+  Check(layout().has_target() || batch, "no target set; hint: call SetTarget first");
+  Check(!(batch && scene), "a batch runs target-centric searches only");
   if (scene) {
     const float tau = scene->options.tau;
     Check(tau > 0 && std::isfinite(tau),
@@ -95,26 +91,44 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
           "the scene objective's divisor must be positive, got " + std::to_string(scene->divisor));
   }
   const int n_refs = static_cast<int>(layout().references());
+  const int n_targets = static_cast<int>(layout().batch_targets());
   HostRun run;
-  run.swarms = static_cast<int>(boxes.size());
   run.population = p.population;
   run.generations = p.generations;
   run.keep_population = keep_population;
   run.scene = scene != nullptr;
-  for (size_t s = 0; s < boxes.size(); ++s) {
-    const int r = swarm_reference[s];
-    Check(r >= 0 && r < n_refs, "box " + std::to_string(s) + " names reference " + std::to_string(r) + ", but " +
-                                    std::to_string(n_refs) + " are uploaded");
-    run.ref.push_back(r);
-    for (int d = 0; d < optim::kDim; ++d) {
-      const double lo = boxes[s].lower[d], hi = boxes[s].upper[d];
-      Check(std::isfinite(lo) && std::isfinite(hi) && lo < hi,
-            "box " + std::to_string(s) + " dimension " + std::to_string(d) + " needs finite lower < upper");
-      run.lo.push_back(lo);
-      run.hi.push_back(hi);
-      run.per.push_back(boxes[s].periodic[d] ? 1 : 0);
+  run.references = n_refs;
+  for (size_t k = 0; k < searches.size(); ++k) {
+    const BatchSearch& search = searches[k];
+    const std::string which = batch ? "search " + std::to_string(k) + " " : "";
+    Check(search.swarm_reference.size() == search.boxes.size(),
+          which + "one reference per box expected, got " +
+              std::to_string(search.swarm_reference.size()) + " for " +
+              std::to_string(search.boxes.size()) + " boxes");
+    Check(!batch || (search.target >= 0 && search.target < n_targets),
+          which + "names batch target " + std::to_string(search.target) + ", but " +
+              std::to_string(n_targets) + " are uploaded; hint: call SetBatchTargets first");
+    for (size_t j = 0; j < search.boxes.size(); ++j) {
+      const int r = search.swarm_reference[j];
+      Check(r >= 0 && r < n_refs, which + "box " + std::to_string(j) + " names reference " +
+                                      std::to_string(r) + ", but " + std::to_string(n_refs) +
+                                      " are uploaded");
+      run.ref.push_back((batch ? search.target * n_refs : 0) + r);
+      run.rng.push_back(static_cast<int>(static_cast<uint32_t>(search.seed & 0xffffffffu)));
+      run.rng.push_back(static_cast<int>(static_cast<uint32_t>(search.seed >> 32)));
+      run.rng.push_back(static_cast<int>(j));
+      for (int d = 0; d < optim::kDim; ++d) {
+        const double lo = search.boxes[j].lower[d], hi = search.boxes[j].upper[d];
+        Check(std::isfinite(lo) && std::isfinite(hi) && lo < hi,
+              which + "box " + std::to_string(j) + " dimension " + std::to_string(d) +
+                  " needs finite lower < upper");
+        run.lo.push_back(lo);
+        run.hi.push_back(hi);
+        run.per.push_back(search.boxes[j].periodic[d] ? 1 : 0);
+      }
     }
   }
+  run.swarms = static_cast<int>(run.ref.size());
   Check(run.particles() < (size_t(1) << 24), "swarms x population must stay below 2^24");
   // One identity query per reference gives each reference's job geometry (the scene objective:
   // its points and normals over the target's field; the kernels pose them forward).
@@ -122,8 +136,18 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   std::vector<fitness::PoseQuery> queries(n_refs);
   for (int r = 0; r < n_refs; ++r) queries[r].reference = r;
   int max_query = 0;
-  layout().MakeJobs(queries, run.scene, run.scene && scene->options.visibility, run.tmpl,
-                    max_query);
+  if (batch) {
+    for (int t = 0; t < n_targets; ++t) {
+      std::vector<evorec_job> jobs;
+      int most = 0;
+      layout().MakeJobs(queries, false, false, jobs, most, t);
+      run.tmpl.insert(run.tmpl.end(), jobs.begin(), jobs.end());
+      max_query = std::max(max_query, most);
+    }
+  } else {
+    layout().MakeJobs(queries, run.scene, run.scene && scene->options.visibility, run.tmpl,
+                      max_query);
+  }
   run.chunks = (max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
   Check(run.blocks() < (size_t(1) << 31), "too many particles x target chunks for one launch");
   run.cfg.assign(kCfgCount, 0);
@@ -132,8 +156,6 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
   run.cfg[kMethod] = p.method == optim::Method::kPsoGlobal ? 0 : (p.method == optim::Method::kPsoRing ? 1 : 2);
   run.cfg[kAdaptive] = p.adaptive ? 1 : 0;
   run.cfg[kGens] = p.generations;
-  run.cfg[kSeedLo] = static_cast<int>(static_cast<uint32_t>(p.seed & 0xffffffffu));
-  run.cfg[kSeedHi] = static_cast<int>(static_cast<uint32_t>(p.seed >> 32));
   run.cfg[kChunks] = run.chunks;
   run.cfg[kStagnation] = p.stagnation_generations;
   run.cfg[kScene] = run.scene ? 1 : 0;
@@ -162,9 +184,21 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<optim::Box
 ResidentResult EngineBase::Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
                                const std::vector<int>& swarm_reference, bool keep_population,
                                const fitness::SceneObjective* scene) {
+  if (boxes.empty()) return {};
+  return RunPrepared(
+      Prepare(params, {{boxes, swarm_reference, 0, params.seed}}, false, keep_population, scene));
+}
+
+ResidentResult EngineBase::RunBatch(const optim::Params& params,
+                                    const std::vector<BatchSearch>& searches) {
+  const HostRun run = Prepare(params, searches, true, false, nullptr);
+  if (run.swarms == 0) return {};
+  return RunPrepared(run);
+}
+
+ResidentResult EngineBase::RunPrepared(const HostRun& run) {
   ResidentResult result;
-  if (boxes.empty()) return result;
-  const HostRun run = Prepare(params, boxes, swarm_reference, keep_population, scene);
+  const bool keep_population = run.keep_population;
   const auto t0 = std::chrono::steady_clock::now();
   RawResult raw;
   Execute(run, raw);

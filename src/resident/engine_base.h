@@ -15,10 +15,15 @@ struct HostRun {
   int swarms = 0, population = 0, generations = 0, chunks = 0;
   std::vector<int> cfg;        ///< EVOREC_CFG_* (kernels_cl/search.cl)
   std::vector<double> coef;    ///< EVOREC_COEF_*
-  std::vector<int> ref;        ///< reference of each swarm
+  std::vector<int> ref;        ///< job (tmpl index) of each swarm
   std::vector<double> lo, hi;  ///< swarms x 6
   std::vector<int> per;        ///< swarms x 6
-  std::vector<evorec_job> tmpl;  ///< one job per reference (geometry; the pose comes per particle)
+  std::vector<int> rng;        ///< swarms x 3: the stream (seed low, seed high, swarm) it draws
+  /// One job per reference (geometry; the pose comes per particle), or per (batch target,
+  /// reference), target-major; swarm s's job is tmpl[ref[s]], its field references' job
+  /// ref[s] % references.
+  std::vector<evorec_job> tmpl;
+  int references = 0;
   bool keep_population = false;
   /// The scene objective: reference points posed forward into the target's field, partials of
   /// EVOREC_PARTIAL floats (sum, counted, inliers) per block instead of one.
@@ -46,9 +51,14 @@ class EngineBase : public Engine {
       : options_(options), owned_(std::move(owned)), backend_(backend) {}
   int AddReference(const Cloud& reference) override { return backend_.AddReference(reference); }
   void SetTarget(const Cloud& target) override { backend_.SetTarget(target); }
+  void SetBatchTargets(const std::vector<Cloud>& targets) override {
+    backend_.SetBatchTargets(targets);
+  }
   ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
                      const std::vector<int>& swarm_reference, bool keep_population,
                      const fitness::SceneObjective* scene) override;
+  ResidentResult RunBatch(const optim::Params& params,
+                          const std::vector<BatchSearch>& searches) override;
 
  protected:
   /// Has the backend upload what changed, runs the whole search, fills out.
@@ -65,9 +75,10 @@ class EngineBase : public Engine {
   fitness::BackendBase& backend_;
 
  private:
-  HostRun Prepare(const optim::Params& params, const std::vector<optim::Box>& boxes,
-                  const std::vector<int>& swarm_reference, bool keep_population,
-                  const fitness::SceneObjective* scene);
+  /// batch: the searches fit batch targets (else the target; searches[k].target unused).
+  HostRun Prepare(const optim::Params& params, const std::vector<BatchSearch>& searches, bool batch,
+                  bool keep_population, const fitness::SceneObjective* scene);
+  ResidentResult RunPrepared(const HostRun& run);
 };
 
 /// Offsets of sub-arrays packed into one allocation, each aligned to 256 bytes.

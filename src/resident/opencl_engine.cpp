@@ -56,7 +56,7 @@ class OpenClEngine final : public EngineBase {
 
  private:
   std::vector<const cl::Buffer<int>*> Ints() const {
-    return {&cfg_, &ref_, &per_, &best_, &stag_, &running_, &gens_run_, &counter_};
+    return {&cfg_, &ref_, &per_, &rng_, &best_, &stag_, &running_, &gens_run_, &counter_};
   }
   std::vector<const Bytes*> Reals() const {
     return {&coef_, &lo_,  &hi_,  &x_,    &v_,     &pb_,    &tr_,  &pf_,
@@ -83,8 +83,8 @@ class OpenClEngine final : public EngineBase {
   }
   /// The EVOREC_STATE_PARAMS arguments from index `first`.
   void SetState(cl::Kernel& k, int first) {
-    k.Args(first, cfg_.get(), coef_.get(), ref_.get(), lo_.get(), hi_.get(), per_.get(), x_.get(),
-           v_.get(), pb_.get(), tr_.get(), pf_.get(), fi_.get(), cri_.get(), tfp_.get(),
+    k.Args(first, cfg_.get(), coef_.get(), ref_.get(), lo_.get(), hi_.get(), per_.get(), rng_.get(),
+           x_.get(), v_.get(), pb_.get(), tr_.get(), pf_.get(), fi_.get(), cri_.get(), tfp_.get(),
            tcrp_.get(), best_.get(), stag_.get(), running_.get(), res_x_.get(), res_f_.get(),
            hist_.get(), gens_run_.get(), pose_.get());
   }
@@ -96,7 +96,7 @@ class OpenClEngine final : public EngineBase {
   bool rows_ = false;  // evorec_search_eval_rows instead of block evaluation
   std::unique_ptr<cl::Program> program_;
   std::unique_ptr<cl::Kernel> init_, eval_, step_, fused_;
-  cl::Buffer<int> cfg_, ref_, per_, best_, stag_, running_, gens_run_, counter_;
+  cl::Buffer<int> cfg_, ref_, per_, rng_, best_, stag_, running_, gens_run_, counter_;
   Bytes coef_, lo_, hi_, x_, v_, pb_, tr_, pf_, fi_, cri_, tfp_, tcrp_, res_x_, res_f_, hist_;
   cl::Buffer<evorec_job> tmpl_;
   cl::Buffer<float> pose_, partial_;
@@ -113,6 +113,7 @@ void OpenClEngine::Allocate(const HostRun& r) {
   reals(lo_, S * 6, "the boxes");
   reals(hi_, S * 6, "the boxes");
   ints(per_, S * 6, "the boxes");
+  ints(rng_, S * 3, "the swarms' random streams");
   tmpl_.Grow(ctx_, r.tmpl.size(), "the job templates", hint);
   for (Bytes* b : {&x_, &v_, &pb_, &tr_}) reals(*b, N * 6, "the swarm state");
   for (Bytes* b : {&pf_, &fi_, &cri_, &tfp_, &tcrp_}) reals(*b, N, "the swarm state");
@@ -135,6 +136,7 @@ void OpenClEngine::Execute(const HostRun& r, RawResult& out) {
   WriteReal(lo_, r.lo);
   WriteReal(hi_, r.hi);
   per_.Write(q_, r.per.data(), S * 6);
+  rng_.Write(q_, r.rng.data(), S * 3);
   tmpl_.Write(q_, r.tmpl.data(), r.tmpl.size());
   q_.Fill(counter_.get(), 0, S * sizeof(int));
   SetState(*init_, 0);

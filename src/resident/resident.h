@@ -52,6 +52,15 @@ struct ResidentResult {
   std::vector<double> population_f;        ///< keep_population: their fitness
 };
 
+/// One search of a batch (Engine::RunBatch): its swarms' boxes and references, the batch target
+/// it fits and its seed.
+struct BatchSearch {
+  std::vector<optim::Box> boxes;
+  std::vector<int> swarm_reference;  ///< per box
+  int target = 0;                    ///< index into the clouds of Engine::SetBatchTargets
+  uint64_t seed = 0;
+};
+
 /// The device loop on a fitness backend's device context, over the references, target and
 /// fields uploaded there (target-centric field fitness, or a fitness::SceneObjective).
 class Engine {
@@ -70,6 +79,17 @@ class Engine {
   virtual ResidentResult Run(const optim::Params& params, const std::vector<optim::Box>& boxes,
                              const std::vector<int>& swarm_reference, bool keep_population = false,
                              const fitness::SceneObjective* scene = nullptr) = 0;
+  /// Uploads the clouds a batch's searches fit (BatchSearch::target indexes them), replacing the
+  /// previous batch's; the target of SetTarget stays.
+  virtual void SetBatchTargets(const std::vector<Cloud>& targets) = 0;
+  /// Several target-centric searches in one run, every generation of all of them in one launch
+  /// (many recognitions in flight): search k gives what Run(params with seed = searches[k].seed,
+  /// its boxes, its references) gives with its batch target as the target, bit for bit where the
+  /// launch shape is chosen alike (CUDA textures merge more chunks per block on large grids: the
+  /// same values to within float rounding). Swarms come back search after search; params.seed
+  /// is not used.
+  virtual ResidentResult RunBatch(const optim::Params& params,
+                                  const std::vector<BatchSearch>& searches) = 0;
   /// Bytes held on the device (the backend's clouds and fields, swarm state).
   virtual size_t DeviceBytes() const = 0;
 };

@@ -14,7 +14,7 @@ if(_bench_all)
 endif()
 # The device-loop tables, when the resident layer is built.
 if(_bench_all AND TARGET evorec_resident)
-  target_sources(evorec-bench PRIVATE bench_resident.cpp)
+  target_sources(evorec-bench PRIVATE bench_resident.cpp bench_resident_batch.cpp)
   target_link_libraries(evorec-bench PRIVATE evorec_resident evorec_search)
   target_compile_definitions(evorec-bench PRIVATE EVOREC_BENCH_RESIDENT=1)
   if(EVOREC_HAVE_CUDA)  # the card's ceilings, measured beside the device loop

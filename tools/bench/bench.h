@@ -24,6 +24,8 @@ Table MakeFitnessTable();
 Table MakeNearestTable();  ///< bench_nearest.cpp: geometry::KdTree against the old hash grid
 #ifdef EVOREC_BENCH_RESIDENT
 Table MakeResidentTable();  ///< bench_resident.cpp: host loop vs device loop (src/resident)
+/// bench_resident_batch.cpp: many searches in one run (Engine::RunBatch) against one by one
+Table MakeResidentBatchTable();
 #endif
 #ifdef EVOREC_BENCH_RECOGNIZE
 Table MakeRecognizeTable();  ///< bench_recognize.cpp: recognition latency and success

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
 #endif
 #ifdef EVOREC_BENCH_RESIDENT
   tables.push_back(MakeResidentTable());
+  tables.push_back(MakeResidentBatchTable());
 #endif
 #ifdef EVOREC_BENCH_RECOGNIZE
   tables.push_back(MakeRecognizeTable());
