@@ -89,6 +89,7 @@ DetectSetup MakeDetectSetup(const DetectArgs& a, const CLI::App& app) {
   opt.scene.remove_plane = a.remove_plane;
   opt.scene.sor = a.sor;
   opt.seed = a.seed;
+  opt.threads = a.threads;
   if (!a.crop.empty()) {
     const auto v = ParseNumbers("--crop", a.crop, 6);
     Bounds b;
@@ -110,6 +111,7 @@ DetectSetup MakeDetectSetup(const DetectArgs& a, const CLI::App& app) {
   bopt.kind = ParseBackend(a.backend);
   bopt.strategy = ParseStrategy(a.strategy);
   bopt.field_voxel = float(a.field_voxel);
+  bopt.threads = a.threads;
   s.method = both ? optim::MethodName(opt.propose.search.method) + "+" + opt.propose.generator_name
              : fpfh ? opt.propose.generator_name
                     : optim::MethodName(opt.propose.search.method);
@@ -204,6 +206,9 @@ void AddDetectOptions(CLI::App* app, DetectArgs* args) {
   app->add_option("--generations", args->generations, "Generations per swarm");
   app->add_option("--swarms", args->swarms, "Swarms per (model, seed position)");
   app->add_option("--rounds", args->rounds, "Explain-away rounds");
+  app->add_option("--threads", args->threads,
+                  "CPU threads (0 = all cores); a seeded run gives the same result with any count")
+      ->capture_default_str();
   app->add_option("--field-voxel", args->field_voxel, "Distance-field voxel (m, 0 = default)");
   app->add_option("--time-budget-ms", args->time_budget_ms,
                   "Wall-clock budget (0 = none; best so far, status timeout)");

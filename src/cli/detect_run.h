@@ -29,6 +29,7 @@ struct DetectArgs {
   std::string models, scene, backend = "auto", strategy = "field", method = kDefaultMethod;
   std::string json, bop, save_labels, crop, viewpoint;
   int max_instances = 0, particles = 0, generations = -1, swarms = 0, rounds = 0;
+  int threads = 0;  ///< CPU threads (0 = all cores); the result does not depend on it
   double min_score = -1, voxel = 0, max_range = 0, time_budget_ms = 0, tau = 0, field_voxel = 0;
   uint64_t seed = 1;
   bool remove_plane = false, sor = false, fail_if_none = false, device_loop = false;

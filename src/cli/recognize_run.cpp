@@ -45,6 +45,7 @@ recognize::RecognizerOptions EvolutionaryOptions(const RecognizeArgs& a, bool pe
   opt.covering_rotations = a.covering;
   opt.device_loop = a.device_loop;
   opt.max_range = a.max_range;
+  opt.threads = a.threads;
   return opt;
 }
 
@@ -146,6 +147,7 @@ void CheckRecognizeArgs(const RecognizeArgs& a) {
   RequireRange("--multistart-step", a.multistart_step, 0.0, 180.0);
   RequireRange("--view-margin", a.view_margin, 0.0, 10.0);
   RequireRange("--covering", a.covering, 0, 100000);
+  RequireRange("--threads", a.threads, 0, 4096);
   RequireRange("--max-points", a.max_points, size_t(3), size_t(100000000));
   RequireRange("--search-points", a.search_points, size_t(3), size_t(100000000));
   RequireRange("--target-points", a.target_points, size_t(3), size_t(100000000));
@@ -183,6 +185,7 @@ RecognizeSession::RecognizeSession(const RecognizeArgs& args, const io::ModelDat
   bopt.strategy = ParseStrategy(args.strategy);
   bopt.field_voxel = float(args.field_voxel);
   bopt.field_samples = args.field_samples;
+  bopt.threads = args.threads;
   std::string note;
   backend_ = fitness::CreateBackend(bopt, &note);
   if (!note.empty()) log::Info(note);
@@ -320,6 +323,9 @@ void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args) {
                   "With --refine icp: among poses within this relative fitness margin of the best, "
                   "prefer the one that leaves the least of the model unexplained where the view "
                   "shows the object (0 = off: the lowest fitness wins)")
+      ->capture_default_str();
+  app->add_option("--threads", args->threads,
+                  "CPU threads (0 = all cores); a seeded run gives the same result with any count")
       ->capture_default_str();
   app->add_flag(
       "--device-loop", args->device_loop,

@@ -31,6 +31,7 @@ struct RecognizeArgs {
   // search and 2000 for the exact ranking and ICP took half the CPU of 128 / 1000 / 4000 at the
   // same success on the issue-6 targets (docs/results/recognize-cpu.md).
   int field_samples = 64;
+  int threads = 0;  ///< CPU threads (0 = all cores); the result does not depend on it
   uint64_t seed = 1;
   bool device_loop = false;
   size_t max_points = 4000, target_points = 2000, search_points = 500;

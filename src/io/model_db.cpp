@@ -219,44 +219,28 @@ std::string ModelPath(const std::string& folder, const Entry& e) {
 
 constexpr size_t kMaxMeshSamples = 1000000;
 
-Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOptions& options,
-                std::vector<std::string>* warnings) {
-  Model m;
-  m.name = e.name;
-  m.file = ModelPath(folder, e);
-  m.symmetric = e.symmetric;
-  m.scale = e.scale;
-  FileContents contents = ReadAny(m.file);
-  for (const std::string& w : contents.info.warnings) warnings->push_back(w);
-  const uint64_t seed = NameSeed(options.seed, e.name);
-  if (!contents.faces.empty()) {
-    size_t count = e.points ? e.points : options.mesh_points;
-    if (count > kMaxMeshSamples) {  // 1e8 samples took 4.7 GB and 40 s, for 4000 used (case 40)
-      warnings->push_back(
-          "model " + log::Printable(e.name) + ": \"points\": " + std::to_string(count) +
-          " surface samples would need about " + std::to_string(count * 28 / 1000000) +
-          " MB; sampling " + std::to_string(kMaxMeshSamples) +
-          " (searches use a few thousand: --max-points)");
-      count = kMaxMeshSamples;
-    }
-    Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces), contents.cloud.origin};
-    try {
-      m.cloud = SampleMesh(mesh, count, seed);
-    } catch (const Error& err) {
-      Fail(err.code(), m.file + ": " + err.what());
-    }
-    DropNonFinite(m.cloud);
-  } else {
-    m.cloud = std::move(contents.cloud);
-    const DropCounts dropped = DropNonFinite(m.cloud);
-    if (dropped.nan + dropped.inf > 0)
-      warnings->push_back("model " + log::Printable(e.name) + ": dropped " +
-                          std::to_string(dropped.nan) + " NaN and " + std::to_string(dropped.inf) +
-                          " Inf points");
-    size_t cap = options.max_points;
-    if (e.points) cap = cap ? std::min(cap, e.points) : e.points;
-    Downsample(m.cloud, cap, seed);
+// The surface samples of a mesh model: its "points", else the options' count, seeded by name.
+void SampleModelMesh(Model& m, const Entry& e, const Mesh& mesh, const ModelLoadOptions& options,
+                     std::vector<std::string>* warnings) {
+  size_t count = e.points ? e.points : options.mesh_points;
+  if (count > kMaxMeshSamples) {  // 1e8 samples took 4.7 GB and 40 s, for 4000 used (case 40)
+    warnings->push_back(
+        "model " + log::Printable(e.name) + ": \"points\": " + std::to_string(count) +
+        " surface samples would need about " + std::to_string(count * 28 / 1000000) +
+        " MB; sampling " + std::to_string(kMaxMeshSamples) +
+        " (searches use a few thousand: --max-points)");
+    count = kMaxMeshSamples;
   }
+  try {
+    m.cloud = SampleMesh(mesh, count, NameSeed(options.seed, e.name));
+  } catch (const Error& err) {
+    Fail(err.code(), m.file + ": " + err.what());
+  }
+  DropNonFinite(m.cloud);
+}
+
+// Scale, usability, centroid, diameter, BOP facts and unit normals of a loaded model.
+void FinishModel(Model& m, const Entry& e, std::vector<std::string>* warnings) {
   if (e.scale != 1.0) {
     for (Point& p : m.cloud.points) p = (p.cast<double>() * e.scale).cast<float>();
     m.cloud.origin *= e.scale;
@@ -292,10 +276,54 @@ Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOption
                           " points have no well-defined normal (too few distinct neighbours); "
                           "they point away from the centroid");
   }
+}
+
+Model LoadModel(const std::string& folder, const Entry& e, const ModelLoadOptions& options,
+                std::vector<std::string>* warnings) {
+  Model m;
+  m.name = e.name;
+  m.file = ModelPath(folder, e);
+  m.symmetric = e.symmetric;
+  m.scale = e.scale;
+  FileContents contents = ReadAny(m.file);
+  for (const std::string& w : contents.info.warnings) warnings->push_back(w);
+  if (!contents.faces.empty()) {
+    const Mesh mesh{std::move(contents.cloud.points), std::move(contents.faces),
+                    contents.cloud.origin};
+    SampleModelMesh(m, e, mesh, options, warnings);
+  } else {
+    m.cloud = std::move(contents.cloud);
+    const DropCounts dropped = DropNonFinite(m.cloud);
+    if (dropped.nan + dropped.inf > 0)
+      warnings->push_back("model " + log::Printable(e.name) + ": dropped " +
+                          std::to_string(dropped.nan) + " NaN and " + std::to_string(dropped.inf) +
+                          " Inf points");
+    size_t cap = options.max_points;
+    if (e.points) cap = cap ? std::min(cap, e.points) : e.points;
+    Downsample(m.cloud, cap, NameSeed(options.seed, e.name));
+  }
+  FinishModel(m, e, warnings);
   return m;
 }
 
 }  // namespace
+
+Model ModelFromMesh(const std::string& name, bool symmetric, const Mesh& mesh,
+                    const ModelLoadOptions& options, std::vector<std::string>* warnings) {
+  Entry e;
+  e.name = name;
+  e.file = "builtin:" + name;
+  e.symmetric = symmetric;
+  Model m;
+  m.name = name;
+  m.file = e.file;
+  m.symmetric = symmetric;
+  std::vector<std::string> ignored;
+  std::vector<std::string>* w = warnings ? warnings : &ignored;
+  SampleModelMesh(m, e, mesh, options, w);
+  FinishModel(m, e, w);
+  return m;
+}
 
 const Model* ModelDatabase::Find(const std::string& name) const {
   for (const Model& m : models)

@@ -49,4 +49,12 @@ std::vector<std::string> ModelDatabaseFiles(const std::string& folder);
 /// (< 3 points, collinear) or a malformed models.json (naming the key).
 ModelDatabase LoadModelDatabase(const std::string& folder, const ModelLoadOptions& options = {});
 
+/// A model from a mesh in memory, sampled and finished as LoadModelDatabase loads a mesh file
+/// `name` (options.mesh_points samples seeded by the name, unit normals, centroid, diameter), so
+/// an in-memory set (the experiments' built-in models) equals the database the CLI reads from
+/// those meshes written to a folder (`evorec-scene models`). File "builtin:<name>".
+Model ModelFromMesh(const std::string& name, bool symmetric, const Mesh& mesh,
+                    const ModelLoadOptions& options = {},
+                    std::vector<std::string>* warnings = nullptr);
+
 }  // namespace evorec::io

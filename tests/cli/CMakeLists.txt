@@ -3,7 +3,7 @@ evorec_test(cli_end_to_end_test
   SOURCES cli_test_util.cpp cli_fixture.cpp recognize_cli_test.cpp info_eval_cli_test.cpp
           scene_detect_cli_test.cpp outputs_cli_test.cpp streams_cli_test.cpp
           limits_cli_test.cpp budget_cli_test.cpp batch_cli_test.cpp
-          recognize_many_cli_test.cpp
+          recognize_many_cli_test.cpp threads_cli_test.cpp
   LIBS evorec_io evorec_core nlohmann_json::nlohmann_json Eigen3::Eigen)
 if(EVOREC_HAVE_PNG)  # render's pictures and BOP's depth images are PNGs
   target_sources(cli_end_to_end_test PRIVATE render_cli_test.cpp bop_cli_test.cpp)

@@ -19,9 +19,10 @@
 
 namespace evorec::detect::testing {
 
-inline std::unique_ptr<fitness::Backend> CpuBackend() {
+inline std::unique_ptr<fitness::Backend> CpuBackend(int threads = 0) {
   fitness::BackendOptions bo;
   bo.kind = fitness::BackendKind::kCpu;
+  bo.threads = threads;
   return fitness::CreateBackend(bo);
 }
 

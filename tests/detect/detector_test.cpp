@@ -167,9 +167,9 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
   EXPECT_TRUE(Detect(db, sc.cloud, o, *backend2).detections.empty());
 }
 
-// The per-hypothesis refinement runs on a thread pool; each hypothesis is refined on its own
-// and the results are merged in a fixed order, so one thread and four give the same answer, bit
-// for bit, rejected hypotheses included.
+// The per-hypothesis refinement and the CPU fitness batches run on thread pools; each
+// hypothesis (pose) is computed on its own and the results are merged in a fixed order, so one
+// thread and four give the same answer, bit for bit, rejected hypotheses included.
 TEST(Detector, SameDetectionsForAnyThreadCount) {
   const scene::Scene sc = Clutter(12, 4);
   const auto& db = testing::BuiltinDatabase();
@@ -177,7 +177,7 @@ TEST(Detector, SameDetectionsForAnyThreadCount) {
     DetectOptions o = Options();
     o.threads = threads;
     o.keep_rejected = true;
-    auto backend = testing::CpuBackend();
+    auto backend = testing::CpuBackend(threads);
     return Detect(db, sc.cloud, o, *backend);
   };
   const DetectResult one = run(1), four = run(4);

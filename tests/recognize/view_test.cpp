@@ -145,16 +145,16 @@ double AxisErrorDeg(const Pose& p, const Pose& truth) {
 
 // A seeded recognition of `target` among `db` on the CPU backend.
 RecognizeResult Recognize(const io::ModelDatabase& db, const Cloud& target, double view_margin,
-                          int covering) {
+                          int covering, int threads = 1) {
   fitness::BackendOptions bopt;
   bopt.kind = fitness::BackendKind::kCpu;
-  bopt.threads = 1;
+  bopt.threads = threads;
   auto backend = fitness::CreateBackend(bopt);
   RecognizerOptions opt;
   opt.swarms = 2;
   opt.search.generations = 40;
   opt.search.seed = 3;
-  opt.threads = 1;
+  opt.threads = threads;
   opt.view_margin = view_margin;
   opt.covering_rotations = covering;
   Recognizer recognizer(db, *backend, opt);
@@ -230,6 +230,41 @@ TEST(Recognizer, ReportsPosesTheOccludedViewCannotTellApart) {
   const RecognizeResult s = Recognize(db, whole, margin, covering);
   ASSERT_EQ(s.ambiguous.size(), 1u) << "the half turn";
   EXPECT_NEAR(RotationErrorDeg(s.ambiguous[0].pose, s.candidates.at(0).pose), 180.0, 5.0);
+}
+
+// Every stage on threads (the CPU fitness batches and field builds, the multi-start, the exact
+// ranking, the view check, the scores) computes each item on its own and keeps it in its slot,
+// so the occluded mug, which reaches the covering starts, the view check and the ambiguity
+// report, gets the same answer bit for bit with 1, 2 and 3 threads.
+TEST(Recognizer, SameResultForAnyThreadCount) {
+  const io::ModelDatabase db = MugDb();
+  Cloud target;
+  target.points = CutTop(Transformed(MugLike(4000, 12), LyingHandleUp()), 0.4);
+  const double margin = RecognizerOptions().view_margin;
+  const int covering = RecognizerOptions().covering_rotations;
+  const RecognizeResult one = Recognize(db, target, margin, covering, 1);
+  ASSERT_GE(one.candidates.at(0).unexplained, 0.0) << "the view check did not run";
+  ASSERT_FALSE(one.ambiguous.empty());
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    const RecognizeResult r = Recognize(db, target, margin, covering, threads);
+    EXPECT_EQ(r.evaluations, one.evaluations);
+    ASSERT_EQ(r.candidates.size(), one.candidates.size());
+    for (size_t i = 0; i < r.candidates.size(); ++i) {
+      const Candidate &a = one.candidates[i], &b = r.candidates[i];
+      EXPECT_EQ(a.model, b.model);
+      EXPECT_EQ(a.fitness, b.fitness);
+      EXPECT_EQ(a.score, b.score);
+      EXPECT_EQ(a.unexplained, b.unexplained);
+      EXPECT_TRUE(a.pose.Matrix() == b.pose.Matrix());
+    }
+    ASSERT_EQ(r.ambiguous.size(), one.ambiguous.size());
+    for (size_t i = 0; i < r.ambiguous.size(); ++i) {
+      EXPECT_EQ(r.ambiguous[i].fitness, one.ambiguous[i].fitness);
+      EXPECT_EQ(r.ambiguous[i].unexplained, one.ambiguous[i].unexplained);
+      EXPECT_TRUE(r.ambiguous[i].pose.Matrix() == one.ambiguous[i].pose.Matrix());
+    }
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "io/cloud_io.h"
 #include "io/model_db.h"
 #include "scene/mesh_builder.h"
+#include "scene/models.h"
 
 namespace evorec::scene {
 namespace {
@@ -64,6 +65,27 @@ TEST_F(LoadModels, MeshesAndCloudsInMillimetresAreReadAsMetres) {
   for (const io::Model& model : db.models) {
     EXPECT_LE(model.diameter, diagonal + 1e-6) << model.name;
     EXPECT_GT(model.diameter, 0.97 * diagonal) << model.name;
+  }
+}
+
+// The experiments build the built-in set in memory (io::ModelFromMesh); the CLI reads it from
+// `evorec-scene models`' folder. The same samples, normals, centroids and diameters, so a seeded
+// experiment row repeats with `evorec recognize` on the same target.
+TEST_F(LoadModels, BuiltinSetInMemoryEqualsTheFolderTheCliReads) {
+  WriteBuiltinModels(dir_.string(), false);
+  const io::ModelDatabase db = io::LoadModelDatabase(dir_.string());
+  const std::vector<BuiltinModel> builtin = BuiltinModels();
+  ASSERT_EQ(db.models.size(), builtin.size());
+  for (size_t i = 0; i < builtin.size(); ++i) {
+    const io::Model m = io::ModelFromMesh(builtin[i].name, builtin[i].symmetric, builtin[i].mesh);
+    const io::Model& f = db.models[i];
+    SCOPED_TRACE(f.name);
+    EXPECT_EQ(m.name, f.name);
+    EXPECT_EQ(m.symmetric, f.symmetric);
+    EXPECT_EQ(m.cloud.points, f.cloud.points);
+    EXPECT_EQ(m.cloud.normals, f.cloud.normals);
+    EXPECT_EQ(m.centroid, f.centroid);
+    EXPECT_EQ(m.diameter, f.diameter);
   }
 }
 

@@ -313,15 +313,12 @@ std::string Num(double v) {
 ModelSet MakeModelSet(size_t points_per_model) {
   ModelSet set;
   set.db.folder = "builtin";
-  uint64_t seed = 1;
+  io::ModelLoadOptions load;
+  load.mesh_points = points_per_model;
   for (scene::BuiltinModel& b : scene::BuiltinModels()) {
-    io::Model m;
-    m.name = b.name;
-    m.file = "builtin:" + b.name;
-    m.symmetric = b.symmetric;
-    m.cloud = io::SampleMesh(b.mesh, points_per_model, seed++);
-    m.centroid = Centroid(m.cloud.points);
-    m.diameter = Diameter(m.cloud.points);
+    // As `evorec recognize --models DIR` loads them from `evorec-scene models --out DIR`, so a
+    // row repeats with the CLI on the same target and seed.
+    io::Model m = io::ModelFromMesh(b.name, b.symmetric, b.mesh, load);
     set.metric_points.push_back(recognize::Subsample(m.cloud.points, 1000));
     eval::EvalModel e;
     e.name = m.name;
