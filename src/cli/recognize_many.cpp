@@ -2,7 +2,9 @@
 // loaded and every reference prepared on the backend once; each target then gets its own
 // recognition, with the same seed and options as a run of its own, and its own result JSON,
 // written atomically as it finishes. The next target is read while the current one is
-// recognized. A bad target fails alone; a rerun skips the targets whose result exists.
+// recognized; with the device loop, the next kDeviceBatch targets, whose searches then run as
+// one batch on the device. A bad target fails alone; a rerun skips the targets whose result
+// exists.
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -26,6 +28,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+// Searches in one device batch: enough blocks to fill an H100 many times over at the paper's
+// budget (10 references x 24 particles x 4 chunks each), few enough to keep the results coming.
+constexpr size_t kDeviceBatch = 32;
 
 std::string Fixed(double v, int decimals) {
   char buf[48];
@@ -168,27 +174,51 @@ int RecognizeMany(const RecognizeArgs& a) {
   const auto t_run = Clock::now();
   std::vector<Failure> failed;
   size_t done = 0;
-  std::future<Loaded> next;
-  if (!todo.empty()) next = std::async(std::launch::async, Load, todo[0]->path);
-  for (size_t i = 0; i < todo.size() && !Interrupted(); ++i) {
-    Loaded in = next.get();
-    if (i + 1 < todo.size()) next = std::async(std::launch::async, Load, todo[i + 1]->path);
-    std::string what;
-    try {
-      what = RecognizeOne(session, *todo[i], in, db_inputs);
-      ++done;
-    } catch (const Error& e) {
-      if (e.code() == ExitCode::kInterrupted) break;
-      log::Warn(todo[i]->path + " failed: " + e.what());  // the one error line comes last
-      failed.push_back({todo[i]->path, int(e.code())});
-      what = "failed (exit " + std::to_string(int(e.code())) + ")";
+  // Groups of targets: loaded while the previous group runs; on the device each group's searches
+  // run as one batch (RecognizeSession::SearchAhead), one target at a time on the host loop.
+  const size_t group = session.Batches() ? kDeviceBatch : 1;
+  if (group > 1)
+    log::Info("recognize: the searches run on the device in batches of up to " +
+              std::to_string(group) + " targets");
+  auto load_group = [&todo, group](size_t from) {
+    std::vector<Loaded> g;
+    for (size_t i = from; i < std::min(from + group, todo.size()); ++i) g.push_back(Load(todo[i]->path));
+    return g;
+  };
+  std::future<std::vector<Loaded>> next;
+  if (!todo.empty()) next = std::async(std::launch::async, load_group, size_t(0));
+  bool stop = false;
+  for (size_t from = 0; from < todo.size() && !stop && !Interrupted(); from += group) {
+    const std::vector<Loaded> ins = next.get();
+    if (from + group < todo.size()) next = std::async(std::launch::async, load_group, from + group);
+    if (group > 1) {
+      std::vector<const Cloud*> clouds;
+      for (const Loaded& l : ins)
+        if (!l.error) clouds.push_back(&l.cloud);
+      session.SearchAhead(clouds);
     }
-    const std::string line = "[" + std::to_string(i + 1) + "/" + std::to_string(todo.size()) +
-                             "] " + log::Printable(todo[i]->path) + ": " + what;
-    if (bar)
-      std::fprintf(stderr, "\r\033[K%s", line.c_str());
-    else
-      log::Info("recognize: " + line);
+    for (size_t j = 0; j < ins.size() && !Interrupted(); ++j) {
+      const size_t i = from + j;
+      std::string what;
+      try {
+        what = RecognizeOne(session, *todo[i], ins[j], db_inputs);
+        ++done;
+      } catch (const Error& e) {
+        if (e.code() == ExitCode::kInterrupted) {
+          stop = true;
+          break;
+        }
+        log::Warn(todo[i]->path + " failed: " + e.what());  // the one error line comes last
+        failed.push_back({todo[i]->path, int(e.code())});
+        what = "failed (exit " + std::to_string(int(e.code())) + ")";
+      }
+      const std::string line = "[" + std::to_string(i + 1) + "/" + std::to_string(todo.size()) +
+                               "] " + log::Printable(todo[i]->path) + ": " + what;
+      if (bar)
+        std::fprintf(stderr, "\r\033[K%s", line.c_str());
+      else
+        log::Info("recognize: " + line);
+    }
   }
   if (next.valid()) next.wait();
   if (bar) std::fprintf(stderr, "\n");

@@ -194,6 +194,12 @@ RecognizeSession::RecognizeSession(const RecognizeArgs& args, const io::ModelDat
 
 RecognizeSession::~RecognizeSession() = default;
 
+bool RecognizeSession::Batches() const { return recognizer_ && recognizer_->device_loop(); }
+
+void RecognizeSession::SearchAhead(const std::vector<const Cloud*>& targets) {
+  if (Batches()) recognizer_->SearchAhead(targets);
+}
+
 RecognizeRun RecognizeSession::Run(const Cloud& target, const std::string& name,
                                    const std::vector<std::string>& input_warnings,
                                    std::chrono::steady_clock::time_point t_start, double load_ms,

@@ -67,6 +67,11 @@ class RecognizeSession {
                    const std::vector<std::string>& input_warnings,
                    std::chrono::steady_clock::time_point t_start, double load_ms,
                    bool generation_progress = true);
+  /// Whether the searches run on the device, where SearchAhead batches them.
+  bool Batches() const;
+  /// The searches of these targets in one device batch (recognize::Recognizer::SearchAhead):
+  /// their Run calls then take them from it.
+  void SearchAhead(const std::vector<const Cloud*>& targets);
 
  private:
   const RecognizeArgs& args_;

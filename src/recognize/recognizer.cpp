@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "core/error.h"
@@ -121,27 +122,75 @@ Recognizer::Prepared Recognizer::Prepare(const Cloud& input, RecognizeResult& re
   return p;
 }
 
-// One box per (reference, swarm), box-major; the best swarm per reference, in centroid frames.
+struct Recognizer::Ahead {
+  Cloud search;  ///< the prepared search target
+  search::SearchResult found;
+};
+
+bool Recognizer::device_loop() const { return search_->name() == "device"; }
+
+search::SearchRequest Recognizer::Request() const {
+  const int swarms = std::max(1, options_.swarms);
+  search::SearchRequest request;
+  request.params = options_.search;
+  request.boxes.assign(references_.size() * size_t(swarms),
+                       optim::RigidBox(options_.translation_range));
+  for (size_t s = 0; s < request.boxes.size(); ++s)
+    request.swarm_reference.push_back(int(s) / swarms);
+  return request;
+}
+
+void Recognizer::SearchAhead(const std::vector<const Cloud*>& targets) {
+  ahead_.clear();
+  if (!device_loop()) return;
+  std::vector<Cloud> clouds;
+  for (const Cloud* t : targets) {
+    RecognizeResult scratch;
+    try {
+      clouds.push_back(Prepare(*t, scratch).search);
+    } catch (const Error&) {  // its own Recognize fails the same way
+    }
+  }
+  if (clouds.empty()) return;
+  const std::vector<uint64_t> seeds(clouds.size(), options_.search.seed);
+  std::vector<search::SearchResult> found = search_->RunBatch(Request(), clouds, seeds);
+  for (size_t k = 0; k < clouds.size(); ++k)
+    ahead_.push_back({std::move(clouds[k]), std::move(found[k])});
+}
+
+bool Recognizer::TakeAhead(const Cloud& search_target, search::SearchResult& found) {
+  const std::vector<Point>& want = search_target.points;
+  for (auto it = ahead_.begin(); it != ahead_.end(); ++it) {
+    const std::vector<Point>& have = it->search.points;
+    if (have.size() != want.size() ||
+        std::memcmp(have.data(), want.data(), want.size() * sizeof(Point)) != 0)
+      continue;
+    found = std::move(it->found);
+    ahead_.erase(it);
+    return true;
+  }
+  return false;
+}
+
+// The search (or its batch's, SearchAhead); the best swarm per reference, in centroid frames.
 search::SearchResult Recognizer::Search(const Cloud& search_target, const optim::Progress& progress,
                                         std::vector<Candidate>& cands,
                                         std::vector<Pose>& centred_pose) {
   const int n_refs = int(references_.size());
   const int swarms = std::max(1, options_.swarms);
-  search::SearchRequest request;
-  request.params = options_.search;
-  request.boxes.assign(size_t(n_refs) * swarms, optim::RigidBox(options_.translation_range));
-  for (size_t s = 0; s < request.boxes.size(); ++s)
-    request.swarm_reference.push_back(int(s) / swarms);
-  request.progress = progress;
-  request.params.time_budget_ms = deadline_.RemainingMs();  // what loading and preparing left
-  search_->SetTarget(search_target);
   search::SearchResult found;
   bool searched = true;
-  try {
-    found = search_->Run(request);
-  } catch (const DeadlinePassed&) {  // the budget ran out before the first generation
-    searched = false;
-    found.run.status = optim::Status::kTimeout;
+  if (!TakeAhead(search_target, found)) {
+    search::SearchRequest request = Request();
+    request.progress = progress;
+    request.params.time_budget_ms = deadline_.RemainingMs();  // what loading and preparing left
+    search_->SetTarget(search_target);
+    try {
+      found = search_->Run(request);
+    } catch (const DeadlinePassed&) {  // the budget ran out before the first generation
+      searched = false;
+      found.run.status = optim::Status::kTimeout;
+    }
   }
   cands.assign(n_refs, Candidate());
   centred_pose.assign(n_refs, Pose());
@@ -228,7 +277,7 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   std::vector<Candidate> cands;
   std::vector<Pose> centred_pose;
   const search::SearchResult found = Search(p.search, progress, cands, centred_pose);
-  result.timing.search = MsSince(t0);
+  result.timing.search = MsSince(t0);  // ~0 for a search SearchAhead's batch ran
   result.status = found.run.status;
   result.generations = found.run.generations;
   result.evaluations = found.run.evaluations;

@@ -18,6 +18,7 @@
 
 namespace evorec::search {
 class PoseSearch;
+struct SearchRequest;
 struct SearchResult;
 }  // namespace evorec::search
 
@@ -132,6 +133,15 @@ class Recognizer {
   RecognizeResult Recognize(const Cloud& target, const optim::Progress& progress = {});
   /// The search's seed for the next Recognize calls (a database loaded once, many seeded runs).
   void SetSeed(uint64_t seed) { options_.search.seed = seed; }
+  /// Whether the search runs on the device (RecognizerOptions::device_loop, where it can).
+  bool device_loop() const;
+  /// Throughput on the device: searches these targets ahead, all in one batch (every generation
+  /// of every search in one launch: PoseSearch::RunBatch), and a later Recognize of one of them
+  /// takes its search from the batch, the same search it would run itself. Replaces the
+  /// previous batch; targets that fail to prepare are left out (their Recognize fails as it
+  /// would). Does nothing on the host loop, where a batch gains nothing and each target keeps
+  /// its own time budget.
+  void SearchAhead(const std::vector<const Cloud*>& targets);
 
  private:
   struct Reference {
@@ -163,6 +173,10 @@ class Recognizer {
   /// and no swarms; cands and centred_pose then hold the unrotated centroid-on-centroid guess.
   search::SearchResult Search(const Cloud& search_target, const optim::Progress& progress,
                               std::vector<Candidate>& cands, std::vector<Pose>& centred_pose);
+  /// One box per (reference, swarm), box-major.
+  search::SearchRequest Request() const;
+  /// A search of SearchAhead's over the same points, taken out of ahead_.
+  bool TakeAhead(const Cloud& search_target, search::SearchResult& found);
   void RankExact(const Cloud& scored, const std::vector<Pose>& centred_pose,
                  std::vector<Candidate>& cands);
   void Finish(const Prepared& p, const Cloud& scored, const std::vector<Pose>& centred_pose,
@@ -193,6 +207,8 @@ class Recognizer {
   Deadline deadline_;  ///< of the current Recognize call
   std::vector<Eigen::Matrix3d> covering_;     ///< SpreadRotations(options_.covering_rotations)
   std::unique_ptr<search::PoseSearch> search_;  ///< host or device loop (device_loop)
+  struct Ahead;                                  ///< a search of SearchAhead's, not taken yet
+  std::vector<Ahead> ahead_;
 };
 
 /// The distance within which the view check (UnexplainedFraction) counts a posed reference

@@ -269,10 +269,11 @@ void CudaEngine::Enqueue(const HostRun& r, const Offsets& o, const float* buf, b
   auto* partial = reinterpret_cast<float*>(w + o.partial);
   auto* counter = reinterpret_cast<int*>(w + o.counter);
   // Merged chunks per eval block: as measured on an H100 (tools/bench/NOTES-resident.md), with
-  // textures 2 on a generation of one wave (the paper's), 8 on one of many waves (the large one).
+  // textures 2 on a generation of one wave (the paper's), 8 on one of many waves (the large one);
+  // by the shape of one search, since merging changes the rounding of the sums.
   const int merge = !texture                                ? 1
                     : options_.tex_merge > 0                ? options_.tex_merge
-                    : r.blocks() > 8 * size_t(wave_blocks_) ? 8
+                    : r.search_blocks > 8 * size_t(wave_blocks_) ? 8
                                                             : 2;
   const int groups = (r.chunks + merge - 1) / merge;
   stream_.CopyAsync(in, pin_in_.data(), o.in_bytes, cudaMemcpyHostToDevice,

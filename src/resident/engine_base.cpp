@@ -149,6 +149,12 @@ HostRun EngineBase::Prepare(const optim::Params& p, const std::vector<BatchSearc
                       max_query);
   }
   run.chunks = (max_query + EVOREC_CHUNK - 1) / EVOREC_CHUNK;
+  for (const BatchSearch& search : searches) {
+    if (search.boxes.empty()) continue;
+    const int points = run.tmpl[size_t(batch ? search.target * n_refs : 0)].query_count;
+    const size_t chunks = size_t(run.scene ? run.chunks : (points + EVOREC_CHUNK - 1) / EVOREC_CHUNK);
+    run.search_blocks = std::max(run.search_blocks, search.boxes.size() * size_t(p.population) * chunks);
+  }
   Check(run.blocks() < (size_t(1) << 31), "too many particles x target chunks for one launch");
   run.cfg.assign(kCfgCount, 0);
   run.cfg[kSwarms] = run.swarms;

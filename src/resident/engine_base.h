@@ -28,6 +28,9 @@ struct HostRun {
   /// The scene objective: reference points posed forward into the target's field, partials of
   /// EVOREC_PARTIAL floats (sum, counted, inliers) per block instead of one.
   bool scene = false;
+  /// The most blocks one of the run's searches has alone (swarms x population x its target's
+  /// chunks): launch choices that change rounding follow it, so a batched search rounds as alone.
+  size_t search_blocks = 0;
   size_t particles() const { return size_t(swarms) * population; }
   size_t blocks() const { return particles() * chunks; }
   size_t partial_floats() const { return blocks() * (scene ? EVOREC_PARTIAL : 1); }

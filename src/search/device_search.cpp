@@ -1,5 +1,6 @@
 // The device loop on src/resident's public API, and the factory that picks it or the host loop.
 // The only #ifdef EVOREC_HAVE_RESIDENT above src/resident lives here.
+#include <algorithm>
 #include <limits>
 
 #include "core/error.h"
@@ -26,6 +27,35 @@ class DeviceSearch final : public PoseSearch {
     return engine_->AddReference(points);
   }
   void SetTarget(const Cloud& target) override { engine_->SetTarget(target); }
+  std::vector<SearchResult> RunBatch(const SearchRequest& r, const std::vector<Cloud>& targets,
+                                     const std::vector<uint64_t>& seeds) override {
+    if (r.objective || r.scene || seeds.size() != targets.size())
+      return PoseSearch::RunBatch(r, targets, seeds);
+    std::vector<resident::BatchSearch> searches(targets.size());
+    for (size_t k = 0; k < targets.size(); ++k)
+      searches[k] = {r.boxes, r.swarm_reference, int(k), seeds[k]};
+    std::vector<Cloud> points(targets.size());
+    for (size_t k = 0; k < targets.size(); ++k) points[k].points = targets[k].points;
+    engine_->SetBatchTargets(points);
+    optim::Params params = r.params;
+    params.time_budget_ms = 0;
+    resident::ResidentResult dev = engine_->RunBatch(params, searches);
+    std::vector<SearchResult> out(targets.size());
+    for (size_t k = 0; k < targets.size(); ++k) {
+      SearchResult& one = out[k];
+      const auto first = dev.swarms.begin() + long(k * r.boxes.size());
+      one.run.swarms.assign(first, first + long(r.boxes.size()));
+      for (const optim::SwarmResult& s : one.run.swarms) {
+        one.run.generations = std::max(one.run.generations, s.generations);
+        one.run.evaluations += uint64_t(s.generations + 1) * uint64_t(params.population);
+        one.best.push_back(optim::DecodeRigid(s.best_x));
+      }
+      one.run.fitness_calls = 1;
+      one.device_loop = true;
+      one.wall_ms = dev.wall_ms / double(targets.size());  // the batch's time, shared
+    }
+    return out;
+  }
   SearchResult Run(const SearchRequest& r) override {
     if (r.objective && !r.scene) {  // the device runs the target-centric and scene objectives
       if (!host_) Fail(ExitCode::kUsage, "device search: a custom objective needs a backend");

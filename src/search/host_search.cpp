@@ -3,6 +3,7 @@
 #include <chrono>
 #include <limits>
 
+#include "core/error.h"
 #include "core/interrupt.h"
 #include "optim/encoding.h"
 #include "search/pose_search.h"
@@ -82,6 +83,23 @@ class HostSearch final : public PoseSearch {
 };
 
 }  // namespace
+
+std::vector<SearchResult> PoseSearch::RunBatch(const SearchRequest& request,
+                                               const std::vector<Cloud>& targets,
+                                               const std::vector<uint64_t>& seeds) {
+  if (seeds.size() != targets.size())
+    Fail(ExitCode::kSoftware, "search: one seed per target expected, got " +
+                                  std::to_string(seeds.size()) + " for " +
+                                  std::to_string(targets.size()) + " targets");
+  std::vector<SearchResult> out;
+  SearchRequest own = request;
+  for (size_t k = 0; k < targets.size(); ++k) {
+    SetTarget(targets[k]);
+    own.params.seed = seeds[k];
+    out.push_back(Run(own));
+  }
+  return out;
+}
 
 std::unique_ptr<PoseSearch> CreateHostSearch(fitness::Backend& backend) {
   return std::make_unique<HostSearch>(backend);

@@ -52,6 +52,13 @@ class PoseSearch {
   /// Sets the backend's target, the cloud the search fits.
   virtual void SetTarget(const Cloud& target) = 0;
   virtual SearchResult Run(const SearchRequest& request) = 0;
+  /// Target-centric searches of several targets (many recognitions in flight): result k is what
+  /// SetTarget(targets[k]) and Run(request with params.seed = seeds[k]) give. The device loop
+  /// runs them all in one batch (resident::Engine::RunBatch); this default, one after another.
+  /// Which target is set afterwards is unspecified (SetTarget before the next Run).
+  virtual std::vector<SearchResult> RunBatch(const SearchRequest& request,
+                                             const std::vector<Cloud>& targets,
+                                             const std::vector<uint64_t>& seeds);
 };
 
 struct PoseSearchOptions {

@@ -1,6 +1,7 @@
 // `evorec recognize --target ... --out DIR` (throughput mode) end to end: each target's result
-// is the one a run of its own gives; a rerun skips finished targets; a bad target fails alone;
-// options meant for one target and clashing result names are usage errors.
+// is the one a run of its own gives, also when the device loop searches them in one batch; a
+// rerun skips finished targets; a bad target fails alone; options meant for one target and
+// clashing result names are usage errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -27,9 +28,10 @@ class RecognizeManyCli : public CliTest {
     ASSERT_EQ(moved.code, 0) << moved.err;
   }
   Proc Many(const std::vector<std::string>& targets, const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> a = RecognizeArgs(targets.front(), {"--out", tmp_ + "/results"});
+    std::vector<std::string> options = {"--out", tmp_ + "/results"};
+    options.insert(options.end(), extra.begin(), extra.end());
+    std::vector<std::string> a = RecognizeArgs(targets.front(), options);
     for (size_t i = 1; i < targets.size(); ++i) a.insert(a.end(), {"--target", targets[i]});
-    a.insert(a.end(), extra.begin(), extra.end());
     RunOptions o;
     o.timeout_s = 240;
     return Exec(a, o);
@@ -60,6 +62,27 @@ TEST_F(RecognizeManyCli, EachResultIsTheOneOfARunOfItsOwnAndARerunSkipsThem) {
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_NE(again.err.find("3 targets, 3 already done, 0 to run"), std::string::npos) << again.err;
   EXPECT_EQ(ReadAll(tmp_ + "/results/a.json"), before);
+}
+
+// The device loop (OpenCL: PoCL here) searches the targets in one batch; each result is still
+// the one of a run of its own.
+TEST_F(RecognizeManyCli, DeviceBatchesGiveTheResultsOfRunsOfTheirOwn) {
+  const std::vector<std::string> device = {"--backend", "opencl", "--device-loop"};
+  const Proc probe = Exec(RecognizeArgs(in_->target, {"--backend", "opencl", "--generations", "1"}));
+  if (probe.code != 0) GTEST_SKIP() << "no OpenCL device: " << probe.err;
+  WriteAll(folder_ + "/c.pcd", "not a point cloud\n");  // fails alone, outside the batch
+  const Proc p = Many({folder_, in_->target}, device);
+  EXPECT_ONE_ERROR(p, 65, "1 of 4 targets failed: " + folder_ + "/c.pcd (exit 65)");
+  EXPECT_NE(p.err.find("in batches of up to"), std::string::npos) << p.err;
+  for (const auto& [target, result] : {std::pair{folder_ + "/a.pcd", "a"},
+                                       {folder_ + "/b.pcd", "b"},
+                                       {in_->target, "target"}}) {
+    const Proc alone = Exec(RecognizeArgs(target, device));
+    ASSERT_EQ(alone.code, 0) << alone.err;
+    const nlohmann::json many = WithoutTiming(ReadAll(tmp_ + "/results/" + result + ".json"));
+    EXPECT_TRUE(many["backend"]["device_loop"].get<bool>());
+    EXPECT_EQ(many, WithoutTiming(alone.out)) << target;
+  }
 }
 
 TEST_F(RecognizeManyCli, ABadTargetFailsAloneAndTheOthersHaveTheirResults) {

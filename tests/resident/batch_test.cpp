@@ -1,7 +1,8 @@
 // Engine::RunBatch: several target-centric searches in one run give, search for search, exactly
 // what each gives alone (Run with its seed over its target): on fresh random clouds, targets of
 // different sizes (so the batch's chunk grid is wider than some targets need), PSO and DE, on
-// OpenCL (PoCL in CI) and CUDA (skipped without a GPU); and the batch's bad inputs.
+// OpenCL (PoCL in CI) and CUDA (skipped without a GPU; buffer and half-texture lookups); and
+// the batch's bad inputs.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -49,10 +50,11 @@ class BatchTest : public ::testing::TestWithParam<DeviceKind> {
     }
     seed_base_ = rng();
   }
-  std::unique_ptr<Engine> Make() const {
+  std::unique_ptr<Engine> Make(bool texture = false) const {
     EngineOptions o;
     o.kind = GetParam();
     o.field_voxel = 0.004f;
+    o.texture = o.texture_half = texture;  // as the recognizer's device loop on CUDA
     auto e = CreateEngine(o);
     for (const Cloud& r : refs_) e->AddReference(r);
     return e;
@@ -81,17 +83,19 @@ class BatchTest : public ::testing::TestWithParam<DeviceKind> {
 
 TEST_P(BatchTest, EachSearchOfABatchGivesWhatItGivesAlone) {
   SCOPED_TRACE("clouds seed " + std::to_string(clouds_seed_));
-  for (optim::Method method : {optim::Method::kPsoGlobal, optim::Method::kDe}) {
+  for (int variant = 0; variant < (GetParam() == DeviceKind::kCuda ? 4 : 2); ++variant) {
+    const optim::Method method = variant % 2 ? optim::Method::kDe : optim::Method::kPsoGlobal;
+    const bool texture = variant >= 2;
     optim::Params p;
     p.method = method;
     p.population = 12;
     p.generations = 15;
     const std::vector<BatchSearch> searches = Searches();
-    std::unique_ptr<Engine> batch = Make();
+    std::unique_ptr<Engine> batch = Make(texture);
     batch->SetTarget(targets_[0]);  // the backend's target is not the batch's
     batch->SetBatchTargets(targets_);
     const ResidentResult all = batch->RunBatch(p, searches);
-    std::unique_ptr<Engine> alone = Make();
+    std::unique_ptr<Engine> alone = Make(texture);
     size_t at = 0;
     for (const BatchSearch& s : searches) {
       alone->SetTarget(targets_[size_t(s.target)]);
@@ -102,7 +106,7 @@ TEST_P(BatchTest, EachSearchOfABatchGivesWhatItGivesAlone) {
       for (const optim::SwarmResult& want : one.swarms) {
         ASSERT_LT(at, all.swarms.size());
         const optim::SwarmResult& got = all.swarms[at++];
-        EXPECT_EQ(got.best_f, want.best_f) << "search " << s.target << " method " << int(method);
+        EXPECT_EQ(got.best_f, want.best_f) << "search " << s.target << " variant " << variant;
         for (int d = 0; d < optim::kDim; ++d) EXPECT_EQ(got.best_x[d], want.best_x[d]);
         EXPECT_EQ(got.generations, want.generations);
         EXPECT_EQ(got.history, want.history);

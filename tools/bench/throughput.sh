@@ -5,7 +5,9 @@
 # paper's budget and at the defaults. Prints a markdown table and checks that both modes give
 # the same detections.
 #   tools/bench/throughput.sh [N_TARGETS=20] [BACKEND=cpu]
-# Env: BUILD (default build), OUT (scratch folder, default a fresh temporary one).
+# Env: BUILD (default build), OUT (scratch folder, default a fresh temporary one), OPTIONS (more
+# recognize options for every run, e.g. "--device-loop": throughput mode then batches the
+# searches on the device).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 n=${1:-20}
@@ -52,8 +54,9 @@ for f in sorted(os.listdir(a)):
         sys.exit(f"error: {f}: throughput mode and a run of its own differ")
 PY
 }
-run_config paper --swarms 1 --refine none
-run_config defaults
+read -r -a extra <<<"${OPTIONS:-}"
+run_config paper --swarms 1 --refine none "${extra[@]}"
+run_config defaults "${extra[@]}"
 
 echo "| budget | mode | targets | wall s | CPU s | recognitions/s (wall) | speed-up over one process per target |"
 echo "|---|---|---|---|---|---|---|"
@@ -65,4 +68,4 @@ for label in paper defaults; do
       'BEGIN { printf "| %s | %s | %d | %.2f | %.2f | %.2f | %.2fx |\n", l, m, n, w, c, n / w, b / w }'
   done
 done
-echo "backend $backend, $(nproc) CPUs, load average $(cut -d' ' -f1-3 /proc/loadavg); same detections in both modes"
+echo "backend $backend ${OPTIONS:-}, $(nproc) CPUs, load average $(cut -d' ' -f1-3 /proc/loadavg); same detections in both modes"
