@@ -148,24 +148,52 @@ void GridSearch::VisitColumn(int64_t x, int64_t y, int64_t z0, int64_t z1, Fn&& 
   for (uint32_t s = start_[size_t(c)], end = start_[size_t(c + z1 - z0) + 1]; s < end; ++s) fn(s);
 }
 
-template <typename Fn>
-void GridSearch::VisitRing(const int64_t c[3], int64_t r, Fn&& fn) const {
+double GridSearch::Gap(const Eigen::Vector3d& q, int a, int64_t i) const {
+  // A point of cell i has floor((p - origin) / cell) == i; the margin covers the rounding of
+  // that division and of these bounds.
+  const double margin = 1e-7 * cell_;
+  const double lo = origin_[a] + double(i) * cell_, hi = lo + cell_;
+  return std::max(0.0, std::max(lo - q[a], q[a] - hi) - margin);
+}
+
+template <typename Fn, typename Bound>
+void GridSearch::VisitRing(const Eigen::Vector3d& q, const int64_t c[3], int64_t r, Fn&& fn,
+                           Bound&& bound) const {
   const int64_t x0 = std::max(lo_[0], c[0] - r), x1 = std::min(hi_[0], c[0] + r);
   const int64_t y0 = std::max(lo_[1], c[1] - r), y1 = std::min(hi_[1], c[1] + r);
   const int64_t z0 = std::max(lo_[2], c[2] - r), z1 = std::min(hi_[2], c[2] + r);
-  for (int64_t x = x0; x <= x1; ++x)
+  if (z0 > z1) return;
+  for (int64_t x = x0; x <= x1; ++x) {
+    const double gx = Gap(q, 0, x), gx2 = gx * gx;
+    if (gx2 > bound()) continue;
     for (int64_t y = y0; y <= y1; ++y) {
+      const double gy = Gap(q, 1, y), gxy2 = gx2 + gy * gy;
+      const double b = bound();
+      if (gxy2 > b) continue;
       if (std::abs(x - c[0]) == r || std::abs(y - c[1]) == r) {
-        if (z0 <= z1) VisitColumn(x, y, z0, z1, fn);
-      } else {  // inside the ring's x-y square only its two z faces
-        if (c[2] - r >= z0 && c[2] - r <= z1) VisitCell(x, y, c[2] - r, fn);
-        if (r > 0 && c[2] + r >= z0 && c[2] + r <= z1) VisitCell(x, y, c[2] + r, fn);
+        // The whole column, less its cells beyond the bound along z.
+        auto beyond = [&](int64_t z) {
+          const double gz = Gap(q, 2, z);
+          return gxy2 + gz * gz > b;
+        };
+        int64_t za = z0, zb = z1;
+        while (za <= zb && beyond(za)) ++za;
+        while (zb >= za && beyond(zb)) --zb;
+        if (za <= zb) VisitColumn(x, y, za, zb, fn);
+        continue;
+      }
+      // Inside the ring's x-y square (so r > 0) only its two z faces.
+      for (const int64_t z : {c[2] - r, c[2] + r}) {
+        if (z < z0 || z > z1) continue;
+        const double gz = Gap(q, 2, z);
+        if (gxy2 + gz * gz <= bound()) VisitCell(x, y, z, fn);
       }
     }
+  }
 }
 
-template <typename Fn, typename Done>
-void GridSearch::GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done) const {
+template <typename Fn, typename Done, typename Bound>
+void GridSearch::GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done, Bound&& bound) const {
   if (xyz_.empty()) return;
   int64_t c[3], first = 0, last = 0;
   CellOf(q, c);
@@ -174,7 +202,7 @@ void GridSearch::GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done) const
     last = std::max({last, hi_[a] - c[a], c[a] - lo_[a]});
   }
   for (int64_t r = first; r <= last; ++r) {
-    VisitRing(c, r, fn);
+    VisitRing(q, c, r, fn, bound);
     // q lies in its own cell: every point beyond ring r is at least r cells away (less a
     // rounding slack for points on a cell's border).
     if (done(double(r) * cell_ * (1.0 - 1e-9))) return;
@@ -191,7 +219,8 @@ int GridSearch::Nearest(const Eigen::Vector3d& q, double* dist2, double max_dist
           const double d = SquaredDistance(q, xyz_[s]);
           if (d < best || (d == best && arg < 0)) best = d, arg = int(s);
         },
-        [&](double reach) { return reach > max_dist || (arg >= 0 && best <= reach * reach); });
+        [&](double reach) { return reach > max_dist || (arg >= 0 && best <= reach * reach); },
+        [&] { return best; });
   if (dist2) *dist2 = arg >= 0 ? best : kInf;
   return arg >= 0 ? ids_[size_t(arg)] : -1;
 }
@@ -211,7 +240,8 @@ void GridSearch::KNearest(const Eigen::Vector3d& q, size_t k, std::vector<Neighb
       },
       [&](double reach) {
         return reach > max_dist || (out.size() >= k && out.back().dist2 < reach * reach);
-      });
+      },
+      [&] { return out.size() >= k ? std::min(bound, out.back().dist2) : bound; });
 }
 
 void GridSearch::Radius(const Eigen::Vector3d& q, double radius,

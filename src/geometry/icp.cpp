@@ -51,6 +51,7 @@ class Pairer {
   // Queries in the model's frame: one inverse transform per target point.
   void TargetToModel(const Pose& pose, double radius) {
     const Pose inv = pose.Inverse();
+    if (o_.grid) return GridTargetToModel(pose, inv);
     for (const Point& p : in_.target) {
       const Eigen::Vector3d q = p.cast<double>();
       double d2 = 0.0;
@@ -64,6 +65,22 @@ class Pairer {
       if (pairs_.nrm.size())
         pairs_.nrm.col(n) = pose.R * (*in_.model_normals)[size_t(j)].cast<double>();
       pairs_.sum2 += d2;
+    }
+  }
+  // The same pairs from the grid's batch lookup.
+  void GridTargetToModel(const Pose& pose, const Pose& inv) {
+    o_.grid->NearestAll(inv, in_.target, nearest_);
+    for (size_t i = 0; i < in_.target.size(); ++i) {
+      const int j = nearest_[i];
+      if (j < 0) continue;
+      const Eigen::Vector3d q = in_.target[i].cast<double>();
+      const Eigen::Vector3d r = in_.model[size_t(j)].cast<double>();
+      const Eigen::Index n = pairs_.n++;
+      pairs_.src.col(n) = r;
+      pairs_.dst.col(n) = q;
+      if (pairs_.nrm.size())
+        pairs_.nrm.col(n) = pose.R * (*in_.model_normals)[size_t(j)].cast<double>();
+      pairs_.sum2 += (pose * r - q).squaredNorm();
     }
   }
   void ModelToTarget(const Pose& pose, double radius) {
@@ -88,6 +105,7 @@ class Pairer {
   const IcpInput& in_;
   const IcpOptions& o_;
   Pairs pairs_;
+  std::vector<int32_t> nearest_;  ///< the grid's answers of a pass
 };
 
 // Minimises sum ((p + w x p + tau - q) . n)^2 over the small rotation w and translation tau.

@@ -91,18 +91,23 @@ class GridSearch final : public NeighbourSearch {
 
  private:
   /// Calls fn(slot) for every point of the cells at Chebyshev ring `r` around `c`, clipped to
-  /// the occupied box.
-  template <typename Fn>
-  void VisitRing(const int64_t c[3], int64_t r, Fn&& fn) const;
+  /// the occupied box, except in cells whose every point lies farther from q than
+  /// sqrt(bound()) (a squared distance that may only shrink meanwhile): a query that keeps only
+  /// points within its bound sees the points it would keep, in the same order.
+  template <typename Fn, typename Bound>
+  void VisitRing(const Eigen::Vector3d& q, const int64_t c[3], int64_t r, Fn&& fn,
+                 Bound&& bound) const;
   template <typename Fn>
   void VisitCell(int64_t x, int64_t y, int64_t z, Fn&& fn) const;
   /// VisitCell for z0..z1 in turn (one run of slots when dense).
   template <typename Fn>
   void VisitColumn(int64_t x, int64_t y, int64_t z0, int64_t z1, Fn&& fn) const;
   /// Rings from the first that reaches the occupied box until `done(reach)` says no point
-  /// beyond `reach` (metres) can matter or the box is covered.
-  template <typename Fn, typename Done>
-  void GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done) const;
+  /// beyond `reach` (metres) can matter or the box is covered (cells pruned by `bound`).
+  template <typename Fn, typename Done, typename Bound>
+  void GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done, Bound&& bound) const;
+  /// A lower bound of |q[a] - p[a]| over the points p of cell `i` along axis `a` (0 inside).
+  double Gap(const Eigen::Vector3d& q, int a, int64_t i) const;
   void CellOf(const Eigen::Vector3d& q, int64_t c[3]) const;
   /// Dense: the cell's position in start_ (x slowest, z fastest).
   int64_t Linear(int64_t x, int64_t y, int64_t z) const;
