@@ -23,6 +23,7 @@
 
 #include "baseline/bounded_search.h"
 #include "baseline/pcl_features.h"
+#include "core/deadline.h"
 #include "core/error.h"
 
 namespace evorec::baseline {
@@ -32,10 +33,6 @@ using internal::CloudT;
 using internal::FeaturesT;
 using internal::PointT;
 using Clock = std::chrono::steady_clock;
-
-double MsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Every length the pipeline uses, with the defaults resolved against the model diameter.
 struct Scales {

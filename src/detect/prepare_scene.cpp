@@ -51,10 +51,6 @@ void RemoveSupport(const Cloud& local, const DetectOptions& o, DetectResult& res
 
 }  // namespace
 
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 double CpuMs() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);

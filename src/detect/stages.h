@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/deadline.h"
 #include "detect/detector.h"
 #include "detect/grid_index.h"
 #include "detect/range_image.h"
@@ -31,7 +32,6 @@ class PoseSearch;
 namespace evorec::detect::stages {
 
 using Clock = std::chrono::steady_clock;
-double MsSince(Clock::time_point t0);
 double CpuMs();  ///< CPU time of the whole process (every thread), milliseconds
 
 /// A model prepared for the search: clouds centred on the model's centroid (double precision).

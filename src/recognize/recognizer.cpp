@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/log.h"
@@ -22,10 +23,6 @@ namespace {
 
 // Sampling spacing and a few mm of sensor noise stay well inside 2.5 % of an object's size.
 constexpr double kInlierDiameterFraction = 0.025;
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Drops points farther than `range` from the per-axis median, which one wild point cannot move
 // (the mean, used for centring, can: a point at 1e30 would drag it there).

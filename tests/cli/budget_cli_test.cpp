@@ -1,6 +1,9 @@
 // --time-budget-ms honoured (bad-inputs.md case 33, fault F9): the wall time after loading stays
 // within the budget + 10 % + 100 ms, whatever the search sizes, with the best result so far and
-// status "timeout". The JSON's timing_ms (total - load) is the run's own clock.
+// status "timeout". The JSON's timing_ms (total - load) is the run's own clock; of the time past
+// the budget, what a loaded machine kept its main thread waiting for a CPU does not count.
+#include <cstdio>
+
 #include "cli_fixture.h"
 
 // Under AddressSanitizer one detect generation takes seconds (it polls the deadline between
@@ -31,7 +34,16 @@ class Budget : public CliTest {
     if (p.code != 0) return {};
     const nlohmann::json j = nlohmann::json::parse(p.out);
     const double after_load = j["timing_ms"]["total"].get<double>() - j["timing_ms"]["load"].get<double>();
-    EXPECT_LE(after_load, budget_ms * 1.1 + 100.0) << "budget " << budget_ms << " ms: " << j["timing_ms"].dump();
+    // Past the deadline, the time the machine withheld is not the run's: while its main thread
+    // sat runnable with no CPU free (at load 13-15 on two cores that alone broke the bound).
+    const double late_ms = after_load - budget_ms;
+    const double starved_ms = late_ms > 0 ? 1000.0 * p.StarvedInLast(late_ms / 1000.0) : 0.0;
+    EXPECT_LE(late_ms - starved_ms, budget_ms * 0.1 + 100.0)
+        << "budget " << budget_ms << " ms, " << starved_ms
+        << " ms of the overrun waiting for a CPU: " << j["timing_ms"].dump();
+    std::fprintf(stderr,
+                 "budget %.0f ms: %.0f ms after loading, %.0f ms past it waiting for a CPU\n",
+                 budget_ms, after_load, starved_ms);
     if (may_finish) {
       EXPECT_TRUE(j["status"] == "timeout" || j["status"] == "ok") << j["status"];
     } else {

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -21,6 +22,29 @@ namespace {
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Seconds `pid`'s main thread has waited on a run queue (schedstat's second field, ns); 0 where
+// the kernel does not say. A zombie (exited, not yet reaped) still reports its final value.
+double StarvedSeconds(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/schedstat");
+  unsigned long long run_ns = 0, wait_ns = 0;
+  return f >> run_ns >> wait_ns ? double(wait_ns) * 1e-9 : 0.0;
+}
+
+// CPU seconds `pid` has used, every thread (utime + stime of /proc/PID/stat); 0 if unknown.
+double CpuSeconds(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  std::getline(f, line);
+  const size_t name_end = line.rfind(')');  // the command name may hold spaces
+  if (name_end == std::string::npos) return 0.0;
+  std::istringstream fields(line.substr(name_end + 1));
+  std::string skip;
+  for (int i = 3; i < 14; ++i) fields >> skip;  // state .. cmajflt: fields 3-13
+  unsigned long long utime = 0, stime = 0;
+  if (!(fields >> utime >> stime)) return 0.0;
+  return double(utime + stime) / double(sysconf(_SC_CLK_TCK));
 }
 
 std::vector<std::string> LinesStartingWith(const std::string& text, const std::string& prefix) {
@@ -60,11 +84,17 @@ Proc Exec(const std::vector<std::string>& argv, const RunOptions& o) {
   int status = 0;
   bool signalled = false, killed = false;
   Clock::time_point t_signal;
+  double starved_at_signal = 0;
   for (;;) {
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) break;
+    siginfo_t info{};
+    // Exited but left a zombie (WNOWAIT), so its final schedstat can still be read.
+    if (waitid(P_PID, id_t(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid)
+      break;
     const double t = Since(t0);
-    if (o.signal != 0 && !signalled && t >= o.signal_after_s) {
+    p.starved_trace.emplace_back(t, StarvedSeconds(pid));
+    if (o.signal != 0 && !signalled && t >= o.signal_after_s &&
+        (o.signal_after_cpu_s <= 0 || CpuSeconds(pid) >= o.signal_after_cpu_s)) {
+      starved_at_signal = p.starved_trace.back().second;
       kill(pid, o.signal);
       signalled = true;
       t_signal = Clock::now();
@@ -77,11 +107,20 @@ Proc Exec(const std::vector<std::string>& argv, const RunOptions& o) {
   }
   p.seconds = Since(t0);
   if (signalled) p.after_signal = Since(t_signal);
+  p.starved = StarvedSeconds(pid);
+  if (signalled) p.starved_after_signal = std::max(0.0, p.starved - starved_at_signal);
+  waitpid(pid, &status, 0);
   p.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   p.out = ReadAll(out_path);
   p.err = ReadAll(err_path);
   RemoveTree(dir);
   return p;
+}
+
+double Proc::StarvedInLast(double window_s) const {
+  for (const auto& [t, starved_so_far] : starved_trace)
+    if (t >= seconds - window_s) return std::max(0.0, starved - starved_so_far);
+  return 0.0;
 }
 
 std::vector<std::string> ErrorLines(const std::string& err) { return LinesStartingWith(err, "error:"); }

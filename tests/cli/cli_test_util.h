@@ -1,5 +1,6 @@
 // Running the evorec binaries as subprocesses for the end-to-end tests: exit code, stdout,
-// stderr, wall time, optional stdin file, extra environment and a signal sent mid-run.
+// stderr, wall time (and how much of it a loaded machine kept the child waiting for a CPU),
+// optional stdin file, extra environment and a signal sent mid-run.
 #pragma once
 #include <string>
 #include <utility>
@@ -13,6 +14,16 @@ struct Proc {
   std::string out, err;          ///< captured stdout and stderr
   double seconds = 0;            ///< wall time of the whole run
   double after_signal = -1;      ///< seconds from the signal to the exit (-1: none sent)
+  /// Seconds the child's main thread sat runnable while no CPU was free (the machine's load,
+  /// not the child's doing; /proc/PID/schedstat): in all, after the signal, and sampled while it
+  /// ran as (seconds since the start, starved seconds so far).
+  double starved = 0, starved_after_signal = 0;
+  std::vector<std::pair<double, double>> starved_trace;
+  /// Starved seconds within the run's last `window_s` seconds, from the first sample inside that
+  /// window (so never more than the window held).
+  double StarvedInLast(double window_s) const;
+  /// after_signal less starved_after_signal: how long the child itself took to stop.
+  double OwnSecondsAfterSignal() const { return after_signal - starved_after_signal; }
 };
 
 /// How to run it.
@@ -21,6 +32,10 @@ struct RunOptions {
   std::string stdin_file;        ///< fed on stdin ("" = /dev/null)
   int signal = 0;                ///< sent `signal_after_s` after the start when non-zero
   double signal_after_s = 0;
+  /// ... and once the child has used this much CPU (every thread): past its start-up and into
+  /// its work however loaded the machine is (a signal before main installs the handlers kills
+  /// it with the default action, 128 + signal).
+  double signal_after_cpu_s = 0;
   double timeout_s = 60;         ///< SIGKILL after this long (the test then fails on the code)
   int stdout_fd = -1;            ///< the child's stdout when >= 0 (Proc::out then stays empty)
   bool ignore_sigpipe = false;   ///< SIGPIPE ignored in the child (inherited across exec)

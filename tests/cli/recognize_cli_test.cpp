@@ -328,6 +328,7 @@ void ExpectStopsOn(int sig, const std::string& tmp) {
   RunOptions o;
   o.signal = sig;
   o.signal_after_s = 1.5;
+  o.signal_after_cpu_s = 0.5;  // searching, however loaded the machine
   const std::string out = tmp + "/r.json";
   const Proc p =
       // A day's budget: a search this long is refused without one (case 34).
@@ -336,7 +337,10 @@ void ExpectStopsOn(int sig, const std::string& tmp) {
            o);
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_GE(p.after_signal, 0.0);
-  EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
+  // Time spent waiting for a CPU on a loaded machine is not the child's (Proc::starved).
+  EXPECT_LT(p.OwnSecondsAfterSignal(), 1.0)
+      << "took " << p.after_signal << " s to stop, " << p.starved_after_signal
+      << " s of it waiting for a CPU";
   EXPECT_FALSE(Exists(out));
   EXPECT_TRUE(FilesContaining(tmp, "r.json").empty());
 }
@@ -350,6 +354,7 @@ void ExpectHugeSwarmStops(const std::string& tmp, const std::string& grace) {
   RunOptions o;
   o.signal = SIGTERM;
   o.signal_after_s = 1.0;
+  o.signal_after_cpu_s = 1.0;  // in the huge batches, however loaded the machine
   if (!grace.empty()) o.env = {{"EVOREC_INTERRUPT_GRACE_S", grace}};
   const std::string out = tmp + "/r.json", aligned = tmp + "/aligned.pcd";
   const Proc p = Exec(RecognizeArgs(SharedInputs().target,
@@ -359,9 +364,12 @@ void ExpectHugeSwarmStops(const std::string& tmp, const std::string& grace) {
                       o);
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_GE(p.after_signal, 0.0);
-  EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
-  std::fprintf(stderr, "huge swarm, grace '%s': stopped %.3f s after SIGTERM\n", grace.c_str(),
-               p.after_signal);
+  // Time spent waiting for a CPU on a loaded machine is not the child's (Proc::starved).
+  EXPECT_LT(p.OwnSecondsAfterSignal(), 1.0)
+      << "took " << p.after_signal << " s to stop, " << p.starved_after_signal
+      << " s of it waiting for a CPU";
+  std::fprintf(stderr, "huge swarm, grace '%s': stopped %.3f s after SIGTERM (%.3f s waiting)\n",
+               grace.c_str(), p.after_signal, p.starved_after_signal);
   if (grace == "0") {
     EXPECT_EQ(p.err.find("without waiting"), std::string::npos) << p.err;
   }

@@ -291,6 +291,7 @@ TEST_F(Detect, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) {
   RunOptions o;
   o.signal = SIGTERM;
   o.signal_after_s = 1.0;
+  o.signal_after_cpu_s = 1.0;                   // in the huge batches, however loaded the machine
   o.env = {{"EVOREC_INTERRUPT_GRACE_S", "0"}};  // no watchdog: the cooperative path alone
   const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply", bop = tmp_ + "/d.csv";
   const Proc p = Det(in_->target, {"--time-budget-ms", "86400000", "--generations", "1000", "--particles", "20000", "--swarms", "16", "--json", out,
@@ -298,8 +299,12 @@ TEST_F(Detect, SigtermDuringAHugeSwarmStopsWithin1sCooperatively) {
                      o);
   EXPECT_EQ(p.code, 130) << p.err;
   EXPECT_GE(p.after_signal, 0.0);
-  EXPECT_LT(p.after_signal, 1.0) << "took " << p.after_signal << " s to stop";
-  std::fprintf(stderr, "detect huge swarm: stopped %.3f s after SIGTERM\n", p.after_signal);
+  // Time spent waiting for a CPU on a loaded machine is not the child's (Proc::starved).
+  EXPECT_LT(p.OwnSecondsAfterSignal(), 1.0)
+      << "took " << p.after_signal << " s to stop, " << p.starved_after_signal
+      << " s of it waiting for a CPU";
+  std::fprintf(stderr, "detect huge swarm: stopped %.3f s after SIGTERM (%.3f s waiting)\n",
+               p.after_signal, p.starved_after_signal);
   EXPECT_FALSE(Exists(out));
   EXPECT_FALSE(Exists(labels));
   EXPECT_FALSE(Exists(bop));
@@ -316,11 +321,13 @@ TEST_F(Detect, SigintStopsWithin1sExit130NoPartialFiles) {
   RunOptions o;
   o.signal = SIGINT;
   o.signal_after_s = 1.5;
+  o.signal_after_cpu_s = 0.5;  // detecting, however loaded the machine
   const std::string out = tmp_ + "/d.json", labels = tmp_ + "/labels.ply";
   const Proc p = Det(in_->target, {"--time-budget-ms", "86400000", "--generations", "1000000", "--particles", "200", "--swarms", "8", "--json", out, "--save-labels", labels}, o);
   if (p.code == 0) GTEST_SKIP() << "detect finished within 1 s; nothing to interrupt";
   EXPECT_EQ(p.code, 130) << p.err;
-  EXPECT_LT(p.after_signal, 1.0);
+  EXPECT_LT(p.OwnSecondsAfterSignal(), 1.0)
+      << "took " << p.after_signal << " s, " << p.starved_after_signal << " s waiting for a CPU";
   EXPECT_FALSE(Exists(out));
   EXPECT_FALSE(Exists(labels));
 }

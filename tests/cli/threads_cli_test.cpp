@@ -31,7 +31,9 @@ TEST_F(Threads, RecognizeGivesTheSameResultWithOneTwoAndThreeThreads) {
   const Proc many =
       Exec(RecognizeArgs(in_->target, {"--threads", "2", "--out", tmp_ + "/results"}));
   ASSERT_EQ(many.code, 0) << many.err;
-  Proc written{0, ReadAll(tmp_ + "/results/target.json"), ""};
+  Proc written;
+  written.code = 0;
+  written.out = ReadAll(tmp_ + "/results/target.json");
   EXPECT_EQ(Comparable(written), one);
 }
 

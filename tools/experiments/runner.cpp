@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/metrics.h"
 #include "eval/bop_metrics.h"
@@ -31,10 +32,6 @@ namespace {
 constexpr double kSuccessReDeg = 5.0;
 constexpr double kSuccessTeM = 0.005;
 constexpr double kSuccessAddsFraction = 0.1;
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Pose TruthPose(const nlohmann::ordered_json& truth) {
   const auto& obj = truth.at("objects").at(0);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "core/deadline.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "fitness/backend.h"
@@ -13,10 +14,6 @@
 
 namespace evorec::experiments {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct Config {
   fitness::BackendKind kind;
