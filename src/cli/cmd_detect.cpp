@@ -42,7 +42,7 @@ int Run(DetectArgs a, const CLI::App& app) {
     a.scene_id = a.bop_input.scene_id;
     a.im_id = a.bop_input.im_id;
   }
-  const DetectSetup setup = MakeDetectSetup(a, app);
+  DetectSetup setup = MakeDetectSetup(a, app);
   // Every output checked before anything is loaded: a bad --bop fails now, not after the search.
   std::vector<std::string> inputs = io::ModelDatabaseFiles(a.models);
   if (from_bop) {
@@ -63,6 +63,12 @@ int Run(DetectArgs a, const CLI::App& app) {
     info.warnings = frame.warnings;
   }
   const Cloud scene = from_bop ? std::move(frame.cloud) : io::ReadCloud(a.scene, &info);
+  // An organized scan (a PCD's width x height, a BOP depth image) keeps its image grid for the
+  // scene stage's flying-pixel filter.
+  const size_t width = from_bop ? size_t(frame.width) : info.width;
+  const size_t height = from_bop ? size_t(frame.height) : info.height;
+  if (height > 1 && width * height == scene.size())
+    setup.opt.scene.image_width = width, setup.opt.scene.image_height = height;
   const double load_ms = MsSince(t_start);
   if (Interrupted()) {
     log::Warn("interrupted: no output files written");

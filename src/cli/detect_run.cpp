@@ -88,6 +88,8 @@ DetectSetup MakeDetectSetup(const DetectArgs& a, const CLI::App& app) {
   opt.time_budget_ms = a.time_budget_ms;
   opt.scene.remove_plane = a.remove_plane;
   opt.scene.sor = a.sor;
+  opt.scene.flying_pixel_angle = a.depth_filter ? detect::SceneOptions::kFlyingPixelAngle : 0.0;
+  opt.scene.depth_smoothing = a.depth_filter ? detect::SceneOptions::kDepthSmoothing : 0;
   opt.seed = a.seed;
   opt.threads = a.threads;
   if (!a.crop.empty()) {
@@ -196,6 +198,10 @@ void AddDetectOptions(CLI::App* app, DetectArgs* args) {
   app->add_option("--crop", args->crop, "Keep only \"xmin ymin zmin xmax ymax zmax\" (m)");
   app->add_option("--voxel", args->voxel, "Voxel-grid downsample the scene (m)");
   app->add_flag("--sor", args->sor, "Statistical outlier removal on the scene");
+  app->add_flag("--depth-filter,!--no-depth-filter", args->depth_filter,
+                "On an organized scan (a depth camera's PCD or BOP depth image): drop flying "
+                "pixels at depth edges and smooth the depth along the rays, edges kept")
+      ->capture_default_str();
   app->add_option("--max-range", args->max_range,
                   "Drop scene points farther than this from the viewpoint (m)");
   app->add_option("--viewpoint", args->viewpoint,

@@ -34,6 +34,7 @@ struct DetectArgs {
   uint64_t seed = 1;
   bool remove_plane = false, sor = false, fail_if_none = false, device_loop = false;
   bool compete = detect::CompeteOptions{}.enabled;
+  bool depth_filter = detect::SceneOptions{}.depth_smoothing > 0;
   int scene_id = 0, im_id = 0;
   BopInputArgs bop_input;
 };

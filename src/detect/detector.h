@@ -35,7 +35,8 @@ struct Detection {
   /// Why it is not a detection: "" (accepted), "screen" (under 40 % inliers with the sparse
   /// model), "thresholds" (score, inlier fraction, evidence or expected fraction too low),
   /// "conflict" (shares too many points with a better hypothesis in its round), "final-conflict"
-  /// (the same in the final selection over all rounds), "limit" (--max-instances).
+  /// (the same in the final selection over all rounds), "limit" (--max-instances), "turn" (a
+  /// turn of a refined hypothesis that verified worse than the pose kept; keep_rejected only).
   std::string rejected;
 };
 
@@ -60,6 +61,7 @@ struct DetectResult {
   Cloud scene;                ///< the preprocessed scene the detections index
   DropCounts dropped;         ///< non-finite input points
   size_t dropped_range = 0;   ///< beyond max_range
+  size_t dropped_flying = 0;  ///< flying pixels of an organized input (SceneOptions)
   double tau = 0.0;           ///< the truncation used
   bool sensor_known = false;  ///< occlusion / free-space reasoning was on
   int rounds = 0, swarms = 0, generations = 0;

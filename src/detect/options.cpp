@@ -31,6 +31,13 @@ void ValidateOptions(const DetectOptions& o) {
   Require(std::isfinite(o.scene.voxel) && o.scene.voxel >= 0, "--voxel", o.scene.voxel,
           "metres > 0");
   Require(std::isfinite(o.tau) && o.tau >= 0, "--tau", o.tau, "metres > 0");
+  Require(o.scene.flying_pixel_angle >= 0 && o.scene.flying_pixel_angle < 90,
+          "scene.flying_pixel_angle", o.scene.flying_pixel_angle, "degrees in [0, 90)");
+  Require(o.scene.depth_smoothing >= 0 && o.scene.depth_smoothing <= 10, "scene.depth_smoothing",
+          o.scene.depth_smoothing, "pixels in [0, 10]");
+  Require(o.scene.depth_smoothing_tolerance > 0 && o.scene.depth_smoothing_tolerance < 1,
+          "scene.depth_smoothing_tolerance", o.scene.depth_smoothing_tolerance,
+          "a fraction in (0, 1)");
   Require(std::isfinite(o.scene.plane_threshold) && o.scene.plane_threshold >= 0,
           "--plane-threshold", o.scene.plane_threshold, "metres > 0");
   Require(o.verify.min_score >= 0 && o.verify.min_score <= 1, "--min-score", o.verify.min_score,

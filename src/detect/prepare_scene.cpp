@@ -61,12 +61,20 @@ bool FilterScene(const Cloud& input, const SceneOptions& o, DetectResult& res,
                  Eigen::Vector3d* vp) {
   auto warn = [&](const std::string& w) { res.warnings.push_back(w); };
   Cloud s = input;
+  res.sensor_known = o.viewpoint.has_value() || s.sensor_origin.has_value();
+  *vp = o.viewpoint ? *o.viewpoint : s.sensor_origin.value_or(Eigen::Vector3d::Zero());
+  // On the image grid, before anything removes points from it (flying pixels become NaN).
+  if (o.flying_pixel_angle > 0 && res.sensor_known)
+    res.dropped_flying =
+        DropFlyingPixels(s, o.image_width, o.image_height, *vp, o.flying_pixel_angle);
+  if (o.depth_smoothing > 0 && res.sensor_known)
+    SmoothDepth(s, o.image_width, o.image_height, *vp, o.depth_smoothing,
+                o.depth_smoothing_tolerance);
   res.dropped = DropNonFinite(s);
+  res.dropped.nan -= res.dropped_flying;  // counted apart: they were finite in the input
   if (res.dropped.nan + res.dropped.inf)
     warn("dropped " + std::to_string(res.dropped.nan) + " NaN and " +
          std::to_string(res.dropped.inf) + " infinite scene points");
-  res.sensor_known = o.viewpoint.has_value() || s.sensor_origin.has_value();
-  *vp = o.viewpoint ? *o.viewpoint : s.sensor_origin.value_or(Eigen::Vector3d::Zero());
   // Range first, so that a far outlier cannot inflate the voxel grid or the working frame.
   if (!s.empty()) {
     const bool user = o.max_range > 0;

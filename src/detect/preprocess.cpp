@@ -52,6 +52,70 @@ size_t CropBox(Cloud& cloud, const Bounds& box) {
   return dropped;
 }
 
+size_t DropFlyingPixels(Cloud& cloud, size_t width, size_t height, const Eigen::Vector3d& viewpoint,
+                        double max_angle_deg) {
+  if (width == 0 || height == 0 || width * height != cloud.size() || max_angle_deg <= 0) return 0;
+  const double cos_max = std::cos(max_angle_deg * M_PI / 180.0);
+  const Eigen::Vector3d eye = viewpoint - cloud.origin;  // into the points' frame
+  std::vector<bool> flying(cloud.size(), false);
+  size_t dropped = 0;
+  for (size_t y = 0; y < height; ++y)
+    for (size_t x = 0; x < width; ++x) {
+      const Point& p = cloud.points[y * width + x];
+      if (!p.allFinite()) continue;
+      const Eigen::Vector3d ray = (p.cast<double>() - eye).normalized();
+      // Of the 8 image neighbours with a return, those across the ray (on a surface with p).
+      int neighbours = 0, across = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || (x == 0 && dx < 0) || (y == 0 && dy < 0) ||
+              (x + 1 == width && dx > 0) || (y + 1 == height && dy > 0))
+            continue;
+          const Point& q = cloud.points[(y + dy) * width + (x + dx)];
+          if (!q.allFinite()) continue;
+          const Eigen::Vector3d d = (q - p).cast<double>();
+          ++neighbours;
+          across += std::abs(d.dot(ray)) <= cos_max * d.norm();
+        }
+      if (neighbours >= 2 && across < 2) flying[y * width + x] = true, ++dropped;
+    }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (flying[i]) cloud.points[i] = Point(nan, nan, nan);
+  return dropped;
+}
+
+size_t SmoothDepth(Cloud& cloud, size_t width, size_t height, const Eigen::Vector3d& viewpoint,
+                   int radius, double relative_tolerance) {
+  if (width == 0 || height == 0 || width * height != cloud.size() || radius <= 0) return 0;
+  const Eigen::Vector3d eye = viewpoint - cloud.origin;  // into the points' frame
+  std::vector<double> range(cloud.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.points[i].allFinite()) range[i] = (cloud.points[i].cast<double>() - eye).norm();
+  size_t moved = 0;
+  const int64_t w = int64_t(width), h = int64_t(height);
+  for (int64_t y = 0; y < h; ++y)
+    for (int64_t x = 0; x < w; ++x) {
+      const size_t i = size_t(y * w + x);
+      const double r = range[i];
+      if (!std::isfinite(r) || r <= 0) continue;
+      // Neighbours on the same surface only: a depth edge's other side is farther than this.
+      const double tol = relative_tolerance * r;
+      double sum = 0.0;
+      int n = 0;
+      for (int64_t v = std::max<int64_t>(0, y - radius); v <= std::min(h - 1, y + radius); ++v)
+        for (int64_t u = std::max<int64_t>(0, x - radius); u <= std::min(w - 1, x + radius); ++u) {
+          const double q = range[size_t(v * w + u)];
+          if (std::isfinite(q) && std::abs(q - r) <= tol) sum += q, ++n;
+        }
+      if (n < 2) continue;
+      const Eigen::Vector3d ray = (cloud.points[i].cast<double>() - eye) / r;
+      cloud.points[i] = (eye + ray * (sum / n)).cast<float>();
+      ++moved;
+    }
+  return moved;
+}
+
 Cloud DownsampleTo(const Cloud& cloud, size_t max_points) {
   if (cloud.size() <= max_points || max_points == 0) return cloud;
   double voxel = std::max(MedianSpacing(cloud.points), 1e-6);

@@ -19,6 +19,25 @@ size_t DropBeyondRange(Cloud& cloud, const Eigen::Vector3d& origin, double max_r
 /// Keeps points inside the axis-aligned box [min, max] (caller's frame).
 size_t CropBox(Cloud& cloud, const Bounds& box);
 
+/// Flying pixels of an organized depth image (`width` x `height` points, row-major, non-finite
+/// where there is no return; caller's-frame `viewpoint`): a point with at least two finite
+/// 8-neighbours of which fewer than two lie across the ray through it (the segment to them more
+/// than `max_angle_deg` from the ray) hangs between the two sides of a depth edge and is
+/// dropped: set to NaN, so that the grid stays for SmoothDepth. A point on a real surface, even
+/// at grazing incidence or on an edge or corner, has several neighbours across the ray.
+/// Nothing happens when width * height != size. Returns how many were dropped.
+size_t DropFlyingPixels(Cloud& cloud, size_t width, size_t height, const Eigen::Vector3d& viewpoint,
+                        double max_angle_deg);
+
+/// Edge-preserving smoothing of an organized depth image (as DropFlyingPixels): each point moves
+/// along its own ray to the mean range of the points of its (2 radius + 1)^2 pixel window whose
+/// range is within `relative_tolerance` x its own (the same surface; a depth edge's other side
+/// is farther). A structured-light camera's axial noise and disparity steps are several pixel
+/// spacings deep; averaging them flattens the surface that normals, FPFH and ICP see. Nothing
+/// happens when width * height != size. Returns how many points moved.
+size_t SmoothDepth(Cloud& cloud, size_t width, size_t height, const Eigen::Vector3d& viewpoint,
+                   int radius, double relative_tolerance);
+
 /// Voxel-downsamples with a voxel chosen so that at most about `max_points` remain.
 Cloud DownsampleTo(const Cloud& cloud, size_t max_points);
 

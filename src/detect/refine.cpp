@@ -20,9 +20,10 @@ struct Item {
   Pose proposed;
   Hypothesis h;
   bool skipped = false, screened = false, spin = false;
-  bool repeat = false;      ///< ICP ended on the pose of an earlier item
-  std::vector<Pose> turns;  ///< the turned and shifted poses, then the pose itself
-  size_t first_query = 0;   ///< of `turns` in the batched call
+  bool repeat = false;                 ///< ICP ended on the pose of an earlier item
+  std::vector<Pose> turns;             ///< the turned and shifted poses, then the pose itself
+  std::vector<Hypothesis> lost_turns;  ///< DetectOptions::keep_rejected: verified turns that lost
+  size_t first_query = 0;              ///< of `turns` in the batched call
 };
 
 // The proposals without repeats of a pose already kept.
@@ -72,7 +73,7 @@ void AddTurns(Item& it, const Slot& slot, const RefineOptions& o) {
 void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
               const std::vector<uint32_t>& inl, const std::vector<Point>& rest,
               const geometry::NeighbourSearch& rest_grid, const IcpSchedule& icp,
-              const WorkingScene& ws, const RefineOptions& o) {
+              const WorkingScene& ws, const RefineOptions& o, bool keep_lost) {
   Hypothesis& h = it.h;
   const size_t n = it.turns.size();
   const double search_tau2 = ws.search_tau * ws.search_tau;
@@ -102,7 +103,13 @@ void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
     if (seen) continue;
     if (wide) tried.push_back(turned);
     Evidence e = Verify(slot.verify, turned, ws.ctx, &slot.search);
-    if (e.score > h.evidence.score) h.pose = turned, h.evidence = std::move(e);
+    const bool better = e.score > h.evidence.score;
+    if (keep_lost) {  // the diagnostics see every verified turn: was the truth tried?
+      it.lost_turns.push_back(h);
+      if (!better) it.lost_turns.back().pose = turned, it.lost_turns.back().evidence = e;
+      it.lost_turns.back().why = "turn";
+    }
+    if (better) h.pose = turned, h.evidence = std::move(e);
   }
   it.turns.clear();
   it.turns.shrink_to_fit();
@@ -214,15 +221,17 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
     Item& it = items[i];
     if (it.screened || it.repeat) return;
     const Slot& slot = slots[size_t(it.slot)];
-    if (it.spin) BestTurn(it, slot, fit, inl, rest, rest_grid, icp, ws, ro);
+    if (it.spin) BestTurn(it, slot, fit, inl, rest, rest_grid, icp, ws, ro, o.keep_rejected);
     const Evidence& e = it.h.evidence;
     if (ro.icp && ro.polish && e.inlier_fraction >= 0.75 && e.score >= 0.25 &&
         e.score < o.verify.min_score)
       Polish(it.h, slot, rest, rest_grid, ws);
   });
   std::vector<Hypothesis> refined;
-  for (Item& it : items)
+  for (Item& it : items) {
     if (!it.repeat) (it.screened ? screened : refined).push_back(std::move(it.h));
+    for (Hypothesis& lost : it.lost_turns) screened.push_back(std::move(lost));
+  }
   return refined;
 }
 

@@ -142,7 +142,8 @@ bool RegionGeneratorProposals(const Round& round, const std::vector<Point>& rest
                               std::vector<Proposal>& out);
 
 /// Refined hypotheses of the round in the proposals' order, repeats skipped, the screened ones
-/// into `screened`; the thresholds are not applied yet.
+/// into `screened` (with keep_rejected also every verified turn that lost, why "turn"); the
+/// thresholds are not applied yet.
 std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& proposals,
                                const std::vector<Slot>& slots, const WorkingScene& ws, Run& run,
                                std::vector<Hypothesis>& screened);

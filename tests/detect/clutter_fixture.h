@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,22 @@ inline std::vector<TruthObject> TruthObjects(const nlohmann::ordered_json& truth
 /// ADD (ADD-S for symmetric models) of a detection against a truth pose, over the model's points.
 inline double PoseError(const io::Model& m, const Pose& est, const Pose& truth) {
   return m.symmetric ? AddS(est, truth, m.cloud.points) : Add(est, truth, m.cloud.points);
+}
+
+/// Proposal reach of one instance: ADD (ADD-S) / diameter of the hypothesis of its model closest
+/// to its truth pose, among the detections and every rejected hypothesis (the run needs
+/// DetectOptions::keep_rejected), whatever verification made of it; +inf when there is none.
+/// Below 0.1 the proposals and refinement reached the instance.
+/// `lost_turns`: also the verified turns that lost to the pose kept (rejected "turn").
+inline double ClosestHypothesis(const io::ModelDatabase& db, const TruthObject& o,
+                                const DetectResult& r, bool lost_turns = false) {
+  const io::Model& m = *db.Find(o.model);
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto* list : {&r.detections, &r.rejected})
+    for (const Detection& d : *list)
+      if (d.model == o.model && (lost_turns || d.rejected != "turn"))
+        best = std::min(best, PoseError(m, d.pose, o.pose) / m.diameter);
+  return best;
 }
 
 /// Counts of a scene's evaluation: instances >= min_visible that were found, and detections

@@ -2,12 +2,13 @@
 // 3-8 built-in objects, and its time; the swarms and the FPFH baseline on the same scenes.
 // Usage: detect_experiment [scenes] [backend] [points] [min objects] [max objects]
 // Environment: METHODS=pso,fpfh,both,oracle (default pso; both = swarms + FPFH, FPFH_*
-// overrides its options), FIRST=scene index to start at, DIAG=1 (why each
+// overrides its options), FIRST=scene index to start at, SCANS=i,j,... (only these), DIAG=1 (why each
 // miss and false positive happened), SPLIT=odd|even (only odd / even scene indices: held-out
 // halves for calibration), THREADS=n (refinement threads, default all cores), DUMP=1 (every
 // detection in full precision), and the option overrides read below. PILES=DIR (a
 // tools/scene/make_piles.sh folder): its scans instead (scene index = manifest row, seed 2 rows
 // per pile), the models from DIR/models, MINVIS the visibility that makes an instance relevant.
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <sstream>
 
 #include <fstream>
+#include <map>
 
 #include "clutter_fixture.h"
 #include "io/cloud_io.h"
@@ -27,8 +29,18 @@ using namespace evorec;
 
 namespace {
 
+// Proposal recall per (sensor, visibility bin): instances with some refined hypothesis within
+// 0.1 d of the truth (testing::ClosestHypothesis), whatever verification made of it.
+struct Reach {
+  int relevant = 0, reached = 0, found = 0;
+  int tried = 0;  ///< reached, or a verified turn that lost to a worse-placed pose was within 0.1 d
+};
+const char* const kVisBins[] = {"< 0.3", "0.3-0.6", ">= 0.6"};
+int VisBin(double v) { return v < 0.3 ? 0 : v < 0.6 ? 1 : 2; }
+
 struct Totals {
-  int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0, scenes = 0;
+  int relevant = 0, found = 0, dets = 0, fps = 0, ignored = 0, scenes = 0, reached = 0;
+  std::map<std::pair<std::string, int>, Reach> reach;
   double total_ms = 0, max_ms = 0, cpu_ms = 0, max_cpu_ms = 0, generator_cpu_ms = 0, compete_cpu_ms = 0;
 };
 
@@ -46,7 +58,7 @@ void DiagnoseMiss(const io::ModelDatabase& db, const detect::testing::TruthObjec
   double best_e = 1e9;
   for (const auto* list : {&r.detections, &r.rejected})
     for (const auto& d : *list) {
-      if (d.model != o.model) continue;
+      if (d.model != o.model || d.rejected == "turn") continue;  // as before the lost turns were kept
       const double e = detect::testing::PoseError(m, d.pose, o.pose) / m.diameter;
       if (e < best_e) best_e = e, best = &d;
     }
@@ -113,6 +125,7 @@ int main(int argc, char** argv) {
             : backend_name == "auto" ? fitness::BackendKind::kAuto : fitness::BackendKind::kCpu;
   const char* piles = std::getenv("PILES");
   std::vector<std::string> scans;  // "cloud,truth" relative to PILES
+  std::vector<std::string> sensors;  // of each scan
   if (piles) {
     std::ifstream in(std::string(piles) + "/manifest.csv");
     std::string line;
@@ -121,7 +134,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> f;
       std::stringstream ls(line);
       for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-      if (f.size() >= 6) scans.push_back(f[4] + "," + f[5]);
+      if (f.size() >= 6) scans.push_back(f[4] + "," + f[5]), sensors.push_back(f[1]);
     }
   }
   const io::ModelDatabase pile_db =
@@ -130,7 +143,13 @@ int main(int argc, char** argv) {
   const auto models = detect::testing::SceneModels();
   std::vector<Totals> totals(methods.size());
   const int first = std::getenv("FIRST") ? std::atoi(std::getenv("FIRST")) : 0;
+  std::vector<int> only;  // SCANS=i,j,...: just these scene indices (in FIRST's range)
+  if (const char* list = std::getenv("SCANS")) {
+    std::stringstream in(list);
+    for (std::string x; std::getline(in, x, ',');) only.push_back(std::atoi(x.c_str()));
+  }
   for (int s = first; s < first + scenes; ++s) {
+    if (!only.empty() && std::find(only.begin(), only.end(), s) == only.end()) continue;
     const int key = piles ? s / 2 + 1 : s;  // piles: split by seed (two scans per pile)
     if ((split == "odd" && key % 2 == 0) || (split == "even" && key % 2 == 1)) continue;
     scene::ClutterOptions co;
@@ -140,11 +159,15 @@ int main(int argc, char** argv) {
     co.plane = true;
     co.noise = 0.001;
     scene::Scene sc;
+    size_t image_width = 0, image_height = 0;  // an organized scan's grid
     if (piles) {
       if (size_t(s) >= scans.size()) break;
       const std::string cloud = scans[size_t(s)].substr(0, scans[size_t(s)].find(','));
       const std::string gt = scans[size_t(s)].substr(cloud.size() + 1);
-      sc.cloud = io::ReadCloud(std::string(piles) + "/" + cloud);
+      io::FileInfo info;
+      sc.cloud = io::ReadCloud(std::string(piles) + "/" + cloud, &info);
+      if (info.width * info.height == sc.cloud.size() && info.height > 1)
+        image_width = info.width, image_height = info.height;
       std::ifstream tin(std::string(piles) + "/" + gt);
       sc.truth = nlohmann::ordered_json::parse(tin);
       co.objects = sc.truth["objects"].size();
@@ -157,8 +180,18 @@ int main(int argc, char** argv) {
       auto backend = fitness::CreateBackend(bo);
       detect::DetectOptions o;
       o.scene.remove_plane = true;
+      o.scene.image_width = image_width, o.scene.image_height = image_height;
+      // DEPTHFILTER=1: both depth-camera filters at --depth-filter's settings (FLYING, SMOOTH: each)
+      if (std::getenv("DEPTHFILTER")) {
+        const bool on = std::atoi(std::getenv("DEPTHFILTER")) != 0;
+        o.scene.flying_pixel_angle = on ? detect::SceneOptions::kFlyingPixelAngle : 0.0;
+        o.scene.depth_smoothing = on ? detect::SceneOptions::kDepthSmoothing : 0;
+      }
+      o.scene.flying_pixel_angle = Env("FLYING", o.scene.flying_pixel_angle);
+      if (std::getenv("SMOOTH")) o.scene.depth_smoothing = std::atoi(std::getenv("SMOOTH"));
+      o.scene.depth_smoothing_tolerance = Env("SMOOTHTOL", o.scene.depth_smoothing_tolerance);
       o.seed = 1;
-      o.keep_rejected = diag;
+      o.keep_rejected = true;  // the proposal recall looks at every refined hypothesis
       if (std::getenv("POP")) o.propose.search.population = std::atoi(std::getenv("POP"));
       if (std::getenv("GEN")) o.propose.search.generations = std::atoi(std::getenv("GEN"));
       if (std::getenv("SWARMS")) o.propose.swarms_per_seed = std::atoi(std::getenv("SWARMS"));
@@ -241,11 +274,30 @@ int main(int argc, char** argv) {
           T.ignored += t.ignored;
       T.generator_cpu_ms += r.timing.generator_cpu;
       T.compete_cpu_ms += r.timing.compete_cpu;
-      std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, %.0f ms (cpu %.0f ms) "
-                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, generator cpu %.0f, compete cpu %.0f, %d swarms, %d rounds) on %s\n",
+      int reached = 0;
+      {
+        const std::string sensor = piles ? sensors[size_t(s)] : "clutter";
+        for (const auto& to : truth) {
+          if (to.visible_fraction < Env("MINVIS", 0.4)) continue;
+          Reach& b = T.reach[{sensor, VisBin(to.visible_fraction)}];
+          ++b.relevant;
+          const bool hit = detect::testing::ClosestHypothesis(db, to, r) < 0.1;
+          b.reached += hit, reached += hit;
+          b.tried += hit || detect::testing::ClosestHypothesis(db, to, r, true) < 0.1;
+          const io::Model& m = *db.Find(to.model);
+          for (const auto& d : r.detections)
+            if (d.model == to.model && detect::testing::PoseError(m, d.pose, to.pose) < 0.1 * m.diameter) {
+              ++b.found;
+              break;
+            }
+        }
+        T.reached += reached;
+      }
+      std::printf("scene %d [%s]: %zu objects, %zu points, relevant %d found %d, detections %d, FP %d, reached %d, %.0f ms (cpu %.0f ms) "
+                  "(prepare %.0f search %.0f refine %.0f, refine cpu %.0f, generator cpu %.0f, compete cpu %.0f, %d swarms, %d rounds, %zu flying pixels dropped) on %s\n",
                   s, method.c_str(), co.objects, sc.cloud.size(), t.relevant, t.found, t.detections,
-                  t.false_positives, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.timing.refine_cpu,
-                  r.timing.generator_cpu, r.timing.compete_cpu, r.swarms, r.rounds,
+                  t.false_positives, reached, ms, cpu_ms, r.timing.prepare, r.timing.search, r.timing.refine, r.timing.refine_cpu,
+                  r.timing.generator_cpu, r.timing.compete_cpu, r.swarms, r.rounds, r.dropped_flying,
                   backend->name().c_str());
       if (std::getenv("VERBOSE")) {
         for (const auto& to : truth) {
@@ -300,6 +352,15 @@ int main(int argc, char** argv) {
                 T.dets ? double(T.dets - T.fps - T.ignored) / T.dets : 1.0, T.total_ms / std::max(1, T.scenes), T.max_ms,
                 T.cpu_ms / std::max(1, T.scenes), T.max_cpu_ms, T.generator_cpu_ms / std::max(1, T.scenes),
                 T.compete_cpu_ms / std::max(1, T.scenes));
+    std::printf("PROPOSAL RECALL [%s]: %d/%d (%.1f %%) of the relevant instances have a refined hypothesis within "
+                "0.1 d (found %d)\n", methods[mi].c_str(), T.reached, T.relevant,
+                T.relevant ? 100.0 * T.reached / T.relevant : 0.0, T.found);
+    for (const auto& [key, b] : T.reach)
+      std::printf("  reach [%s] %-12s visible %-7s: reached %3d/%3d (%5.1f %%), found %3d (%5.1f %%); "
+                  "with the turns that lost %3d\n",
+                  methods[mi].c_str(), key.first.c_str(), kVisBins[key.second], b.reached, b.relevant,
+                  100.0 * b.reached / std::max(1, b.relevant), b.found, 100.0 * b.found / std::max(1, b.relevant),
+                  b.tried);
   }
   return 0;
 }

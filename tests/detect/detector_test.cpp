@@ -2,7 +2,9 @@
 // least 40 % visible found with ADD(-S) < 0.1 d, no false positives; noise only -> nothing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <functional>
 #include <thread>
 
 #include "clutter_fixture.h"
@@ -113,6 +115,45 @@ TEST(Detector, BadOptionsAreUsageErrors) {
   o = DetectOptions();
   o.scene.voxel = std::nan("");
   EXPECT_THROW(Detect(testing::BuiltinDatabase(), c, o, *backend), Error);
+  const std::vector<std::function<void(DetectOptions&)>> bad_scene = {
+      [](DetectOptions& x) { x.scene.flying_pixel_angle = 90; },
+      [](DetectOptions& x) { x.scene.depth_smoothing = -1; },
+      [](DetectOptions& x) { x.scene.depth_smoothing_tolerance = 0; }};
+  for (const auto& bad : bad_scene) {
+    o = DetectOptions();
+    bad(o);
+    EXPECT_THROW(Detect(testing::BuiltinDatabase(), c, o, *backend), Error);
+  }
+}
+
+// The experiment's proposal recall (testing::ClosestHypothesis): a rejected hypothesis at the
+// truth pose reaches the instance whatever verification said; another model's does not; a
+// hypothesis 0.2 d away does not count as within 0.1 d.
+TEST(Detector, ProposalReachLooksAtRejectedHypothesesOfTheInstancesModel) {
+  const io::ModelDatabase& db = testing::BuiltinDatabase();
+  // A model without symmetry, so that a shift of 0.2 d is an ADD of 0.2 d.
+  const io::Model& mug = *std::find_if(db.models.begin(), db.models.end(),
+                                       [](const io::Model& m) { return !m.symmetric; });
+  testing::TruthObject truth{mug.name, Pose(), 0.5};
+  truth.pose.t = Eigen::Vector3d(0.1, 0.2, 0.3);
+  DetectResult r;
+  EXPECT_TRUE(std::isinf(testing::ClosestHypothesis(db, truth, r)));
+  Detection other;
+  other.model = db.models[0].name == mug.name ? db.models[1].name : db.models[0].name;
+  other.pose = truth.pose;
+  r.detections.push_back(other);
+  EXPECT_TRUE(std::isinf(testing::ClosestHypothesis(db, truth, r)));
+  Detection off;
+  off.model = mug.name;
+  off.pose = truth.pose;
+  off.pose.t.x() += 0.2 * mug.diameter;
+  off.rejected = "thresholds";
+  r.rejected.push_back(off);
+  EXPECT_NEAR(testing::ClosestHypothesis(db, truth, r), 0.2, 1e-6);
+  Detection right = off;
+  right.pose = truth.pose;
+  r.rejected.push_back(right);
+  EXPECT_LT(testing::ClosestHypothesis(db, truth, r), 1e-9);
 }
 
 }  // namespace

@@ -149,5 +149,77 @@ TEST(Preprocess, SmoothSegmentsSplitCreasesAndFollowCurvedSurfaces) {
   EXPECT_EQ(SmoothSegments({}, {}, 0.01, 30.0).size(), 0u);
 }
 
+// An organized depth image (row-major, pinhole at the origin looking along +z, focal 570 px as
+// the generator's depth camera): a plane at z = 1 m left of column 32, one at 1.2 m from it on,
+// and flying pixels in column 32 at depths between the two (alternating, 0.1 m apart). With
+// `noise`, axial Gaussian noise of 2 mm and 3 mm depth steps, as a structured-light camera's.
+Cloud DepthImageWithEdge(bool flying, bool noise, size_t w = 64, size_t h = 48) {
+  Cloud c;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss(0.0, 0.002);
+  for (size_t y = 0; y < h; ++y)
+    for (size_t x = 0; x < w; ++x) {
+      double z = x < 32 ? 1.0 : 1.2;
+      if (flying && x == 32) z = y % 2 ? 1.05 : 1.15;
+      if (noise) z = 0.003 * std::round((z + gauss(rng)) / 0.003);
+      const Eigen::Vector3d ray((double(x) - 0.5 * w) / 570.0, (double(y) - 0.5 * h) / 570.0, 1.0);
+      c.points.push_back((z * ray).cast<float>());
+    }
+  c.sensor_origin = Eigen::Vector3d::Zero();
+  return c;
+}
+
+TEST(Preprocess, FlyingPixelsBetweenTheSidesOfADepthEdgeAreDroppedAndNoSurfacePoint) {
+  for (bool noise : {false, true}) {
+    Cloud c = DepthImageWithEdge(true, noise);
+    const size_t dropped = DropFlyingPixels(c, 64, 48, Eigen::Vector3d::Zero(), 15.0);
+    EXPECT_EQ(dropped, 48u) << "noise " << noise;  // the flying column, nothing else
+    for (size_t y = 0; y < 48; ++y)
+      for (size_t x = 0; x < 64; ++x)
+        EXPECT_EQ(c.points[y * 64 + x].allFinite(), x != 32) << x << " " << y << " noise " << noise;
+  }
+  // A clean edge loses nothing: its two sides' edge pixels each have their surface beside them.
+  Cloud clean = DepthImageWithEdge(false, true);
+  EXPECT_EQ(DropFlyingPixels(clean, 64, 48, Eigen::Vector3d::Zero(), 15.0), 0u);
+}
+
+TEST(Preprocess, FlyingPixelFilterKeepsASteepSurfaceAndIgnoresUnorganizedClouds) {
+  // A plane seen at 75 degrees incidence (depth rising 6.5 pixel spacings per column).
+  Cloud steep;
+  for (size_t y = 0; y < 40; ++y)
+    for (size_t x = 0; x < 40; ++x) {
+      const Eigen::Vector3d ray((double(x) - 20) / 570.0, (double(y) - 20) / 570.0, 1.0);
+      const double z = 1.0 / (1.0 - std::tan(75 * M_PI / 180) * ray.x());
+      steep.points.push_back((z * ray).cast<float>());
+    }
+  EXPECT_EQ(DropFlyingPixels(steep, 40, 40, Eigen::Vector3d::Zero(), 15.0), 0u);
+  Cloud flying = DepthImageWithEdge(true, false);
+  const Cloud before = flying;
+  EXPECT_EQ(DropFlyingPixels(flying, 64, 47, Eigen::Vector3d::Zero(), 15.0), 0u);  // not w x h
+  EXPECT_EQ(DropFlyingPixels(flying, 64, 48, Eigen::Vector3d::Zero(), 0.0), 0u);   // off
+  EXPECT_EQ(flying.points, before.points);
+}
+
+TEST(Preprocess, DepthSmoothingFlattensNoiseAlongTheRaysWithoutMixingAnEdgesSides) {
+  Cloud c = DepthImageWithEdge(false, true);
+  const Cloud noisy = c;
+  EXPECT_EQ(SmoothDepth(c, 64, 48, Eigen::Vector3d::Zero(), 2, 0.01), c.size());
+  double before = 0, after = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const size_t x = i % 64;
+    const double truth = x < 32 ? 1.0 : 1.2;
+    before += std::pow(noisy.points[i].z() - truth, 2);
+    after += std::pow(c.points[i].z() - truth, 2);
+    // Along its own ray: the direction from the sensor is unchanged.
+    EXPECT_LT((c.points[i].normalized() - noisy.points[i].normalized()).norm(), 1e-6);
+    // The edge's sides stay apart: no point pulled towards the other plane.
+    EXPECT_LT(std::abs(c.points[i].z() - truth), 0.006) << x;
+  }
+  EXPECT_LT(std::sqrt(after / double(c.size())), 0.5 * std::sqrt(before / double(c.size())));
+  Cloud unorganized = noisy;
+  EXPECT_EQ(SmoothDepth(unorganized, 64, 47, Eigen::Vector3d::Zero(), 2, 0.01), 0u);
+  EXPECT_EQ(unorganized.points, noisy.points);
+}
+
 }  // namespace
 }  // namespace evorec::detect

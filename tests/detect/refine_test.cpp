@@ -108,6 +108,34 @@ TEST(Refine, MugProposedWithTheHandleTurnedComesOutAtTheRightTurn) {
   EXPECT_GE(right, 10);
 }
 
+// With keep_rejected the turns that were refined and verified but lost to the pose kept are
+// reported (rejected "turn"), for the proposal recall's diagnostics, and change no detection.
+TEST(Refine, LostTurnsAreReportedWithKeepRejectedAndChangeNothing) {
+  SKIP_WITHOUT_BULLET();
+  const MugPile p = FindMugPile();
+  const io::Model& mug = *testing::BuiltinDatabase().Find("mug");
+  DetectOptions quiet, keep;
+  keep.keep_rejected = true;
+  const DetectResult a = DetectTurnedMug(p, 90.0, quiet), b = DetectTurnedMug(p, 90.0, keep);
+  auto turns = [](const DetectResult& r) {
+    return std::count_if(r.rejected.begin(), r.rejected.end(),
+                         [](const Detection& d) { return d.rejected == "turn"; });
+  };
+  EXPECT_EQ(turns(a), 0);
+  EXPECT_GT(turns(b), 0);
+  ASSERT_EQ(a.detections.size(), b.detections.size());
+  for (size_t i = 0; i < a.detections.size(); ++i) {
+    EXPECT_EQ(a.detections[i].pose.R, b.detections[i].pose.R);
+    EXPECT_EQ(a.detections[i].pose.t, b.detections[i].pose.t);
+    EXPECT_EQ(a.detections[i].score, b.detections[i].score);
+  }
+  EXPECT_LE(testing::ClosestHypothesis(testing::BuiltinDatabase(), p.mug, b, true),
+            testing::ClosestHypothesis(testing::BuiltinDatabase(), p.mug, b, false));
+  for (const Detection& d : b.rejected) {
+    if (d.rejected == "turn") EXPECT_EQ(d.model, mug.name);
+  }
+}
+
 size_t ScreenedCount(const DetectResult& r) {
   return size_t(std::count_if(r.rejected.begin(), r.rejected.end(),
                               [](const Detection& d) { return d.rejected == "screen"; }));
