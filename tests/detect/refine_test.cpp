@@ -131,9 +131,8 @@ TEST(Refine, LostTurnsAreReportedWithKeepRejectedAndChangeNothing) {
   }
   EXPECT_LE(testing::ClosestHypothesis(testing::BuiltinDatabase(), p.mug, b, true),
             testing::ClosestHypothesis(testing::BuiltinDatabase(), p.mug, b, false));
-  for (const Detection& d : b.rejected) {
-    if (d.rejected == "turn") EXPECT_EQ(d.model, mug.name);
-  }
+  for (const Detection& d : b.rejected)
+    EXPECT_TRUE(d.rejected != "turn" || d.model == mug.name) << d.model;
 }
 
 size_t ScreenedCount(const DetectResult& r) {
