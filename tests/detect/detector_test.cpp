@@ -198,7 +198,7 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
   for (const Detection& d : r.rejected) {
     EXPECT_FALSE(d.rejected.empty()) << d.model;
     const std::vector<std::string> reasons = {"screen", "thresholds", "conflict", "final-conflict",
-                                              "limit"};
+                                              "limit", "turn"};
     EXPECT_NE(std::find(reasons.begin(), reasons.end(), d.rejected), reasons.end()) << d.rejected;
   }
   for (const Detection& d : r.detections) EXPECT_TRUE(d.rejected.empty());
