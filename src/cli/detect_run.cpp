@@ -29,6 +29,30 @@ nlohmann::json DetectionJson(const detect::Detection& d) {
   return j;
 }
 
+// Verification's terms (detect::VerifyOptions; the help shows the detector's defaults).
+void AddVerifyOptions(CLI::App* app, DetectArgs* args) {
+  const detect::VerifyOptions d;
+  app->add_option("--max-clutter", args->max_clutter,
+                  "Reject hypotheses whose unexplained nearby scene points exceed this fraction of "
+                  "the explained ones (default " +
+                      Num(d.max_clutter_fraction) + ")");
+  app->add_option("--continuation-angle", args->continuation_angle,
+                  "Clutter only where the scene continues the explained surface: normals within "
+                  "this many degrees (0 = every unexplained nearby point; default " +
+                      Num(d.continuation_angle) + ")");
+  app->add_option("--continuation-tol", args->continuation_tol,
+                  "... and within this many tau of its tangent plane (default " +
+                      Num(d.continuation_tol_tau) + ")");
+  app->add_option("--veil-incidence", args->veil_incidence,
+                  "With --continuation-angle, scene points seen at more than this incidence "
+                  "(degrees) are never clutter (default " +
+                      Num(d.veil_incidence) + ")");
+  app->add_option("--unobserved-incidence", args->unobserved_incidence,
+                  "Model points seen at more than this incidence (degrees) with no return around "
+                  "them are not expected (90 = off; default " +
+                      Num(d.unobserved_incidence) + ")");
+}
+
 }  // namespace
 
 DetectSetup MakeDetectSetup(const DetectArgs& a, const CLI::App& app) {
@@ -63,6 +87,12 @@ DetectSetup MakeDetectSetup(const DetectArgs& a, const CLI::App& app) {
   if (app.count("--swarms")) opt.propose.swarms_per_seed = a.swarms;
   if (app.count("--rounds")) opt.select.max_rounds = a.rounds;
   if (app.count("--min-score")) opt.verify.min_score = a.min_score;
+  detect::VerifyOptions& v = opt.verify;
+  if (app.count("--max-clutter")) v.max_clutter_fraction = a.max_clutter;
+  if (app.count("--continuation-angle")) v.continuation_angle = a.continuation_angle;
+  if (app.count("--continuation-tol")) v.continuation_tol_tau = a.continuation_tol;
+  if (app.count("--veil-incidence")) v.veil_incidence = a.veil_incidence;
+  if (app.count("--unobserved-incidence")) v.unobserved_incidence = a.unobserved_incidence;
   if (app.count("--voxel")) {
     if (!(a.voxel > 0) || !std::isfinite(a.voxel))
       Fail(ExitCode::kUsage, "--voxel " + Num(a.voxel) + " is invalid: expected metres > 0");
@@ -182,6 +212,7 @@ void AddDetectOptions(CLI::App* app, DetectArgs* args) {
                   "At most this many detections (0 = no limit)");
   app->add_option("--min-score", args->min_score,
                   "Accept hypotheses scoring at least this, in [0, 1] (default 0.7)");
+  AddVerifyOptions(app, args);
   app->add_option("--seed", args->seed, "Random seed (0 .. 2^64 - 1)")
       ->capture_default_str()
       ->check(SeedCheck());

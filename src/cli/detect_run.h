@@ -31,6 +31,9 @@ struct DetectArgs {
   int max_instances = 0, particles = 0, generations = -1, swarms = 0, rounds = 0;
   int threads = 0;  ///< CPU threads (0 = all cores); the result does not depend on it
   double min_score = -1, voxel = 0, max_range = 0, time_budget_ms = 0, tau = 0, field_voxel = 0;
+  // verification terms (detect::VerifyOptions); the detector's defaults unless given
+  double max_clutter = -1, continuation_angle = -1, continuation_tol = -1, veil_incidence = -1,
+         unobserved_incidence = -1;
   uint64_t seed = 1;
   bool remove_plane = false, sor = false, fail_if_none = false, device_loop = false;
   bool compete = detect::CompeteOptions{}.enabled;

@@ -85,13 +85,12 @@ void ValidateOptions(const DetectOptions& o) {
   Require(std::isfinite(o.verify.max_incidence) && o.verify.max_incidence > 0 &&
               o.verify.max_incidence <= 90,
           "--max-incidence", o.verify.max_incidence, "degrees in (0, 90]");
-  for (const auto& [name, v] :
-       {std::pair{"verify.unobserved_incidence", o.verify.unobserved_incidence},
-        {"verify.continuation_angle", o.verify.continuation_angle},
-        {"verify.veil_incidence", o.verify.veil_incidence}})
+  for (const auto& [name, v] : {std::pair{"--unobserved-incidence", o.verify.unobserved_incidence},
+                                {"--continuation-angle", o.verify.continuation_angle},
+                                {"--veil-incidence", o.verify.veil_incidence}})
     Require(std::isfinite(v) && v >= 0 && v <= 90, name, v, "degrees in [0, 90]");
   Require(std::isfinite(o.verify.continuation_tol_tau) && o.verify.continuation_tol_tau >= 0,
-          "verify.continuation_tol_tau", o.verify.continuation_tol_tau, ">= 0");
+          "--continuation-tol", o.verify.continuation_tol_tau, ">= 0");
   Require(o.compete.swarms >= 0 && o.compete.swarms <= 256, "compete.swarms", o.compete.swarms,
           "0 .. 256");
   Require(std::isfinite(o.compete.generator_reach) && o.compete.generator_reach >= 0,

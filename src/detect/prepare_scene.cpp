@@ -41,12 +41,19 @@ void RemoveSupport(const Cloud& local, const DetectOptions& o, DetectResult& res
     const std::optional<Plane> plane = FindDominantPlane(local, po);
     if (!plane)
       res.warnings.push_back("--remove-plane: no dominant plane found; the scene is used as is");
-    else
+    else {
       for (size_t i = 0; i < local.size(); ++i)
         keep[i] = std::abs(plane->Distance(local.points[i].cast<double>())) > po.threshold;
+      const double side = plane->Distance(ws.viewpoint) < 0 ? -1.0 : 1.0;
+      ws.support_normal = side * plane->normal;
+      ws.support_d = side * plane->d;
+    }
   }
   for (size_t i = 0; i < local.size(); ++i)
-    if (keep[i]) ws.full_index.push_back(int(i)), ws.objects.points.push_back(local.points[i]);
+    if (keep[i])
+      ws.full_index.push_back(int(i)), ws.objects.points.push_back(local.points[i]);
+    else
+      ws.support.push_back(local.points[i]);
 }
 
 }  // namespace
@@ -158,6 +165,13 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
     }
     if (o.verify.continuation_angle > 0) {
       ctx.normals = &ws.normals;
+      if (!ws.support.empty()) {
+        ws.support_grid.emplace(ws.support, ws.tau);
+        ctx.support = &*ws.support_grid;
+        ctx.support_points = &ws.support;
+        ctx.support_normal = ws.support_normal;
+        ctx.support_d = ws.support_d;
+      }
       ctx.continuation_cos = std::cos(o.verify.continuation_angle * M_PI / 180.0);
       ctx.continuation_tol = o.verify.continuation_tol_tau * ws.tau;
       ctx.veil_cos = std::cos(o.verify.veil_incidence * M_PI / 180.0);

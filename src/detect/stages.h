@@ -74,10 +74,14 @@ struct WorkingScene {
   std::vector<int> labels;                      ///< connected component of each object point
   /// the components (EuclideanClusters at cluster_tolerance, largest first): round 0's clusters
   std::vector<std::vector<int>> components;
-  std::vector<int> segments;          ///< smooth-surface segment of each object point (or empty)
-  std::vector<Point> normals;         ///< of each object point, towards the sensor (or empty)
-  VerifyContext ctx, quick_ctx;       ///< full verification; without the clutter probe
-  std::atomic<int64_t> verify_ns{0};  ///< CPU time in Verify (DetectTiming::verify_cpu)
+  std::vector<int> segments;   ///< smooth-surface segment of each object point (or empty)
+  std::vector<Point> normals;  ///< of each object point, towards the sensor (or empty)
+  std::vector<Point> support;  ///< the removed support plane's points (or empty)
+  std::optional<GridIndex> support_grid;                      ///< over support, cells of tau
+  Eigen::Vector3d support_normal = Eigen::Vector3d::UnitZ();  ///< the plane's, towards the sensor
+  double support_d = 0.0;                   ///< the plane: support_normal . p + support_d = 0
+  VerifyContext ctx, quick_ctx;             ///< full verification; without the clutter probe
+  std::atomic<int64_t> verify_ns{0};        ///< CPU time in Verify (DetectTiming::verify_cpu)
   fitness::ReferenceCentricOptions search;  ///< the swarms' (and turns') fitness
 };
 

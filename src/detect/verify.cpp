@@ -32,7 +32,37 @@ struct Marks {
   }
   bool Has(int i) const { return stamp[size_t(i)] == epoch; }
 };
-thread_local Marks explained_marks, shell_marks;
+thread_local Marks explained_marks, shell_marks, support_marks;
+
+// A posed model surface lies in the support plane when it is parallel to it within this angle
+// (the false cartons of the Kinect milk scene lie within 20 degrees of the far table; the
+// chamfer of a burner's base, meeting the table, at 45) and no farther from it than three
+// standard deviations of the support points around it (and continuation_tol): the far table's
+// leftovers lie 5-13 mm off a plane whose points there scatter over the whole removal band, a
+// burner's base ring 15 mm above a table whose points scatter by 1 mm does not.
+const double kInPlaneCos = std::cos(20.0 * M_PI / 180.0);
+
+// The support points within clutter_radius of q, each counted once per hypothesis, where the
+// posed model's surface at q (normal nq) lies in the support plane (VerifyContext::support).
+double SupportClutter(const Eigen::Vector3d& q, const Eigen::Vector3d& nq, const VerifyContext& ctx,
+                      Marks& seen) {
+  const double height = std::abs(ctx.support_normal.dot(q) + ctx.support_d);
+  if (ctx.support_normal.dot(nq) < kInPlaneCos || height > ctx.continuation_tol) return 0;
+  thread_local std::vector<int> near;
+  near.clear();
+  double sum2 = 0;
+  ctx.support->ForEachWithin(q, ctx.clutter_radius, [&](int k, double) {
+    const double h =
+        ctx.support_normal.dot((*ctx.support_points)[size_t(k)].cast<double>()) + ctx.support_d;
+    sum2 += h * h;
+    near.push_back(k);
+  });
+  if (near.empty() || height * height > 9.0 * sum2 / double(near.size())) return 0;
+  double clutter = 0;
+  for (int k : near)
+    if (seen.Insert(k)) clutter += 1;
+  return clutter;
+}
 
 // The clutter term: unexplained scene points near the posed shell model (see VerifyContext).
 double Clutter(const Pose& pose, const VerifyContext& ctx, const Cloud* shell_model,
@@ -70,9 +100,12 @@ double Clutter(const Pose& pose, const VerifyContext& ctx, const Cloud* shell_mo
   shell.Begin(ctx.scene->size());
   double clutter = 0;
   const bool continuation = ctx.normals && shell_model->has_normals();
+  const bool support = continuation && ctx.support && ctx.support_points;
+  if (support) support_marks.Begin(ctx.support_points->size());
   for (size_t i = 0; i < shell_model->size(); ++i) {
     const Eigen::Vector3d q = pose * shell_model->points[i].cast<double>();
     Eigen::Vector3d anchor, n;
+    bool edge_on = false;  // the surface this shell point explains is itself seen edge-on
     if (continuation) {
       // The scene surface that this visible shell point explains (its nearest scene point):
       // clutter is what continues that surface smoothly past the model's outline.
@@ -82,14 +115,19 @@ double Clutter(const Pose& pose, const VerifyContext& ctx, const Cloud* shell_mo
       if (j < 0) continue;
       anchor = (*ctx.scene)[size_t(j)].cast<double>();
       n = (*ctx.normals)[size_t(j)].cast<double>();
+      edge_on = n.dot((ctx.viewpoint - anchor).normalized()) < ctx.veil_cos;
+      if (support) clutter += SupportClutter(q, normal, ctx, support_marks);
     }
     ctx.grid->ForEachWithin(q, ctx.clutter_radius, [&](int k, double) {
       if (explained.Has(k) || shell.Has(k)) return;
       if (continuation) {
         // Not marked when it fails here: another shell point may be the one it continues.
+        // A point seen edge-on is a flying pixel or a veil only beside a surface seen properly:
+        // where the model explains an edge-on surface (a far floor or wall at grazing
+        // incidence), that surface's continuation past the outline is clutter like any other.
         const Eigen::Vector3d nk = (*ctx.normals)[size_t(k)].cast<double>();
         const Eigen::Vector3d pk = (*ctx.scene)[size_t(k)].cast<double>();
-        if (nk.dot((ctx.viewpoint - pk).normalized()) < ctx.veil_cos) return;
+        if (!edge_on && nk.dot((ctx.viewpoint - pk).normalized()) < ctx.veil_cos) return;
         if (nk.dot(n) < ctx.continuation_cos || std::abs(n.dot(pk - anchor)) > ctx.continuation_tol)
           return;
       }

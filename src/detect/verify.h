@@ -67,6 +67,19 @@ struct VerifyContext {
   /// on it, does. Points whose normal is more than acos(veil_cos) from their ray (flying
   /// pixels at depth edges, surfaces seen edge-on) never count.
   const std::vector<Point>* normals = nullptr;
+  /// The support plane's points that the scene preparation removed (may be null), indexed, and
+  /// the plane (support_normal . p + support_d = 0, the normal towards the sensor). With the
+  /// continuation rule, where the posed model's surface lies in the plane (within
+  /// continuation_tol and three standard deviations of the support points around it, normal
+  /// within 20 degrees of the plane's), the support points within
+  /// clutter_radius are clutter too: the plane is observed surface, and a hypothesis lying in
+  /// it explains the plane's leftovers (a depth camera's far table, whose quantisation steps
+  /// survive the plane removal) whose continuation the removal would otherwise hide. An object
+  /// standing on the plane meets it at a crease, so its surface does not lie in it.
+  const GridIndex* support = nullptr;
+  const std::vector<Point>* support_points = nullptr;
+  Eigen::Vector3d support_normal = Eigen::Vector3d::UnitZ();
+  double support_d = 0.0;
   double continuation_cos = 0.0;
   double continuation_tol = 0.0;
   double veil_cos = 0.0;

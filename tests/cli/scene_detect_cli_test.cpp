@@ -150,7 +150,16 @@ TEST_F(Detect, BadOptionsAre64) {
       {{"--max-instances", "-1"}, "--max-instances"}, {{"--backend", "gpu"}, "--backend"},
       {{"--method", "annealing"}, "annealing"}, {{"--voxel", "0"}, "--voxel"},
       {{"--voxel", "-0.01"}, "--voxel"},        {{"--voxel", "nan"}, "--voxel"},
-      {{"--max-range", "-1"}, "--max-range"},   {{"--particles", "0"}, "--particles"}};
+      {{"--max-range", "-1"}, "--max-range"},   {{"--particles", "0"}, "--particles"},
+      {{"--max-clutter", "-0.1"}, "--max-clutter"},
+      {{"--max-clutter", "nan"}, "--max-clutter"},
+      {{"--continuation-angle", "91"}, "--continuation-angle"},
+      {{"--continuation-angle", "-1"}, "--continuation-angle"},
+      {{"--continuation-tol", "-1"}, "--continuation-tol"},
+      {{"--continuation-tol", "inf"}, "--continuation-tol"},
+      {{"--veil-incidence", "120"}, "--veil-incidence"},
+      {{"--unobserved-incidence", "nan"}, "--unobserved-incidence"},
+      {{"--unobserved-incidence", "x"}, "--unobserved-incidence"}};
   for (const auto& [args, option] : cases) {
     SCOPED_TRACE(args[0] + " " + args[1]);
     EXPECT_ONE_ERROR(Det(in_->target, args), 64, option);
@@ -213,6 +222,22 @@ TEST_F(Detect, CompeteAndNoCompeteFindTheMug) {
     swarms.push_back(j["search"]["swarms"].get<int>());
   }
   EXPECT_GT(swarms[0], swarms[1]);
+}
+// Verification's terms reach the detector: their opt-in values find the mug; with the
+// continuation rule off and no clutter allowed, every detection has none.
+TEST_F(Detect, VerificationTermFlagsReachTheDetector) {
+  const Proc found = Det(in_->target, {"--method", "pso", "--continuation-angle", "45",
+                                       "--continuation-tol", "1", "--veil-incidence", "75",
+                                       "--unobserved-incidence", "60", "--max-clutter", "0.12"});
+  ASSERT_EQ(found.code, 0) << found.err;
+  const nlohmann::json f = nlohmann::json::parse(found.out);
+  ASSERT_FALSE(f["detections"].empty());
+  EXPECT_EQ(f["detections"][0]["model"], "mug");
+  const Proc strict =
+      Det(in_->target, {"--method", "pso", "--continuation-angle", "0", "--max-clutter", "0"});
+  ASSERT_EQ(strict.code, 0) << strict.err;
+  for (const auto& d : nlohmann::json::parse(strict.out)["detections"])
+    EXPECT_EQ(d["clutter_fraction"].get<double>(), 0.0);
 }
 // Cases 16 and 17 for detect: NaN points and one point at 1e30 leave the detections as they were.
 TEST_F(Detect, NanPointsAndA1e30OutlierDoNotChangeTheDetections) {

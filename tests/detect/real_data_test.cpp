@@ -1,5 +1,6 @@
 // The detector on the real Kinect scan of ../shared/data/pcl-kinect (skipped when absent): the
-// milk carton, moved by a rigid transform, must be found where it was cropped from.
+// milk carton, moved by a rigid transform, must be found where it was cropped from, and nothing
+// else.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -12,19 +13,23 @@
 namespace evorec::detect {
 namespace {
 
-TEST(DetectorRealData, FindsTheMilkCartonInTheKinectScan) {
+// The model file's frame: the crop moved away by T; the truth pose is then T^-1.
+const Pose kMoved =
+    Pose::FromAxisAngle(Eigen::Vector3d(0.4, -1.1, 0.7), Eigen::Vector3d(0.3, -0.2, 0.5));
+
+// Detects the moved milk carton in the Kinect scene with `o`'s verification and selection (the
+// scene options are the CLI example's); expects the carton at its truth and nothing else.
+void ExpectOnlyTheCarton(DetectOptions o) {
   const std::string dir = std::string(EVOREC_DATA_DIR) + "/pcl-kinect";
   if (!std::filesystem::exists(dir + "/milk.pcd") ||
       !std::filesystem::exists(dir + "/milk_cartoon_all_small_clorox.pcd"))
     GTEST_SKIP() << "no " << dir;
   Cloud milk = io::ReadCloud(dir + "/milk.pcd");
   DropNonFinite(milk);
-  // The model file's frame: the crop moved away by T; the truth pose is then T^-1.
-  const Pose T = Pose::FromAxisAngle(Eigen::Vector3d(0.4, -1.1, 0.7), Eigen::Vector3d(0.3, -0.2, 0.5));
   io::Model model;
   model.name = "milk";
-  for (Point& p : milk.points) p = (T * p.cast<double>()).cast<float>();
-  milk.sensor_origin = T * milk.sensor_origin.value_or(Eigen::Vector3d::Zero());
+  for (Point& p : milk.points) p = (kMoved * p.cast<double>()).cast<float>();
+  milk.sensor_origin = kMoved * milk.sensor_origin.value_or(Eigen::Vector3d::Zero());
   model.cloud = milk;
   model.centroid = Centroid(milk.points);
   model.diameter = Diameter(milk.points);
@@ -32,7 +37,6 @@ TEST(DetectorRealData, FindsTheMilkCartonInTheKinectScan) {
   db.models.push_back(model);
 
   const Cloud scene = io::ReadCloud(dir + "/milk_cartoon_all_small_clorox.pcd");
-  DetectOptions o;
   o.scene.voxel = 0.005;
   o.scene.remove_plane = true;
   o.scene.max_range = 2.5;
@@ -42,9 +46,29 @@ TEST(DetectorRealData, FindsTheMilkCartonInTheKinectScan) {
   const DetectResult r = Detect(db, scene, o, *backend);
   ASSERT_FALSE(r.detections.empty());
   const Detection& d = r.detections.front();
-  const double add = Add(d.pose, T.Inverse(), milk.points);
+  const double add = Add(d.pose, kMoved.Inverse(), milk.points);
   EXPECT_LT(add, 0.1 * model.diameter) << "score " << d.score << " t " << d.pose.t.transpose();
-  EXPECT_EQ(r.detections.size(), 1u);
+  for (size_t i = 1; i < r.detections.size(); ++i)
+    ADD_FAILURE() << "a second carton: score " << r.detections[i].score << " clutter "
+                  << r.detections[i].clutter_fraction << " t "
+                  << r.detections[i].pose.t.transpose();
+}
+
+TEST(DetectorRealData, FindsTheMilkCartonInTheKinectScan) { ExpectOnlyTheCarton(DetectOptions()); }
+
+// The continuation terms (clutter only where the scene continues the explained surface) with
+// the competition: the far table and floor, seen edge-on and partly removed with the support
+// plane, once let four more cartons through (scores 0.76-0.83); their continuation past the
+// cartons' outlines is clutter.
+TEST(DetectorRealData, ContinuationTermsLetNoCartonOntoTheFarTable) {
+  DetectOptions o;
+  o.verify.continuation_angle = 45;
+  o.verify.continuation_tol_tau = 1;
+  o.verify.veil_incidence = 75;
+  o.verify.unobserved_incidence = 60;
+  o.verify.min_score = 0.76;
+  o.compete.enabled = true;
+  ExpectOnlyTheCarton(o);
 }
 
 }  // namespace

@@ -148,3 +148,118 @@ TEST(Verify, TouchingSupportAndFlyingPixelsAreNotClutter) {
 
 }  // namespace
 }  // namespace evorec::detect
+
+namespace evorec::detect {
+namespace {
+
+// An 8 x 6 cm patch of the z = 0 plane on a 5 mm grid (normals +z): a box face lying in it.
+Cloud FlatPatch() {
+  Cloud c;
+  for (double x = -0.04; x <= 0.04 + 1e-9; x += 0.005)
+    for (double y = -0.03; y <= 0.03 + 1e-9; y += 0.005)
+      c.points.emplace_back(float(x), float(y), 0.0f), c.normals.emplace_back(0, 0, 1);
+  return c;
+}
+
+// The sensor `deg` degrees off the plane's normal, 1 m from the patch.
+Eigen::Vector3d ViewAt(double deg) {
+  const double a = deg * M_PI / 180.0;
+  return {std::sin(a), 0.0, std::cos(a)};
+}
+
+// A patch lying in a far floor seen at grazing incidence (80 degrees, beyond veil_incidence
+// 75): the floor runs on past the patch's outline. Every floor point is seen edge-on, as the
+// patch's own explained points are, so they are clutter (the Kinect milk scene's false cartons
+// on the far floor); seen at 30 degrees the same floor is clutter too.
+TEST(Verify, EdgeOnSurfaceRunningOnPastTheModelIsClutter) {
+  const Cloud patch = FlatPatch();
+  for (double deg : {80.0, 30.0}) {
+    SCOPED_TRACE(deg);
+    PlaneScene s;
+    AddPlane(s.scene, 0.15, {0, 0});
+    s.Finish(true);
+    s.ctx.viewpoint = ViewAt(deg);
+    const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
+    EXPECT_GT(e.inlier_fraction, 0.95);
+    EXPECT_GT(e.clutter_fraction, 0.3);
+  }
+}
+
+// Beside a surface seen properly (40 degrees), points seen edge-on stay out of the clutter even
+// where they lie on its tangent plane with normals within continuation_angle (flying pixels).
+TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
+  const Cloud patch = FlatPatch();
+  PlaneScene s;
+  s.scene = patch;
+  // A ring 5-25 mm outside the patch, normals tilted 40 degrees away from the sensor's side:
+  // 80 degrees from their rays, 40 from the patch's normal.
+  const Eigen::Vector3d tilted(-std::sin(40 * M_PI / 180), 0, std::cos(40 * M_PI / 180));
+  for (double x = -0.065; x <= 0.065 + 1e-9; x += 0.005)
+    for (double y = -0.055; y <= 0.055 + 1e-9; y += 0.005) {
+      if (std::abs(x) < 0.045 && std::abs(y) < 0.035) continue;
+      s.scene.points.emplace_back(float(x), float(y), 0.0f);
+      s.scene.normals.push_back(tilted.cast<float>());
+    }
+  s.Finish(true);
+  s.ctx.viewpoint = ViewAt(40);
+  const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
+  EXPECT_GT(e.inlier_fraction, 0.95);
+  EXPECT_LT(e.clutter_fraction, 0.02);
+  s.ctx.veil_cos = 0;  // without the veil rule they continue the patch's surface
+  EXPECT_GT(Verify(patch, Pose(), s.ctx, &patch).clutter_fraction, 0.3);
+}
+
+// The removed support plane is observed surface. A patch 8 mm above it, parallel, explaining
+// what the plane removal left of a noisy plane (its points scatter by 5 mm: a depth camera's
+// far table), has the plane around it as clutter. The same patch above a plane whose points
+// scatter by 1 mm is a low face of its own (a burner's base ring, a book lying flat), and a box
+// standing on the plane meets it at a crease: neither has the plane as clutter.
+TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
+  auto support_plane = [](double scatter) {
+    Cloud plane;
+    AddPlane(plane, 0.15, {0, 0});
+    for (size_t i = 0; i < plane.size(); ++i)
+      plane.points[i].z() = float(i % 2 ? scatter : -scatter);
+    return plane;
+  };
+  Cloud patch = FlatPatch();
+  for (Point& p : patch.points) p.z() = 0.008f;
+  for (double scatter : {0.005, 0.001}) {
+    SCOPED_TRACE(scatter);
+    const Cloud support = support_plane(scatter);
+    const GridIndex support_grid(support.points, 0.01);
+    PlaneScene s;
+    s.scene = patch;  // what the plane removal kept
+    s.Finish(true);
+    EXPECT_LT(Verify(patch, Pose(), s.ctx, &patch).clutter_fraction, 0.02);
+    s.ctx.support = &support_grid;
+    s.ctx.support_points = &support.points;
+    s.ctx.support_normal = Eigen::Vector3d::UnitZ();
+    const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
+    EXPECT_GT(e.inlier_fraction, 0.95);
+    if (scatter > 0.004)
+      EXPECT_GT(e.clutter_fraction, 0.3);
+    else
+      EXPECT_LT(e.clutter_fraction, 0.02);
+  }
+  const Cloud support = support_plane(0.005);
+  const GridIndex support_grid(support.points, 0.01);
+  const Cloud box = BoxSurface({-0.04, -0.03, 0.0}, {0.04, 0.03, 0.05}, 0.005);
+  const Cloud shell = BoxSurface({-0.04, -0.03, 0.0}, {0.04, 0.03, 0.05}, 0.01);
+  PlaneScene s;
+  const Eigen::Vector3d view(0.6, 0.3, 0.8);  // sees the top and two sides
+  for (size_t i = 0; i < box.size(); ++i)
+    if (box.normals[i].cast<double>().dot(view) > 0.1 && box.points[i].z() > 0.008f)
+      s.scene.points.push_back(box.points[i]), s.scene.normals.push_back(box.normals[i]);
+  s.Finish(true);
+  s.ctx.viewpoint = view;
+  s.ctx.support = &support_grid;
+  s.ctx.support_points = &support.points;
+  s.ctx.support_normal = Eigen::Vector3d::UnitZ();
+  const Evidence e = Verify(box, Pose(), s.ctx, &shell);
+  EXPECT_GT(e.inlier_fraction, 0.9);
+  EXPECT_LT(e.clutter_fraction, 0.02);
+}
+
+}  // namespace
+}  // namespace evorec::detect
