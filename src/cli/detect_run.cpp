@@ -178,7 +178,8 @@ DetectRun RunDetect(const DetectArgs& a, const DetectSetup& setup, const io::Mod
                       {"refine", r.timing.refine},
                       {"total", MsSince(t_start)}};
   out["input"] = {
-      {"points", scene.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf}};
+      {"points", scene.size()}, {"dropped_nan", r.dropped.nan}, {"dropped_inf", r.dropped.inf},
+      {"dropped_flying", r.dropped_flying}};
   out["search"] = {{"particles", opt.propose.search.population},
                    {"generations", opt.propose.search.generations},
                    {"swarms", r.swarms},

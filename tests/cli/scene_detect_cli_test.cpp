@@ -11,6 +11,7 @@
 #include "cli_fixture.h"
 #include "core/cloud.h"
 #include "io/cloud_io.h"
+#include "io/organized_pcd.h"
 
 namespace evorec::clitest {
 namespace {
@@ -238,6 +239,33 @@ TEST_F(Detect, VerificationTermFlagsReachTheDetector) {
   ASSERT_EQ(strict.code, 0) << strict.err;
   for (const auto& d : nlohmann::json::parse(strict.out)["detections"])
     EXPECT_EQ(d["clutter_fraction"].get<double>(), 0.0);
+}
+// --depth-filter on an organized PCD (a 64 x 48 depth image: a plane at 1 m beside one at
+// 1.2 m, a column of flying pixels between them): the 48 flying pixels are dropped and
+// reported; with --no-depth-filter, or on an unorganized scan, nothing is.
+TEST_F(Detect, DepthFilterDropsTheFlyingPixelsOfAnOrganizedScanOnly) {
+  Cloud image;
+  for (size_t y = 0; y < 48; ++y)
+    for (size_t x = 0; x < 64; ++x) {
+      const double z = x < 32 ? 1.0 : x == 32 ? (y % 2 ? 1.05 : 1.15) : 1.2;
+      const Eigen::Vector3d ray((double(x) - 32) / 570.0, (double(y) - 24) / 570.0, 1.0);
+      image.points.push_back((z * ray).cast<float>());
+    }
+  image.sensor_origin = Eigen::Vector3d::Zero();
+  const std::string organized = tmp_ + "/organized.pcd";
+  io::WriteOrganizedPcd(organized, image, 64, 48);
+  const std::vector<std::string> quick = {"--method", "pso", "--rounds", "1", "--generations", "3",
+                                          "--viewpoint", "0 0 0"};
+  auto flying = [&](const std::string& scene, const char* flag) {
+    std::vector<std::string> args = quick;
+    args.push_back(flag);
+    const Proc p = Det(scene, args);
+    EXPECT_EQ(p.code, 0) << flag << ": " << p.err;
+    return p.code == 0 ? nlohmann::json::parse(p.out)["input"]["dropped_flying"].get<int>() : -1;
+  };
+  EXPECT_EQ(flying(organized, "--depth-filter"), 48);
+  EXPECT_EQ(flying(organized, "--no-depth-filter"), 0);
+  EXPECT_EQ(flying(in_->target, "--depth-filter"), 0);
 }
 // Cases 16 and 17 for detect: NaN points and one point at 1e30 leave the detections as they were.
 TEST_F(Detect, NanPointsAndA1e30OutlierDoNotChangeTheDetections) {
