@@ -237,8 +237,8 @@ TEST_F(Detect, VerificationTermFlagsReachTheDetector) {
   const Proc strict =
       Det(in_->target, {"--method", "pso", "--continuation-angle", "0", "--max-clutter", "0"});
   ASSERT_EQ(strict.code, 0) << strict.err;
-  for (const auto& d : nlohmann::json::parse(strict.out)["detections"])
-    EXPECT_EQ(d["clutter_fraction"].get<double>(), 0.0);
+  const nlohmann::json s = nlohmann::json::parse(strict.out);  // outlives the loop over it
+  for (const auto& d : s["detections"]) EXPECT_EQ(d["clutter_fraction"].get<double>(), 0.0);
 }
 // --depth-filter on an organized PCD (a 64 x 48 depth image: a plane at 1 m beside one at
 // 1.2 m, a column of flying pixels between them): the 48 flying pixels are dropped and
