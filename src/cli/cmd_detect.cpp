@@ -64,10 +64,10 @@ int Run(DetectArgs a, const CLI::App& app) {
   }
   const Cloud scene = from_bop ? std::move(frame.cloud) : io::ReadCloud(a.scene, &info);
   // An organized scan (a PCD's width x height, a BOP depth image) keeps its image grid for the
-  // scene stage's flying-pixel filter.
+  // scene stage's depth-camera filters.
   const size_t width = from_bop ? size_t(frame.width) : info.width;
   const size_t height = from_bop ? size_t(frame.height) : info.height;
-  if (height > 1 && width * height == scene.size())
+  if (detect::IsImageGrid(width, height, scene.size()))
     setup.opt.scene.image_width = width, setup.opt.scene.image_height = height;
   const double load_ms = MsSince(t_start);
   if (Interrupted()) {

@@ -232,7 +232,8 @@ void AddDetectOptions(CLI::App* app, DetectArgs* args) {
   app->add_flag("--sor", args->sor, "Statistical outlier removal on the scene");
   app->add_flag("--depth-filter,!--no-depth-filter", args->depth_filter,
                 "On an organized scan (a depth camera's PCD or BOP depth image): drop flying "
-                "pixels at depth edges and smooth the depth along the rays, edges kept")
+                "pixels at depth edges and smooth the depth along the rays, edges kept (on by "
+                "default; an unorganized scan is never changed)")
       ->capture_default_str();
   app->add_option("--max-range", args->max_range,
                   "Drop scene points farther than this from the viewpoint (m)");

@@ -57,23 +57,34 @@ struct SceneOptions {
   double plane_threshold = 0.0;  ///< RANSAC inlier distance (m); 0 = from tau and the point spacing
   bool sor = false;              ///< statistical outlier removal
   /// The input's image grid when it is organized (a depth camera's width x height points,
-  /// row-major, non-finite where nothing returned; 0 = unorganized): the flying-pixel filter
-  /// needs it. The CLI sets it from the PCD header or the BOP depth image.
+  /// row-major, non-finite where nothing returned; 0 = unorganized): the depth-camera filters
+  /// below need it. The CLI sets it from the PCD header or the BOP depth image, the Python
+  /// package from its Cloud's grid (IsImageGrid).
   size_t image_width = 0, image_height = 0;
-  /// Drop flying pixels of an organized input (DropFlyingPixels: fewer than two image
-  /// neighbours farther than this angle, degrees, from the ray through the point); 0 = off.
-  double flying_pixel_angle = 0.0;
-  /// Edge-preserving depth smoothing of an organized input (SmoothDepth): window radius in
-  /// pixels (0 = off) and the same-surface range tolerance, relative to the range.
-  int depth_smoothing = 0;
-  double depth_smoothing_tolerance = 0.01;
   /// The two depth-camera filters' settings when on (`evorec detect --depth-filter`).
   static constexpr double kFlyingPixelAngle = 15.0;
   static constexpr int kDepthSmoothing = 1;
+  /// Drop flying pixels of an organized input (DropFlyingPixels: fewer than two image
+  /// neighbours farther than this angle, degrees, from the ray through the point); 0 = off.
+  /// On by default: with the smoothing, held-out depth-camera piles went from 57 % to 70 %
+  /// recall and 75 % to 88 % strict precision (docs/results/detect-piles.md). They change
+  /// nothing on an unorganized input.
+  double flying_pixel_angle = kFlyingPixelAngle;
+  /// Edge-preserving depth smoothing of an organized input (SmoothDepth): window radius in
+  /// pixels (0 = off) and the same-surface range tolerance, relative to the range.
+  int depth_smoothing = kDepthSmoothing;
+  double depth_smoothing_tolerance = 0.01;
   std::optional<Eigen::Vector3d>
       viewpoint;           ///< sensor position; default the cloud's, else the origin
   bool free_space = true;  ///< use occlusion and free-space reasoning when the sensor is known
 };
+
+/// Whether a scan of `points` points that its file lays out as `width` x `height` (a PCD's
+/// WIDTH and HEIGHT, a BOP depth image) is organized: more than one row, one point per pixel.
+/// A laser scan's PCD (HEIGHT 1) is not.
+inline bool IsImageGrid(size_t width, size_t height, size_t points) {
+  return height > 1 && width > 0 && width * height == points;
+}
 
 /// Prepare models: the samples the stages evaluate.
 struct ModelOptions {

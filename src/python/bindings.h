@@ -17,17 +17,21 @@ namespace evorec::python {
 namespace py = pybind11;
 
 /// A scan as Python holds it: the cloud, the reader's warnings (they go into the result's
-/// warnings, as the CLI's do) and the name that messages use.
+/// warnings, as the CLI's do), the name that messages use, and its image grid when it is
+/// organized (a depth camera's width x height points, row-major; 0 x 0 otherwise), which
+/// detect's depth-camera filters need, as `evorec detect` takes it from the PCD header.
 struct PyCloud {
   Cloud cloud;
   std::vector<std::string> warnings;
   std::string name = "points";
+  size_t width = 0, height = 0;
 };
 
 using Database = std::shared_ptr<io::ModelDatabase>;
 
-/// An (N, 3) float32 or float64 array as a cloud (caller's frame; the origin chosen as the
-/// readers choose it); Error kDataErr naming the shape or dtype otherwise.
+/// An (N, 3) float32 or float64 array as a cloud, or an organized (H, W, 3) one (an image of
+/// points, NaN where nothing returned) as a cloud with that grid (caller's frame; the origin
+/// chosen as the readers choose it); Error kDataErr naming the shape or dtype otherwise.
 PyCloud CloudFromArray(const py::array& points);
 /// The points in the caller's frame, (N, 3) float64.
 py::array_t<double> CloudPoints(const Cloud& cloud);

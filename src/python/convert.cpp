@@ -43,12 +43,17 @@ PyCloud CloudFromArray(const py::array& points) {
   // Native-endian float32 / float64 only (array_t's check compares the dtypes, not their kind).
   const bool f32 = py::isinstance<py::array_t<float>>(points);
   const bool f64 = py::isinstance<py::array_t<double>>(points);
-  if (points.ndim() != 2 || points.shape(1) != 3 || !(f32 || f64))
-    Fail(ExitCode::kDataErr, "points: expected an (N, 3) array of float32 or float64, got shape " +
+  const bool image = points.ndim() == 3 && points.shape(0) > 1 && points.shape(1) > 0;
+  if (!(points.ndim() == 2 || image) || points.shape(points.ndim() - 1) != 3 || !(f32 || f64))
+    Fail(ExitCode::kDataErr, std::string("points: expected an (N, 3) or organized (H, W, 3) "
+                                         "array of float32 or float64, got shape ") +
                                  ShapeText(points) + " and dtype " +
                                  std::string(py::str(py::handle(dt))));
+  // An image's rows one after another, as an organized PCD stores them.
+  const py::array rows = image ? py::array(points.attr("reshape")(-1, 3)) : points;
   PyCloud c;
-  c.cloud = FromAbsolute(f32 ? Rows<float>(points) : Rows<double>(points));
+  c.cloud = FromAbsolute(f32 ? Rows<float>(rows) : Rows<double>(rows));
+  if (image) c.height = size_t(points.shape(0)), c.width = size_t(points.shape(1));
   return c;
 }
 
@@ -77,10 +82,14 @@ void ParseOptions(CLI::App* app, const py::dict& options, const std::string& fun
                            (file ? " (a file option of the CLI: the Python API takes and returns "
                                    "objects, write files yourself)"
                                  : ""));
-    if (opt->get_expected_max() == 0) {  // a flag: True sets it, False leaves it off
+    if (opt->get_expected_max() == 0) {  // a flag: True sets it, False its --no- form if any
       if (!py::isinstance<py::bool_>(value))
         throw py::type_error(function + "() argument '" + name + "' must be a bool");
-      if (value.cast<bool>()) argv.push_back(flag);
+      const std::string no = "--no-" + flag.substr(2);  // depth_filter=False: --no-depth-filter
+      if (value.cast<bool>())
+        argv.push_back(flag);
+      else if (app->get_option_no_throw(no) != nullptr)
+        argv.push_back(no);
       continue;
     }
     if (py::isinstance<py::bool_>(value) || value.is_none())

@@ -4,6 +4,7 @@
 
 #include "core/log.h"
 #include "core/version.h"
+#include "detect/options.h"
 #include "io/cloud_io.h"
 #include "python/bindings.h"
 
@@ -27,7 +28,22 @@ PyCloud ReadCloud(const std::string& path) {
     c.cloud = evorec::io::ReadCloud(path, &info);
   }
   c.warnings = info.warnings;
+  if (evorec::detect::IsImageGrid(info.width, info.height, c.cloud.size()))
+    c.width = info.width, c.height = info.height;
   return c;
+}
+
+// (height, width), numpy's order for an image: points.reshape(*grid, 3) is the image.
+py::object Grid(const PyCloud& c) {
+  if (c.width == 0) return py::none();
+  return py::make_tuple(c.height, c.width);
+}
+
+std::string Repr(const PyCloud& c) {
+  const std::string grid =
+      c.width == 0 ? ""
+                   : ", organized " + std::to_string(c.width) + " x " + std::to_string(c.height);
+  return "<evorec.Cloud " + c.name + ": " + std::to_string(c.cloud.size()) + " points" + grid + ">";
 }
 
 std::vector<std::string> ModelNames(const evorec::io::ModelDatabase& db) {
@@ -72,12 +88,11 @@ PYBIND11_MODULE(_evorec, m) {
       .def_property_readonly("points",
                              [](const PyCloud& c) { return evorec::python::CloudPoints(c.cloud); })
       .def_property_readonly("viewpoint", &Viewpoint)
+      .def_property_readonly("grid", &Grid)
       .def_readonly("warnings", &PyCloud::warnings)
       .def_readonly("name", &PyCloud::name)
       .def("__len__", [](const PyCloud& c) { return c.cloud.size(); })
-      .def("__repr__", [](const PyCloud& c) {
-        return "<evorec.Cloud " + c.name + ": " + std::to_string(c.cloud.size()) + " points>";
-      });
+      .def("__repr__", &Repr);
 
   m.def(
       "read_cloud",

@@ -51,7 +51,9 @@ std::string DetectJson(const Database& db, const PyCloud& scene, const py::dict&
   args.scene = scene.name;
   py::gil_scoped_release release;
   const std::lock_guard<std::mutex> lock(RunMutex());
-  const cli::DetectSetup setup = cli::MakeDetectSetup(args, app);
+  cli::DetectSetup setup = cli::MakeDetectSetup(args, app);
+  // The grid that `evorec detect` reads from an organized PCD's header (cmd_detect.cpp).
+  setup.opt.scene.image_width = scene.width, setup.opt.scene.image_height = scene.height;
   const cli::DetectRun run = cli::RunDetect(args, setup, *db, scene.cloud, scene.warnings,
                                             std::chrono::steady_clock::now(), 0.0);
   return run.json.dump(2) + "\n";  // as the CLI writes it

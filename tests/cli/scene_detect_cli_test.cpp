@@ -240,9 +240,9 @@ TEST_F(Detect, VerificationTermFlagsReachTheDetector) {
   const nlohmann::json s = nlohmann::json::parse(strict.out);  // outlives the loop over it
   for (const auto& d : s["detections"]) EXPECT_EQ(d["clutter_fraction"].get<double>(), 0.0);
 }
-// --depth-filter on an organized PCD (a 64 x 48 depth image: a plane at 1 m beside one at
-// 1.2 m, a column of flying pixels between them): the 48 flying pixels are dropped and
-// reported; with --no-depth-filter, or on an unorganized scan, nothing is.
+// The depth filter (the default) on an organized PCD (a 64 x 48 depth image: a plane at 1 m
+// beside one at 1.2 m, a column of flying pixels between them): the 48 flying pixels are
+// dropped and reported; with --no-depth-filter, or on an unorganized scan, nothing is.
 TEST_F(Detect, DepthFilterDropsTheFlyingPixelsOfAnOrganizedScanOnly) {
   Cloud image;
   for (size_t y = 0; y < 48; ++y)
@@ -256,15 +256,17 @@ TEST_F(Detect, DepthFilterDropsTheFlyingPixelsOfAnOrganizedScanOnly) {
   io::WriteOrganizedPcd(organized, image, 64, 48);
   const std::vector<std::string> quick = {"--method", "pso", "--rounds", "1", "--generations", "3",
                                           "--viewpoint", "0 0 0"};
-  auto flying = [&](const std::string& scene, const char* flag) {
+  auto flying = [&](const std::string& scene, const std::string& flag) {
     std::vector<std::string> args = quick;
-    args.push_back(flag);
+    if (!flag.empty()) args.push_back(flag);
     const Proc p = Det(scene, args);
     EXPECT_EQ(p.code, 0) << flag << ": " << p.err;
     return p.code == 0 ? nlohmann::json::parse(p.out)["input"]["dropped_flying"].get<int>() : -1;
   };
+  EXPECT_EQ(flying(organized, ""), 48);
   EXPECT_EQ(flying(organized, "--depth-filter"), 48);
   EXPECT_EQ(flying(organized, "--no-depth-filter"), 0);
+  EXPECT_EQ(flying(in_->target, ""), 0);
   EXPECT_EQ(flying(in_->target, "--depth-filter"), 0);
 }
 // Cases 16 and 17 for detect: NaN points and one point at 1e30 leave the detections as they were.

@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
       const std::string gt = scans[size_t(s)].substr(cloud.size() + 1);
       io::FileInfo info;
       sc.cloud = io::ReadCloud(std::string(piles) + "/" + cloud, &info);
-      if (info.width * info.height == sc.cloud.size() && info.height > 1)
+      if (detect::IsImageGrid(info.width, info.height, sc.cloud.size()))
         image_width = info.width, image_height = info.height;
       std::ifstream tin(std::string(piles) + "/" + gt);
       sc.truth = nlohmann::ordered_json::parse(tin);
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
       detect::DetectOptions o;
       o.scene.remove_plane = true;
       o.scene.image_width = image_width, o.scene.image_height = image_height;
-      // DEPTHFILTER=1: both depth-camera filters at --depth-filter's settings (FLYING, SMOOTH: each)
+      // DEPTHFILTER=0: neither depth-camera filter (on by default; FLYING, SMOOTH: each)
       if (std::getenv("DEPTHFILTER")) {
         const bool on = std::atoi(std::getenv("DEPTHFILTER")) != 0;
         o.scene.flying_pixel_angle = on ? detect::SceneOptions::kFlyingPixelAngle : 0.0;

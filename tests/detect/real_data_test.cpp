@@ -1,6 +1,6 @@
-// The detector on the real Kinect scan of ../shared/data/pcl-kinect (skipped when absent): the
-// milk carton, moved by a rigid transform, must be found where it was cropped from, and nothing
-// else.
+// The detector on the real Kinect scan of ../shared/data/pcl-kinect (skipped when absent), on
+// its image grid as evorec detect reads it: the milk carton, moved by a rigid transform, must be
+// found where it was cropped from, and nothing else.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -36,7 +36,12 @@ void ExpectOnlyTheCarton(DetectOptions o) {
   io::ModelDatabase db;
   db.models.push_back(model);
 
-  const Cloud scene = io::ReadCloud(dir + "/milk_cartoon_all_small_clorox.pcd");
+  io::FileInfo info;
+  const Cloud scene = io::ReadCloud(dir + "/milk_cartoon_all_small_clorox.pcd", &info);
+  // The Kinect's organized 640 x 480 grid, as evorec detect reads it: the depth-camera filters
+  // (on by default) run on it.
+  ASSERT_TRUE(IsImageGrid(info.width, info.height, scene.size()));
+  o.scene.image_width = info.width, o.scene.image_height = info.height;
   o.scene.voxel = 0.005;
   o.scene.remove_plane = true;
   o.scene.max_range = 2.5;
@@ -44,6 +49,7 @@ void ExpectOnlyTheCarton(DetectOptions o) {
   bo.kind = fitness::BackendKind::kCpu;
   auto backend = fitness::CreateBackend(bo);
   const DetectResult r = Detect(db, scene, o, *backend);
+  EXPECT_GT(r.dropped_flying, 0u);
   ASSERT_FALSE(r.detections.empty());
   const Detection& d = r.detections.front();
   const double add = Add(d.pose, kMoved.Inverse(), milk.points);

@@ -64,6 +64,17 @@ def scans(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def depth_pile(scans):
+    """A seeded pile of 3 built-in models seen by the depth camera: an organized 640 x 480 PCD
+    (NaN where nothing returned, the viewpoint in its header), flying pixels at its depth edges."""
+    path = scans["dir"] / "pile_depth.pcd"
+    subprocess.run([_binary("evorec-scene"), "pile", "--models", scans["models"], "--objects", "3",
+                    "--sensor", "depth-camera", "--seed", "4", "--out", path, "--truth",
+                    scans["dir"] / "pile_depth.json"], check=True, capture_output=True)
+    return path
+
+
+@pytest.fixture(scope="session")
 def db(scans):
     return evorec.ModelDatabase(scans["models"])
 

@@ -11,11 +11,13 @@ from conftest import run_cli
     (np.zeros((5, 2)), "shape (5, 2)"),
     (np.zeros(6), "shape (6,)"),
     (np.zeros((2, 3, 1)), "shape (2, 3, 1)"),
+    (np.zeros((1, 4, 3)), "shape (1, 4, 3)"),  # one row is no image
+    (np.zeros((2, 2, 2, 3)), "shape (2, 2, 2, 3)"),
     (np.zeros((5, 3), dtype=np.int64), "dtype int64"),
     (np.zeros((5, 3), dtype=np.float16), "dtype float16"),
 ])
 def test_bad_points_are_value_errors_naming_them(db, points, named):
-    with pytest.raises(ValueError, match=r"points: expected an \(N, 3\) array") as e:
+    with pytest.raises(ValueError, match=r"points: expected an \(N, 3\) or organized \(H, W, 3\) array") as e:
         evorec.recognize(db, points)
     assert named in str(e.value)
     assert isinstance(e.value, evorec.DataError) and e.value.exit_code == 65

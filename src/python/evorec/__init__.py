@@ -5,6 +5,9 @@
     best = result.detections[0]; best.model, best.R, best.t, best.score
     result = evorec.detect(db, evorec.read_cloud("scan.pcd"), remove_plane=True)
 
+An organized scan (a depth camera's PCD; ``cloud.grid`` is its (height, width)) keeps its
+image grid, so detect filters its depth as ``evorec detect`` does (``depth_filter=False``: off).
+
 The options are the CLI's flags (``--time-budget-ms`` is ``time_budget_ms=``); results carry
 every field of the CLI's result JSON (``result.json``). Errors are evorec.Error subclasses with
 the CLI's message and exit code. The GIL is released while a run works (one run at a time per
@@ -28,8 +31,9 @@ __all__ = ["ModelDatabase", "Cloud", "read_cloud", "recognize", "detect", "Resul
 
 
 def _as_cloud(points):
-    """An evorec.Cloud, an (N, 3) float array, or anything with a ``points`` attribute that
-    converts to one (an open3d.geometry.PointCloud: open3d itself is not needed)."""
+    """An evorec.Cloud, an (N, 3) float array or an organized (H, W, 3) one (``cloud.grid``),
+    or anything with a ``points`` attribute that converts to one (an
+    open3d.geometry.PointCloud: open3d itself is not needed)."""
     if isinstance(points, Cloud):
         return points
     if not isinstance(points, _np.ndarray) and hasattr(points, "points"):
