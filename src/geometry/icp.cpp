@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -133,7 +134,7 @@ Pose PointToPlaneStep(const Pairs& P, const Pose& pose) {
 
 Pose Step(const Pairs& P, const Pose& pose, IcpMetric metric) {
   if (metric == IcpMetric::kPointToPlane) return PointToPlaneStep(P, pose);
-  return Pose::FromMatrix(Eigen::umeyama(P.src.leftCols(P.n), P.dst.leftCols(P.n), false));
+  return RigidFit(P.src.leftCols(P.n), P.dst.leftCols(P.n));
 }
 
 // Largest displacement `next` causes, relative to `pose`, over the paired points' bounding sphere.
@@ -179,6 +180,31 @@ IcpResult Stepping(Pairer& pairer, const Pose& initial, const IcpOptions& o) {
 }
 
 }  // namespace
+
+Pose RigidFit(const Eigen::Ref<const Eigen::Matrix3Xd>& src,
+              const Eigen::Ref<const Eigen::Matrix3Xd>& dst) {
+  const Eigen::Index n = src.cols();
+  if (n == 0 || dst.cols() != n) return Pose();
+  Eigen::Vector3d ms = Eigen::Vector3d::Zero(), md = Eigen::Vector3d::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) ms += src.col(i), md += dst.col(i);
+  ms /= double(n);
+  md /= double(n);
+  // The cross-covariance of the centred pairs, accumulated in place (no centred copies and no
+  // general matrix product: the step of a short ICP run was mostly that overhead).
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = dst.col(i) - md, b = src.col(i) - ms;
+    sigma.noalias() += a * b.transpose();
+  }
+  sigma /= double(n);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d s = Eigen::Vector3d::Ones();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) s(2) = -1;
+  Pose pose;
+  pose.R = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
+  pose.t = md - pose.R * ms;
+  return pose;
+}
 
 IcpResult Icp(const IcpInput& input, const Pose& initial, const IcpOptions& options) {
   const bool plane = options.metric == IcpMetric::kPointToPlane;

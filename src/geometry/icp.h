@@ -74,6 +74,12 @@ struct IcpResult {
   size_t pairs = 0;    ///< pairs behind `fitness`
 };
 
+/// The rigid motion that best maps the columns of `src` onto those of `dst` (least squares, no
+/// scale; Umeyama 1991 / Kabsch, as Eigen::umeyama(src, dst, false) to rounding); identity for
+/// no pairs.
+Pose RigidFit(const Eigen::Ref<const Eigen::Matrix3Xd>& src,
+              const Eigen::Ref<const Eigen::Matrix3Xd>& dst);
+
 /// Refines `initial`. Deterministic. Returns `initial` (with its fitness) when either cloud has
 /// fewer than 3 points or fewer than options.min_pairs pairs are found.
 IcpResult Icp(const IcpInput& input, const Pose& initial, const IcpOptions& options = {});

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "core/metrics.h"
 #include "geometry/normals.h"
@@ -159,6 +160,35 @@ TEST(Icp, GridPairsBoundTheExactFitnessAndConverge) {
   EXPECT_LT(RotationErrorDeg(r.pose, Truth()), 1.0);
   EXPECT_LT((r.pose.t - Truth().t).norm(), 2e-3);
   EXPECT_THROW(Icp({model.points, target, nullptr}, start, exact), std::invalid_argument);
+}
+
+// The ICP step against Eigen::umeyama (what it replaced) on fresh random pair sets: noisy
+// rigid copies, a few pairs, a reflection-prone near-planar set, and far from the origin.
+TEST(Icp, RigidFitAgreesWithUmeyamaOnFreshPairs) {
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = trial % 4 == 0 ? 3 + trial % 7 : 50 + int(rng() % 3000);
+    const double scale = trial % 5 == 0 ? 1.0 : 0.1;
+    Eigen::Matrix3Xd src(3, n), dst(3, n);
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+    const Eigen::Vector3d t = Eigen::Vector3d(g(rng), g(rng), g(rng)) * (trial % 3 ? 0.1 : 10.0);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d p(g(rng), g(rng), g(rng));
+      if (trial % 6 == 1) p.z() *= 1e-3;  // almost flat
+      src.col(i) = p * scale;
+      dst.col(i) = R * src.col(i) + t + Eigen::Vector3d(g(rng), g(rng), g(rng)) * 0.01 * scale;
+    }
+    const Pose want = Pose::FromMatrix(Eigen::umeyama(src, dst, false));
+    const Pose got = RigidFit(src, dst);
+    EXPECT_LT((got.R - want.R).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_LT((got.t - want.t).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + t.norm())) << "trial " << trial;
+    EXPECT_NEAR(got.R.determinant(), 1.0, 1e-12) << "trial " << trial;
+  }
+  EXPECT_TRUE(RigidFit(Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xd(3, 0)).R.isIdentity(0.0));
 }
 
 }  // namespace
