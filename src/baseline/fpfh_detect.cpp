@@ -90,7 +90,9 @@ detect::HypothesisGenerator MakeFpfhGcGenerator(const FpfhDetectOptions& options
     }
     std::vector<detect::PoseHypothesis> out;
     if (!in.rest || in.rest->size() < 3 || (in.over_budget && in.over_budget())) return out;
-    // GC's RANSAC draws from std::rand: reseed so that a round's hypotheses are repeatable.
+    // For whatever in PCL draws from std::rand. GC's RANSAC does not: PCL 1.13's
+    // CorrespondenceRejectorSampleConsensus seeds its own mt19937 with 12345 on every call, so
+    // the hypotheses are the same for any seed (`--seed 2` gives `--seed 1`'s JSON).
     std::srand(static_cast<unsigned>(o.seed + uint64_t(in.round)));
     const Described scene = internal::Describe(ToPcl(*in.rest), st.voxel, st.normal_radius,
                                                st.feature_radius, o.threads,

@@ -19,7 +19,9 @@ struct FpfhDetectOptions {
   int gc_threshold = 6;         ///< minimum correspondences per group
   int max_hypotheses = 10;      ///< per model and round, largest groups first
   int threads = 1;              ///< OpenMP threads for normals and features
-  uint64_t seed = 1;            ///< std::srand(seed + round) before each round (GC's RANSAC uses std::rand)
+  /// std::srand(seed + round) before each round. GC's RANSAC does not draw from std::rand (PCL
+  /// seeds its rejector's generator with 12345), so the hypotheses do not depend on it.
+  uint64_t seed = 1;
 };
 
 /// A generator for DetectOptions::generator. Model features are computed on the first call and

@@ -99,18 +99,17 @@ Recognizer::~Recognizer() = default;
 
 // Finite, near points only; centred on their centroid and subsampled (ranking, ICP) and again
 // for the search.
-Recognizer::Prepared Recognizer::Prepare(const Cloud& input, RecognizeResult& result) const {
+Recognizer::Prepared Recognizer::Prepare(const Cloud& input) const {
+  Prepared p;
   Cloud target = input;
-  result.dropped = DropNonFinite(target);
+  p.dropped = DropNonFinite(target);
   const size_t far = DropFarPoints(target, max_range_);
   if (far > 0)
-    result.warnings.push_back("dropped " + std::to_string(far) + " target points farther than " +
-                              std::to_string(max_range_) +
-                              " m from the target's median (--max-range)");
+    p.warnings.push_back("dropped " + std::to_string(far) + " target points farther than " +
+                         std::to_string(max_range_) + " m from the target's median (--max-range)");
   if (target.size() < 3)
     Fail(ExitCode::kDataErr,
          "target has " + std::to_string(target.size()) + " finite points; at least 3 are needed");
-  Prepared p;
   p.centroid = Centroid(target);  // caller's frame: origin folded in
   p.centred = Translated(target, p.centroid);
   p.centred.points = Subsample(p.centred.points, options_.max_target_points);
@@ -119,8 +118,12 @@ Recognizer::Prepared Recognizer::Prepare(const Cloud& input, RecognizeResult& re
   return p;
 }
 
+// A target of SearchAhead's batch: what Prepare made of it, kept for its Recognize, which would
+// make the same of the same input (Prepare depends on the points and the origin only).
 struct Recognizer::Ahead {
-  Cloud search;  ///< the prepared search target
+  std::vector<Point> points;  ///< the input's, to know it again
+  Eigen::Vector3d origin;
+  Prepared prepared;
   search::SearchResult found;
 };
 
@@ -140,28 +143,27 @@ search::SearchRequest Recognizer::Request() const {
 void Recognizer::SearchAhead(const std::vector<const Cloud*>& targets) {
   ahead_.clear();
   if (!device_loop()) return;
-  std::vector<Cloud> clouds;
   for (const Cloud* t : targets) {
-    RecognizeResult scratch;
     try {
-      clouds.push_back(Prepare(*t, scratch).search);
+      ahead_.push_back({t->points, t->origin, Prepare(*t), {}});
     } catch (const Error&) {  // its own Recognize fails the same way
     }
   }
-  if (clouds.empty()) return;
+  if (ahead_.empty()) return;
+  std::vector<Cloud> clouds;
+  for (const Ahead& a : ahead_) clouds.push_back(a.prepared.search);
   const std::vector<uint64_t> seeds(clouds.size(), options_.search.seed);
   std::vector<search::SearchResult> found = search_->RunBatch(Request(), clouds, seeds);
-  for (size_t k = 0; k < clouds.size(); ++k)
-    ahead_.push_back({std::move(clouds[k]), std::move(found[k])});
+  for (size_t k = 0; k < ahead_.size(); ++k) ahead_[k].found = std::move(found[k]);
 }
 
-bool Recognizer::TakeAhead(const Cloud& search_target, search::SearchResult& found) {
-  const std::vector<Point>& want = search_target.points;
+bool Recognizer::TakeAhead(const Cloud& input, Prepared& prepared, search::SearchResult& found) {
+  const std::vector<Point>& want = input.points;
   for (auto it = ahead_.begin(); it != ahead_.end(); ++it) {
-    const std::vector<Point>& have = it->search.points;
-    if (have.size() != want.size() ||
-        std::memcmp(have.data(), want.data(), want.size() * sizeof(Point)) != 0)
+    if (it->points.size() != want.size() || it->origin != input.origin ||
+        std::memcmp(it->points.data(), want.data(), want.size() * sizeof(Point)) != 0)
       continue;
+    prepared = std::move(it->prepared);
     found = std::move(it->found);
     ahead_.erase(it);
     return true;
@@ -170,14 +172,17 @@ bool Recognizer::TakeAhead(const Cloud& search_target, search::SearchResult& fou
 }
 
 // The search (or its batch's, SearchAhead); the best swarm per reference, in centroid frames.
-search::SearchResult Recognizer::Search(const Cloud& search_target, const optim::Progress& progress,
+search::SearchResult Recognizer::Search(const Cloud& search_target, search::SearchResult* ahead,
+                                        const optim::Progress& progress,
                                         std::vector<Candidate>& cands,
                                         std::vector<Pose>& centred_pose) {
   const int n_refs = int(references_.size());
   const int swarms = std::max(1, options_.swarms);
   search::SearchResult found;
   bool searched = true;
-  if (!TakeAhead(search_target, found)) {
+  if (ahead) {
+    found = std::move(*ahead);
+  } else {
     search::SearchRequest request = Request();
     request.progress = progress;
     request.params.time_budget_ms = deadline_.RemainingMs();  // what loading and preparing left
@@ -267,13 +272,19 @@ RecognizeResult Recognizer::Recognize(const Cloud& input, const optim::Progress&
   deadline_ =
       options_.deadline.active() ? options_.deadline : Deadline(options_.search.time_budget_ms);
   auto t0 = std::chrono::steady_clock::now();
-  const Prepared p = Prepare(input, result);
+  Prepared p;
+  search::SearchResult ahead;
+  const bool batched = !ahead_.empty() && TakeAhead(input, p, ahead);
+  if (!batched) p = Prepare(input);
+  result.dropped = p.dropped;
+  result.warnings = p.warnings;
   result.timing.prepare = MsSince(t0);
 
   t0 = std::chrono::steady_clock::now();
   std::vector<Candidate> cands;
   std::vector<Pose> centred_pose;
-  const search::SearchResult found = Search(p.search, progress, cands, centred_pose);
+  const search::SearchResult found =
+      Search(p.search, batched ? &ahead : nullptr, progress, cands, centred_pose);
   result.timing.search = MsSince(t0);  // ~0 for a search SearchAhead's batch ran
   result.status = found.run.status;
   result.generations = found.run.generations;

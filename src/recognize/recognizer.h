@@ -162,21 +162,26 @@ class Recognizer {
     double unexplained = 0;
     bool refined = false;  ///< after the exact ICP
   };
-  /// The target as the stages see it.
+  /// The target as the stages see it, and what preparing it reported.
   struct Prepared {
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< caller's frame
     Cloud centred;  ///< finite, near, centred, <= max_target_points
     Cloud search;   ///< <= search_target_points of `centred`
+    DropCounts dropped;
+    std::vector<std::string> warnings;
   };
-  Prepared Prepare(const Cloud& input, RecognizeResult& result) const;
-  /// The search, or (the budget gone before its first generation) a result with status timeout
-  /// and no swarms; cands and centred_pose then hold the unrotated centroid-on-centroid guess.
-  search::SearchResult Search(const Cloud& search_target, const optim::Progress& progress,
-                              std::vector<Candidate>& cands, std::vector<Pose>& centred_pose);
+  Prepared Prepare(const Cloud& input) const;
+  /// The search (`ahead`: SearchAhead's, taken as it is), or (the budget gone before its first
+  /// generation) a result with status timeout and no swarms; cands and centred_pose then hold
+  /// the unrotated centroid-on-centroid guess.
+  search::SearchResult Search(const Cloud& search_target, search::SearchResult* ahead,
+                              const optim::Progress& progress, std::vector<Candidate>& cands,
+                              std::vector<Pose>& centred_pose);
   /// One box per (reference, swarm), box-major.
   search::SearchRequest Request() const;
-  /// A search of SearchAhead's over the same points, taken out of ahead_.
-  bool TakeAhead(const Cloud& search_target, search::SearchResult& found);
+  /// SearchAhead's entry for a target of the same points and origin as `input`: its prepared
+  /// target and search, taken out of ahead_.
+  bool TakeAhead(const Cloud& input, Prepared& prepared, search::SearchResult& found);
   void RankExact(const Cloud& scored, const std::vector<Pose>& centred_pose,
                  std::vector<Candidate>& cands);
   void Finish(const Prepared& p, const Cloud& scored, const std::vector<Pose>& centred_pose,

@@ -119,6 +119,52 @@ TEST(Recognizer, SameSeedSameResult) {
   EXPECT_TRUE(a.candidates[0].pose.Matrix() == b.candidates[0].pose.Matrix());
 }
 
+void ExpectSameResult(const RecognizeResult& a, const RecognizeResult& b) {
+  ASSERT_EQ(a.candidates.size(), b.candidates.size());
+  for (size_t i = 0; i < a.candidates.size(); ++i) {
+    EXPECT_EQ(a.candidates[i].model, b.candidates[i].model);
+    EXPECT_EQ(a.candidates[i].fitness, b.candidates[i].fitness);
+    EXPECT_EQ(a.candidates[i].inlier_fraction, b.candidates[i].inlier_fraction);
+    EXPECT_TRUE(a.candidates[i].pose.Matrix() == b.candidates[i].pose.Matrix());
+  }
+  EXPECT_EQ(a.dropped.nan, b.dropped.nan);
+  EXPECT_EQ(a.warnings, b.warnings);
+}
+
+// Throughput on the device (PoCL here): targets searched ahead in one batch, each prepared once
+// and kept with its search, give the results of runs of their own (NaN and far points
+// included); a target whose points changed after SearchAhead is prepared and searched again,
+// and one with too few points fails alone.
+TEST(Recognizer, SearchAheadGivesTheResultsOfRunsOfTheirOwn) {
+  const io::ModelDatabase db = MakeDb();
+  fitness::BackendOptions bopt;
+  bopt.kind = fitness::BackendKind::kOpenCL;
+  std::unique_ptr<fitness::Backend> own_backend, batch_backend;
+  try {
+    own_backend = fitness::CreateBackend(bopt);
+    batch_backend = fitness::CreateBackend(bopt);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no OpenCL device: " << e.what();
+  }
+  RecognizerOptions opt;
+  opt.search.generations = 10;
+  opt.covering_rotations = 0;
+  opt.device_loop = true;
+  Recognizer own(db, *own_backend, opt), batch(db, *batch_backend, opt);
+  ASSERT_TRUE(batch.device_loop());
+  std::vector<Cloud> targets;
+  for (size_t k = 0; k < 3; ++k)
+    targets.push_back(Posed(db.models[k], RandomTruth(db.models[k], k)));
+  targets[0].points.push_back({NAN, 0, 0});
+  targets[1].points.push_back({50, 0, 0});  // beyond max_range: dropped with a warning
+  Cloud few;
+  few.points = {{0, 0, 0}};
+  batch.SearchAhead({&targets[0], &few, &targets[1], &targets[2]});
+  targets[2].points[0] += Point(0.002f, 0, 0);  // changed since
+  EXPECT_THROW(batch.Recognize(few), Error);
+  for (const Cloud& t : targets) ExpectSameResult(batch.Recognize(t), own.Recognize(t));
+}
+
 TEST(Recognizer, TooFewFinitePointsIsBadData) {
   const io::ModelDatabase db = MakeDb();
   auto backend = fitness::CreateBackend({fitness::BackendKind::kCpu});
