@@ -58,8 +58,11 @@ GridIndex::GridIndex(const std::vector<Point>& points, double cell) {
       i = j;
     }
   }
-  sorted_.resize(n);
-  for (size_t k = 0; k < n; ++k) sorted_[k] = points[size_t(order_[k])];
+  xs_.resize(n), ys_.resize(n), zs_.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Point& p = points[size_t(order_[k])];
+    xs_[k] = p[0], ys_[k] = p[1], zs_[k] = p[2];
+  }
 }
 
 bool GridIndex::CellOf(const Eigen::Vector3d& q, int64_t c[3]) const {
@@ -107,9 +110,11 @@ int GridIndex::Nearest(const Eigen::Vector3d& q, double max_dist, double* dist2)
   int found = -1;
   int64_t lo[3], hi[3];
   if (Box(q, max_dist, lo, hi))
-    VisitBox(lo, hi, [&](uint32_t k) {
-      const double d = (sorted_[k].cast<double>() - q).squaredNorm();
-      if (d <= best) best = d, found = order_[k];
+    VisitRuns(lo, hi, [&](uint32_t b, uint32_t e) {
+      for (uint32_t k = b; k < e; ++k) {
+        const double d = (At(k).cast<double>() - q).squaredNorm();
+        if (d <= best) best = d, found = order_[k];
+      }
     });
   if (dist2) *dist2 = best;
   return found;
@@ -139,7 +144,7 @@ void GridIndex::Knn(const Eigen::Vector3d& q, int k, std::vector<std::pair<doubl
         for (int64_t dz = -ring; dz <= ring; dz += dz_step) {
           const auto r = Range(c[0] + dx, c[1] + dy, c[2] + dz);
           for (uint32_t j = r.first; j < r.second; ++j)
-            out.emplace_back((sorted_[j].cast<double>() - q).squaredNorm(), order_[j]);
+            out.emplace_back((At(j).cast<double>() - q).squaredNorm(), order_[j]);
         }
       }
     if (int(out.size()) >= k) {

@@ -2,6 +2,8 @@
 // the preprocessing filters, clustering, ICP and hypothesis verification.
 #pragma once
 #include <algorithm>
+#include <immintrin.h>
+
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -40,9 +42,10 @@ class GridIndex {
     int64_t lo[3], hi[3];
     if (!Box(q, radius, lo, hi)) return;
     const double r2 = radius * radius;
-    VisitBox(lo, hi, [&](uint32_t k) {
-      const double d = (sorted_[k].cast<double>() - q).squaredNorm();
-      if (d <= r2) fn(order_[k], d);
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    VisitRuns(lo, hi, [&](uint32_t b, uint32_t e) {
+      if (avx2) b = ScanAvx2(b, e, q, r2, fn);
+      for (uint32_t k = b; k < e; ++k) Within(k, q, r2, fn);
     });
   }
   /// The k nearest points (exact), nearest first, searching rings of cells out to `max_ring`;
@@ -58,14 +61,45 @@ class GridIndex {
   std::pair<uint32_t, uint32_t> Range(int64_t x, int64_t y, int64_t z) const;
   static uint64_t Key(int64_t x, int64_t y, int64_t z);
 
+  Point At(uint32_t k) const { return {xs_[k], ys_[k], zs_[k]}; }
   template <typename Fn>
-  void VisitBox(const int64_t lo[3], const int64_t hi[3], Fn&& fn) const {
+  void Within(uint32_t k, const Eigen::Vector3d& q, double r2, Fn& fn) const {
+    // As a cast expression, not a double vector: Eigen then sums x^2 + (y^2 + z^2), the order
+    // every query of this class has always used (a double vector's packets sum another way).
+    const double d = (At(k).cast<double>() - q).squaredNorm();
+    if (d <= r2) fn(order_[k], d);
+  }
+  /// Within() for the slots of [b, e) whose distance, four at a time, is within r2 (with a
+  /// margin, should the vector sums round apart from Eigen's); returns the first slot not
+  /// scanned. Within() decides, so the points and their order are those of the scalar loop.
+  template <typename Fn>
+  __attribute__((target("avx2"))) uint32_t ScanAvx2(uint32_t b, uint32_t e,
+                                                     const Eigen::Vector3d& q, double r2,
+                                                     Fn& fn) const {
+    const __m256d qx = _mm256_set1_pd(q[0]), qy = _mm256_set1_pd(q[1]), qz = _mm256_set1_pd(q[2]);
+    const __m256d bound = _mm256_set1_pd(r2 * (1.0 + 1e-9));
+    for (; b + 4 <= e; b += 4) {
+      const __m256d dx = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(&xs_[b])), qx);
+      const __m256d dy = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(&ys_[b])), qy);
+      const __m256d dz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(&zs_[b])), qz);
+      const __m256d d = _mm256_add_pd(_mm256_mul_pd(dx, dx),
+                                      _mm256_add_pd(_mm256_mul_pd(dy, dy), _mm256_mul_pd(dz, dz)));
+      for (int m = _mm256_movemask_pd(_mm256_cmp_pd(d, bound, _CMP_LE_OQ)); m; m &= m - 1)
+        Within(b + uint32_t(__builtin_ctz(unsigned(m))), q, r2, fn);
+    }
+    return b;
+  }
+
+  /// fn(begin, end) for the runs of slots of the cells in lo..hi: one per (x, y) column when
+  /// dense, one per occupied cell otherwise; x, then y, then z ascending.
+  template <typename Fn>
+  void VisitRuns(const int64_t lo[3], const int64_t hi[3], Fn&& fn) const {
     if (dense_) {
       for (int64_t x = lo[0]; x <= hi[0]; ++x)
         for (int64_t y = lo[1]; y <= hi[1]; ++y) {
           const int64_t column = ((x - lo_[0]) * dims_[1] + (y - lo_[1])) * dims_[2] - lo_[2];
-          const uint32_t end = start_[size_t(column + hi[2] + 1)];
-          for (uint32_t k = start_[size_t(column + lo[2])]; k < end; ++k) fn(k);
+          const uint32_t b = start_[size_t(column + lo[2])], e = start_[size_t(column + hi[2] + 1)];
+          if (b < e) fn(b, e);
         }
       return;
     }
@@ -73,7 +107,7 @@ class GridIndex {
       for (int64_t y = lo[1]; y <= hi[1]; ++y)
         for (int64_t z = lo[2]; z <= hi[2]; ++z) {
           const auto r = Range(x, y, z);
-          for (uint32_t k = r.first; k < r.second; ++k) fn(k);
+          if (r.first < r.second) fn(r.first, r.second);
         }
   }
 
@@ -81,7 +115,7 @@ class GridIndex {
   Eigen::Vector3d origin_;
   int64_t lo_[3] = {INT64_MAX, INT64_MAX, INT64_MAX};  ///< occupied cell range per axis
   int64_t hi_[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-  std::vector<Point> sorted_;  ///< the points grouped by cell (slot order)
+  std::vector<float> xs_, ys_, zs_;  ///< the points grouped by cell (slot order), by axis
   std::vector<int> order_;     ///< slot -> point index
   bool dense_ = false;
   int64_t dims_[3] = {0, 0, 0};   ///< dense: hi_ - lo_ + 1

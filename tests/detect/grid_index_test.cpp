@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <tuple>
 
 #include "detect/grid_index.h"
 #include "core/random.h"
@@ -45,6 +48,52 @@ TEST(GridIndex, KnnAndNearestMatchBruteForce) {
       EXPECT_EQ(within.size(), expected);
     }
   }
+}
+
+// ForEachWithin's promise, which the four-at-a-time scan must keep to the bit: every point
+// within the radius (boundary included) with its exact squared distance, cells x, y, z ascending,
+// a cell's points in index order. The oracle sorts a brute force by the documented cell key.
+void ExpectCellOrder(const std::vector<Point>& pts, double cell, const Eigen::Vector3d& q,
+                     double r) {
+  const GridIndex grid(pts, cell);
+  Eigen::Vector3d lo = pts[0].cast<double>();
+  for (const Point& p : pts) lo = lo.cwiseMin(p.cast<double>());
+  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant(2.0 * grid.cell());
+  std::vector<std::tuple<std::array<int64_t, 3>, int, double>> want;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const double d = (pts[i].cast<double>() - q).squaredNorm();
+    if (d > r * r) continue;
+    std::array<int64_t, 3> c;
+    for (int a = 0; a < 3; ++a)
+      c[a] = int64_t(std::floor((double(pts[i][a]) - origin[a]) / grid.cell()));
+    want.emplace_back(c, int(i), d);
+  }
+  std::sort(want.begin(), want.end());
+  std::vector<std::pair<int, double>> got;
+  grid.ForEachWithin(q, r, [&](int i, double d) { got.emplace_back(i, d); });
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].first, std::get<1>(want[k]));
+    EXPECT_EQ(got[k].second, std::get<2>(want[k]));  // bit for bit
+  }
+}
+
+TEST(GridIndex, ForEachWithinGivesEveryPointInCellOrderWithExactDistances) {
+  for (size_t n : {3u, 40u, 3000u}) {
+    const auto pts = RandomCloud(n, 7 + n, 0.2);
+    SplitMix64 rng(n);
+    for (int k = 0; k < 40; ++k) {
+      const Eigen::Vector3d q(0.2 * rng.Uniform(), 0.2 * rng.Uniform(), 0.2 * rng.Uniform());
+      ExpectCellOrder(pts, 0.01, q, 0.005 + 0.03 * rng.Uniform());
+    }
+  }
+  // A lattice of exactly representable points, queried on a lattice point with a radius of
+  // whole steps: many points lie exactly on the sphere and must be kept.
+  std::vector<Point> lattice;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j)
+      for (int k = 0; k < 5; ++k) lattice.emplace_back(0.25f * i, 0.25f * j, 0.25f * k);
+  for (double r : {0.25, 0.5, 0.75}) ExpectCellOrder(lattice, 0.25, {1.0, 1.0, 0.5}, r);
 }
 
 TEST(GridIndex, EmptyCloudAndFarOutlierDoNotOverflow) {
