@@ -1,5 +1,7 @@
 // GridSearch: points sorted into cubic cells; a query grows Chebyshev rings of cells around its
 // own cell (clipped to the occupied box) until the ring's inner distance passes the answer.
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -53,6 +55,38 @@ double DensityCell(const std::vector<Eigen::Vector3d>& pts, double per_cell) {
   return cell;
 }
 
+
+// Nearest's step for one slot: the first of equally near points wins.
+inline void Closer(double d, uint32_t s, double& best, int& arg) {
+  if (d < best || (d == best && arg < 0)) best = d, arg = int(s);
+}
+
+// Closer() over the slots [b, e) four at a time (xyz: the slots' coordinates by axis); returns
+// the first slot not visited. The lanes' distances are SquaredDistance's to the bit (the same
+// subtractions, products and sums in the same order, no FMA), so only lanes within the best so
+// far go through Closer, in slot order: the same answer as the scalar loop.
+__attribute__((target("avx2"))) uint32_t NearestAvx2(const double* const xyz[3], uint32_t b,
+                                                     uint32_t e, const Eigen::Vector3d& q,
+                                                     double& best, int& arg) {
+  const __m256d qx = _mm256_set1_pd(q.x()), qy = _mm256_set1_pd(q.y()), qz = _mm256_set1_pd(q.z());
+  alignas(32) double d[4];
+  for (; b + 4 <= e; b += 4) {
+    const __m256d dx = _mm256_sub_pd(qx, _mm256_loadu_pd(xyz[0] + b));
+    const __m256d dy = _mm256_sub_pd(qy, _mm256_loadu_pd(xyz[1] + b));
+    const __m256d dz = _mm256_sub_pd(qz, _mm256_loadu_pd(xyz[2] + b));
+    const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                     _mm256_mul_pd(dz, dz));
+    int m = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_set1_pd(best), _CMP_LE_OQ));
+    if (!m) continue;
+    _mm256_store_pd(d, d2);
+    for (; m; m &= m - 1) {
+      const int l = __builtin_ctz(unsigned(m));
+      Closer(d[l], b + uint32_t(l), best, arg);
+    }
+  }
+  return b;
+}
+
 }  // namespace
 
 GridSearch::GridSearch(const std::vector<Point>& points, double cell, double per_cell) {
@@ -94,11 +128,12 @@ GridSearch::GridSearch(const std::vector<Point>& points, double cell, double per
     by_key[i] = {dense_ ? uint64_t(Linear(c[0], c[1], c[2])) : Key(c[0], c[1], c[2]), uint32_t(i)};
   }
   std::sort(by_key.begin(), by_key.end());  // by cell, then by index
-  xyz_.resize(pts.size());
+  xs_.resize(pts.size()), ys_.resize(pts.size()), zs_.resize(pts.size());
   ids_.resize(pts.size());
   if (dense_) start_.assign(size_t(cells) + 1, 0);
   for (size_t s = 0; s < by_key.size(); ++s) {
-    xyz_[s] = pts[by_key[s].second];
+    const Eigen::Vector3d& p = pts[by_key[s].second];
+    xs_[s] = p.x(), ys_[s] = p.y(), zs_[s] = p.z();
     ids_[s] = ids[by_key[s].second];
     if (dense_) {
       ++start_[by_key[s].first + 1];
@@ -129,12 +164,11 @@ template <typename Fn>
 void GridSearch::VisitCell(int64_t x, int64_t y, int64_t z, Fn&& fn) const {
   if (dense_) {
     const int64_t c = Linear(x, y, z);
-    for (uint32_t s = start_[size_t(c)], end = start_[size_t(c) + 1]; s < end; ++s) fn(s);
+    if (start_[size_t(c)] < start_[size_t(c) + 1]) fn(start_[size_t(c)], start_[size_t(c) + 1]);
     return;
   }
   const auto it = cells_.find(Key(x, y, z));
-  if (it == cells_.end()) return;
-  for (uint32_t s = it->second.first; s < it->second.second; ++s) fn(s);
+  if (it != cells_.end()) fn(it->second.first, it->second.second);
 }
 
 template <typename Fn>
@@ -145,7 +179,8 @@ void GridSearch::VisitColumn(int64_t x, int64_t y, int64_t z0, int64_t z1, Fn&& 
   }
   // The column's cells are consecutive: their slots are one run, in the same order.
   const int64_t c = Linear(x, y, z0);
-  for (uint32_t s = start_[size_t(c)], end = start_[size_t(c + z1 - z0) + 1]; s < end; ++s) fn(s);
+  const uint32_t begin = start_[size_t(c)], end = start_[size_t(c + z1 - z0) + 1];
+  if (begin < end) fn(begin, end);
 }
 
 double GridSearch::Gap(const Eigen::Vector3d& q, int a, int64_t i) const {
@@ -194,7 +229,7 @@ void GridSearch::VisitRing(const Eigen::Vector3d& q, const int64_t c[3], int64_t
 
 template <typename Fn, typename Done, typename Bound>
 void GridSearch::GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done, Bound&& bound) const {
-  if (xyz_.empty()) return;
+  if (xs_.empty()) return;
   int64_t c[3], first = 0, last = 0;
   CellOf(q, c);
   for (int a = 0; a < 3; ++a) {
@@ -212,12 +247,14 @@ void GridSearch::GrowRings(const Eigen::Vector3d& q, Fn&& fn, Done&& done, Bound
 int GridSearch::Nearest(const Eigen::Vector3d& q, double* dist2, double max_dist) const {
   double best = max_dist < 1e150 ? max_dist * max_dist : kInf;
   int arg = -1;
+  static const bool avx2 = __builtin_cpu_supports("avx2");
   if (q.allFinite() && !(max_dist < 0))
     GrowRings(
         q,
-        [&](uint32_t s) {
-          const double d = SquaredDistance(q, xyz_[s]);
-          if (d < best || (d == best && arg < 0)) best = d, arg = int(s);
+        [&](uint32_t b, uint32_t e) {
+          const double* xyz[3] = {xs_.data(), ys_.data(), zs_.data()};
+          if (avx2) b = NearestAvx2(xyz, b, e, q, best, arg);
+          for (; b < e; ++b) Closer(SquaredDistance(q, P(b)), b, best, arg);
         },
         [&](double reach) { return reach > max_dist || (arg >= 0 && best <= reach * reach); },
         [&] { return best; });
@@ -232,11 +269,13 @@ void GridSearch::KNearest(const Eigen::Vector3d& q, size_t k, std::vector<Neighb
   const double bound = max_dist < 1e150 ? max_dist * max_dist : kInf;
   GrowRings(
       q,
-      [&](uint32_t s) {
-        const Neighbour n{ids_[s], SquaredDistance(q, xyz_[s])};
-        if (n.dist2 > bound || (out.size() >= k && !(n < out.back()))) return;
-        out.insert(std::upper_bound(out.begin(), out.end(), n), n);
-        if (out.size() > k) out.pop_back();
+      [&](uint32_t b, uint32_t e) {
+        for (uint32_t s = b; s < e; ++s) {
+          const Neighbour n{ids_[s], SquaredDistance(q, P(s))};
+          if (n.dist2 > bound || (out.size() >= k && !(n < out.back()))) continue;
+          out.insert(std::upper_bound(out.begin(), out.end(), n), n);
+          if (out.size() > k) out.pop_back();
+        }
       },
       [&](double reach) {
         return reach > max_dist || (out.size() >= k && out.back().dist2 < reach * reach);
@@ -247,9 +286,9 @@ void GridSearch::KNearest(const Eigen::Vector3d& q, size_t k, std::vector<Neighb
 void GridSearch::Radius(const Eigen::Vector3d& q, double radius,
                         std::vector<Neighbour>& out) const {
   out.clear();
-  if (xyz_.empty() || !q.allFinite() || !(radius >= 0)) return;
+  if (xs_.empty() || !q.allFinite() || !(radius >= 0)) return;
   if (radius > 1e150) {  // everything (the cell box of q +- radius would overflow)
-    for (size_t s = 0; s < xyz_.size(); ++s) out.push_back({ids_[s], SquaredDistance(q, xyz_[s])});
+    for (uint32_t s = 0; s < xs_.size(); ++s) out.push_back({ids_[s], SquaredDistance(q, P(s))});
     std::sort(out.begin(), out.end());
     return;
   }
@@ -261,9 +300,11 @@ void GridSearch::Radius(const Eigen::Vector3d& q, double radius,
   if (lo[2] > hi[2]) return;
   for (int64_t x = lo[0]; x <= hi[0]; ++x)
     for (int64_t y = lo[1]; y <= hi[1]; ++y)
-      VisitColumn(x, y, lo[2], hi[2], [&](uint32_t s) {
-        const double d = SquaredDistance(q, xyz_[s]);
-        if (d <= r2) out.push_back({ids_[s], d});
+      VisitColumn(x, y, lo[2], hi[2], [&](uint32_t b, uint32_t e) {
+        for (uint32_t s = b; s < e; ++s) {
+          const double d = SquaredDistance(q, P(s));
+          if (d <= r2) out.push_back({ids_[s], d});
+        }
       });
   std::sort(out.begin(), out.end());
 }

@@ -84,13 +84,13 @@ class GridSearch final : public NeighbourSearch {
   void KNearest(const Eigen::Vector3d& q, size_t k, std::vector<Neighbour>& out,
                 double max_dist = kUnbounded) const override;
   void Radius(const Eigen::Vector3d& q, double radius, std::vector<Neighbour>& out) const override;
-  size_t size() const override { return xyz_.size(); }
+  size_t size() const override { return xs_.size(); }
   double cell() const { return cell_; }
   /// Whether the cells are a dense array over the occupied box (else a hash of occupied cells).
   bool dense() const { return dense_; }
 
  private:
-  /// Calls fn(slot) for every point of the cells at Chebyshev ring `r` around `c`, clipped to
+  /// Calls fn(begin, end) for runs of slots covering the cells at Chebyshev ring `r` around `c`, clipped to
   /// the occupied box, except in cells whose every point lies farther from q than
   /// sqrt(bound()) (a squared distance that may only shrink meanwhile): a query that keeps only
   /// points within its bound sees the points it would keep, in the same order.
@@ -99,7 +99,7 @@ class GridSearch final : public NeighbourSearch {
                  Bound&& bound) const;
   template <typename Fn>
   void VisitCell(int64_t x, int64_t y, int64_t z, Fn&& fn) const;
-  /// VisitCell for z0..z1 in turn (one run of slots when dense).
+  /// VisitCell for z0..z1 in turn (one run of slots when dense). Both call fn(begin, end).
   template <typename Fn>
   void VisitColumn(int64_t x, int64_t y, int64_t z0, int64_t z1, Fn&& fn) const;
   /// Rings from the first that reaches the occupied box until `done(reach)` says no point
@@ -115,7 +115,8 @@ class GridSearch final : public NeighbourSearch {
   double cell_ = 1.0;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   int64_t lo_[3] = {0, 0, 0}, hi_[3] = {-1, -1, -1};  ///< occupied cell range per axis
-  std::vector<Eigen::Vector3d> xyz_;                  ///< points in cell order (slots)
+  Eigen::Vector3d P(uint32_t s) const { return {xs_[s], ys_[s], zs_[s]}; }
+  std::vector<double> xs_, ys_, zs_;                  ///< points in cell order (slots), by axis
   std::vector<int> ids_;                              ///< slot -> the caller's index
   bool dense_ = false;
   int64_t dims_[3] = {0, 0, 0};  ///< hi_ - lo_ + 1
