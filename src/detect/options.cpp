@@ -73,6 +73,12 @@ void ValidateOptions(const DetectOptions& o) {
           o.refine.spin_candidates, "0 .. 64");
   Require(o.refine.wide_spin_candidates >= 0 && o.refine.wide_spin_candidates <= 64,
           "--wide-spin-candidates", o.refine.wide_spin_candidates, "0 .. 64");
+  Require(o.refine.seen_turn_candidates >= 0 && o.refine.seen_turn_candidates <= 64,
+          "refine.seen_turn_candidates", o.refine.seen_turn_candidates, "0 .. 64");
+  Require(o.refine.seen_turn_score >= 0 && o.refine.seen_turn_score <= 1, "refine.seen_turn_score",
+          o.refine.seen_turn_score, "a value in [0, 1]");
+  Require(o.refine.turn_passes >= 1 && o.refine.turn_passes <= 8, "refine.turn_passes",
+          o.refine.turn_passes, "1 .. 8");
   Require(std::isfinite(o.refine.wide_spin_score) && o.refine.wide_spin_score >= 0,
           "--wide-spin-score", o.refine.wide_spin_score, ">= 0");
   Require(o.refine.screen_score >= 0 && o.refine.screen_score <= 1, "refine.screen_score",

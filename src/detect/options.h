@@ -145,6 +145,16 @@ struct RefineOptions {
   /// default: on the odd seeds, with the wide turns, it found no more instances than the wide
   /// turns alone (74 of 110) and accepted one more wrong pose.
   bool symmetry_turns = false;
+  /// Turns refined beyond spin_candidates: those the sparse model's quick verification scores
+  /// best (visible surface and free space; 0 = off).
+  int seen_turn_candidates = 0;
+  /// Only a hypothesis verified at least this well gets the seen turns and a next pass (in a
+  /// pile most hypotheses lie on clutter).
+  double seen_turn_score = 0.3;
+  /// Turn searches per hypothesis: one that moved the pose to a better turn searches again
+  /// from there (the true turn of a three-fold statuette is 120 degrees from the turn the
+  /// first search kept, off the first search's grid).
+  int turn_passes = 1;
   /// Hypotheses that ICP moved onto the pose of a better swarm's are dropped before the turns
   /// (off by default: measured only on 4 pile scans, same detections at ~15 % less CPU).
   bool dedupe_refined = false;

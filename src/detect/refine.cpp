@@ -1,8 +1,10 @@
 // Stage "refine": each proposal pulled in by a coarse ICP, screened with the sparse model,
 // verified, and, when well placed, turned about and shifted along its principal axes (all the
 // turns of all hypotheses in one batched fitness call), the best turns refined and judged by
-// the verification score. Each proposal is refined on its own (on `threads` threads) and the
-// results are kept in the proposals' order, so they do not depend on the thread count.
+// the verification score (optionally also those the sparse model's visible surface ranks best,
+// and a further search from a turn that won). Each proposal is refined on its own (on `threads`
+// threads) and the results are kept in the proposals' order, so they do not depend on the thread
+// count.
 #include <algorithm>
 #include <cmath>
 
@@ -50,7 +52,6 @@ std::vector<Item> Distinct(const std::vector<Proposal>& proposals, const std::ve
 // axis and the thin handle barely moves the fitness): shifts along each principal axis.
 void AddTurns(Item& it, const Slot& slot, const RefineOptions& o) {
   const Pose& pose = it.h.pose;
-  it.spin = true;
   for (const Eigen::Vector3d& axis : slot.turn_axes)
     for (int step = 1; step <= o.spin_steps; ++step) {
       const double angle = 2.0 * M_PI * step / (o.spin_steps + 1);
@@ -66,6 +67,26 @@ void AddTurns(Item& it, const Slot& slot, const RefineOptions& o) {
       it.turns.push_back(t);
     }
   it.turns.push_back(pose);
+}
+
+// The turns that the sparse model's quick verification (visible points only, free space along
+// the rays, no clutter probe) ranks best, beyond those in `rank`: the search objective counts
+// the model's far side and hidden parts too, so a burner's or a mug's true turn can rank
+// low on it while its visible surface fits as well as the pose's.
+template <typename Objective>
+void AddSeenCandidates(const Item& it, const Slot& slot, const WorkingScene& ws,
+                       const RefineOptions& o, const Objective& objective,
+                       std::vector<size_t>& rank) {
+  std::vector<std::pair<double, size_t>> seen;
+  const size_t turns = slot.turn_axes.size() * size_t(o.spin_steps);  // not the shifts
+  for (size_t q = 0; q < turns; ++q)
+    if (std::find(rank.begin(), rank.end(), q) == rank.end())
+      seen.emplace_back(-Verify(slot.search, it.turns[q], ws.quick_ctx).score, q);
+  std::stable_sort(seen.begin(), seen.end(), [&](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : objective(a.second) < objective(b.second);
+  });
+  for (size_t i = 0; i < seen.size() && i < size_t(o.seen_turn_candidates); ++i)
+    rank.push_back(seen[i].second);
 }
 
 // The search objective only ranks the turns: a handle seen edge-on moves it little, so the
@@ -92,6 +113,8 @@ void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
                    [&](size_t a, size_t b) { return objective(a) < objective(b); });
   const int keep = wide ? std::max(o.spin_candidates, o.wide_spin_candidates) : o.spin_candidates;
   if (rank.size() > size_t(keep)) rank.resize(size_t(keep));
+  if (o.seen_turn_candidates > 0 && h.evidence.score >= o.seen_turn_score)
+    AddSeenCandidates(it, slot, ws, o, objective, rank);
   const Pose start = h.pose;
   std::vector<Pose> tried;  // wide: turns that ICP brought to the same pose are verified once
   for (size_t q : rank) {
@@ -113,6 +136,38 @@ void BestTurn(Item& it, const Slot& slot, const std::vector<float>& fit,
   }
   it.turns.clear();
   it.turns.shrink_to_fit();
+}
+
+// One turn search of every item marked `spin`: the turns and shifts of all of them in one
+// batched fitness call (the backend is not shared between threads; one large batch also suits
+// a GPU better than one small call each), then each item's best turns refined and verified.
+// An item whose pose moved to a better turn is marked for the next pass; false when none was
+// marked for this one.
+bool TurnPass(std::vector<Item>& items, const std::vector<Slot>& slots,
+              const std::vector<Point>& rest, const geometry::NeighbourSearch& rest_grid,
+              const IcpSchedule& icp, const WorkingScene& ws, Run& run) {
+  std::vector<fitness::PoseQuery> queries;
+  for (Item& it : items) {
+    if (!it.spin) continue;
+    AddTurns(it, slots[size_t(it.slot)], run.o.refine);
+    it.first_query = queries.size();
+    const int reference = slots[size_t(it.slot)].reference;
+    for (const Pose& t : it.turns) queries.push_back(fitness::QueryFor(reference, t));
+  }
+  if (queries.empty()) return false;
+  std::vector<float> fit;
+  std::vector<uint32_t> inl;
+  run.backend.EvaluateReferenceCentric(queries, ws.search, fit, inl);
+  ParallelFor(items.size(), run.o.threads, [&](size_t i) {
+    Item& it = items[i];
+    if (!it.spin) return;
+    const Pose before = it.h.pose;
+    BestTurn(it, slots[size_t(it.slot)], fit, inl, rest, rest_grid, icp, ws, run.o.refine,
+             run.o.keep_rejected);
+    it.spin = !(before.R == it.h.pose.R && before.t == it.h.pose.t) &&
+              it.h.evidence.score >= run.o.refine.seen_turn_score;
+  });
+  return true;
 }
 
 // A near miss (a thin handle, a cylinder that slides along its axis) pulled in with the
@@ -202,31 +257,18 @@ std::vector<Hypothesis> Refine(const Round& round, const std::vector<Proposal>& 
       for (size_t j = 0; j < i && !it.repeat; ++j)
         it.repeat = !items[j].screened && !items[j].repeat && items[j].slot == it.slot &&
                     SamePose(items[j].h.pose, it.h.pose, slot.radius);
-    if (!it.repeat && ro.spin_steps > 0 && it.h.evidence.inlier_fraction >= 0.5)
-      AddTurns(it, slot, ro);
+    it.spin = !it.repeat && ro.spin_steps > 0 && it.h.evidence.inlier_fraction >= 0.5;
   }
-  // Every hypothesis' turns and shifts in one call (the backend is not shared between
-  // threads; one large batch also suits a GPU better than one small call each).
-  std::vector<fitness::PoseQuery> queries;
-  std::vector<float> fit;
-  std::vector<uint32_t> inl;
-  for (Item& it : items) {
-    if (!it.spin) continue;
-    it.first_query = queries.size();
-    const int reference = slots[size_t(it.slot)].reference;
-    for (const Pose& t : it.turns) queries.push_back(fitness::QueryFor(reference, t));
-  }
-  if (!queries.empty()) run.backend.EvaluateReferenceCentric(queries, ws.search, fit, inl);
-  ParallelFor(items.size(), o.threads, [&](size_t i) {
-    Item& it = items[i];
-    if (it.screened || it.repeat) return;
-    const Slot& slot = slots[size_t(it.slot)];
-    if (it.spin) BestTurn(it, slot, fit, inl, rest, rest_grid, icp, ws, ro, o.keep_rejected);
-    const Evidence& e = it.h.evidence;
-    if (ro.icp && ro.polish && e.inlier_fraction >= 0.75 && e.score >= 0.25 &&
-        e.score < o.verify.min_score)
-      Polish(it.h, slot, rest, rest_grid, ws);
-  });
+  for (int pass = 0; pass < ro.turn_passes; ++pass)
+    if (!TurnPass(items, slots, rest, rest_grid, icp, ws, run)) break;
+  if (ro.icp && ro.polish)
+    ParallelFor(items.size(), o.threads, [&](size_t i) {
+      Item& it = items[i];
+      const Evidence& e = it.h.evidence;
+      if (!it.screened && !it.repeat && e.inlier_fraction >= 0.75 && e.score >= 0.25 &&
+          e.score < o.verify.min_score)
+        Polish(it.h, slots[size_t(it.slot)], rest, rest_grid, ws);
+    });
   std::vector<Hypothesis> refined;
   for (Item& it : items) {
     if (!it.repeat) (it.screened ? screened : refined).push_back(std::move(it.h));

@@ -216,6 +216,9 @@ int main(int argc, char** argv) {
       o.refine.spin_margin = Env("SPINM", o.refine.spin_margin);
       o.refine.wide_spin_score = Env("WIDESCORE", o.refine.wide_spin_score);
       if (std::getenv("WIDEK")) o.refine.wide_spin_candidates = std::atoi(std::getenv("WIDEK"));
+      if (std::getenv("SEENK")) o.refine.seen_turn_candidates = std::atoi(std::getenv("SEENK"));
+      o.refine.seen_turn_score = Env("SEENSCORE", o.refine.seen_turn_score);
+      if (std::getenv("PASSES")) o.refine.turn_passes = std::atoi(std::getenv("PASSES"));
       if (std::getenv("SYMTURN")) o.refine.symmetry_turns = std::atoi(std::getenv("SYMTURN")) != 0;
       if (std::getenv("SCREEN")) o.refine.screen_score = std::atof(std::getenv("SCREEN"));
       if (std::getenv("DEDUPE")) o.refine.dedupe_refined = std::atoi(std::getenv("DEDUPE")) != 0;

@@ -197,8 +197,8 @@ TEST(Detector, GeneratorHookProposalsAreVerifiedLikeTheSwarms) {
   ExpectAllFound(sc, r);
   for (const Detection& d : r.rejected) {
     EXPECT_FALSE(d.rejected.empty()) << d.model;
-    const std::vector<std::string> reasons = {"screen", "thresholds", "conflict", "final-conflict",
-                                              "limit", "turn"};
+    const std::vector<std::string> reasons = {"screen",         "thresholds", "conflict",
+                                              "final-conflict", "limit",      "turn"};
     EXPECT_NE(std::find(reasons.begin(), reasons.end(), d.rejected), reasons.end()) << d.rejected;
   }
   for (const Detection& d : r.detections) EXPECT_TRUE(d.rejected.empty());
@@ -308,6 +308,15 @@ TEST(Detector, NewOptionsAreValidated) {
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
   o.refine.wide_spin_score = std::nan("");
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.refine.seen_turn_candidates = 65;
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.refine.seen_turn_score = std::nan("");
+  EXPECT_THROW(ValidateOptions(o), Error);
+  o = DetectOptions();
+  o.refine.turn_passes = 0;
   EXPECT_THROW(ValidateOptions(o), Error);
   o = DetectOptions();
   o.threads = -1;

@@ -1,7 +1,7 @@
 // The refine stage on a generated pile (CPU backend): a mug proposed at its true centroid with
 // the handle turned about its axis comes out at the right turn with refine.symmetry_turns and
-// wide_spin_candidates; the sparse-score screen; the near-symmetry axis of a mug is its body's
-// axis.
+// wide_spin_candidates, or with seen_turn_candidates; a second turn pass; the sparse-score
+// screen; the near-symmetry axis of a mug is its body's axis.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -183,6 +183,66 @@ TEST(Refine, NearSymmetryAxisOfAMugIsItsBodysAxis) {
   EXPECT_GT(std::abs(u.z()), std::cos(8.0 * M_PI / 180)) << u.transpose();
   const Eigen::Matrix3d axes = geometry::PrincipalAxes(sample.points);
   for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(axes(2, a)), std::cos(10.0 * M_PI / 180)) << a;
+}
+
+}  // namespace
+}  // namespace evorec::detect
+
+namespace evorec::detect {
+namespace {
+
+struct TurnCount {
+  int right = 0, wrong = 0, lost_turns = 0;
+};
+
+// The mug proposed turned by 30 .. 330 degrees about its axis: how many come out at the true
+// pose, how many are accepted at a wrong one, and how many turns were verified in all.
+TurnCount CountTurnedMugs(const MugPile& p, DetectOptions o) {
+  const io::Model& mug = *testing::BuiltinDatabase().Find("mug");
+  o.keep_rejected = true;
+  TurnCount c;
+  for (int degrees = 30; degrees < 360; degrees += 30) {
+    const DetectResult r = DetectTurnedMug(p, degrees, o);
+    for (const Detection& d : r.rejected) c.lost_turns += d.rejected == "turn";
+    if (r.detections.empty()) continue;
+    const bool right =
+        testing::PoseError(mug, r.detections[0].pose, p.mug.pose) < 0.1 * mug.diameter;
+    (right ? c.right : c.wrong) += 1;
+  }
+  return c;
+}
+
+// The search objective counts the mug's far side and its hidden handle: with the turns about
+// the body's axis (symmetry_turns) but ranked by it alone, 5 of the 11 come out right and 3 are
+// accepted at a wrong turn. The three turns that the sparse model's quick verification ranks
+// best, refined too, get 10 right and 1 wrong.
+TEST(Refine, TurnsRankedByTheirVisibleSurfaceBringTheMugToItsTrueTurn) {
+  SKIP_WITHOUT_BULLET();
+  const MugPile p = FindMugPile();
+  DetectOptions objective_only, seen;
+  objective_only.refine.symmetry_turns = seen.refine.symmetry_turns = true;
+  objective_only.refine.seen_turn_candidates = 0;
+  seen.refine.seen_turn_candidates = 3;
+  seen.refine.seen_turn_score = 0.0;
+  const TurnCount a = CountTurnedMugs(p, objective_only), b = CountTurnedMugs(p, seen);
+  EXPECT_GE(b.right, 10);
+  EXPECT_LE(b.wrong, 1);
+  EXPECT_GT(b.right, a.right);
+  EXPECT_LT(b.wrong, a.wrong);
+  EXPECT_GT(b.lost_turns, a.lost_turns);  // the seen turns were verified as well
+}
+
+// A second pass searches again from a turn that won: it verifies more turns and, since a turn
+// replaces the pose only when it verifies better, loses no mug that one pass gets right.
+TEST(Refine, ASecondTurnPassStartsFromTheTurnThatWon) {
+  SKIP_WITHOUT_BULLET();
+  const MugPile p = FindMugPile();
+  DetectOptions one, two;
+  one.refine.turn_passes = 1;
+  two.refine.turn_passes = 2;
+  const TurnCount a = CountTurnedMugs(p, one), b = CountTurnedMugs(p, two);
+  EXPECT_GT(b.lost_turns, a.lost_turns);
+  EXPECT_GE(b.right, a.right);
 }
 
 }  // namespace

@@ -40,8 +40,14 @@ int main(int argc, char** argv) {
   detect::DetectOptions o;
   o.scene.remove_plane = true;
   o.keep_rejected = true;
-  o.refine.spin_steps = 0;
-  o.refine.slide_steps = 0;
+  // START="degrees x y z": only the truth turned so about that model-frame axis is proposed,
+  // and refine runs its own turn search (with the option overrides of detect_experiment's
+  // SEENK, PASSES, SYMTURN).
+  const char* start = std::getenv("START");
+  if (!start) o.refine.spin_steps = 0, o.refine.slide_steps = 0;
+  if (std::getenv("SEENK")) o.refine.seen_turn_candidates = std::atoi(std::getenv("SEENK"));
+  if (std::getenv("PASSES")) o.refine.turn_passes = std::atoi(std::getenv("PASSES"));
+  if (std::getenv("SYMTURN")) o.refine.symmetry_turns = std::atoi(std::getenv("SYMTURN")) != 0;
   o.select.max_rounds = 1;
   if (std::getenv("NOICP")) o.refine.icp = false;
   if (std::getenv("INCIDENCE")) o.verify.max_incidence = std::atof(std::getenv("INCIDENCE"));
@@ -55,6 +61,14 @@ int main(int argc, char** argv) {
       h.model = k;
       h.pose.R = t.pose.R;
       h.pose.t = t.pose.R * gi.centroids[size_t(k)] + t.pose.t - gi.offset;
+      if (start) {
+        double ang, x, y, z;
+        std::sscanf(start, "%lf %lf %lf %lf", &ang, &x, &y, &z);
+        h.pose.R = t.pose.R * Eigen::AngleAxisd(ang * M_PI / 180, Eigen::Vector3d(x, y, z).normalized()).toRotationMatrix();
+        h.pose.t = t.pose.R * gi.centroids[size_t(k)] + t.pose.t - gi.offset;
+        out.push_back(h);
+        continue;
+      }
       out.push_back(h);
       for (int a = 0; a < 3; ++a)
         for (int s = 1; s < 12; ++s) {
