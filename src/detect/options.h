@@ -146,14 +146,16 @@ struct RefineOptions {
   /// turns alone (74 of 110) and accepted one more wrong pose.
   bool symmetry_turns = false;
   /// Turns refined beyond spin_candidates: those the sparse model's quick verification scores
-  /// best (visible surface and free space; 0 = off).
+  /// best (visible surface and free space; 0 = off). Off by default, as turn_passes: with
+  /// both (3, 2) and symmetry_turns, held-out piles (even seeds 26-36) gave +1 found, +2 false
+  /// positives at +24 % CPU (docs/results/detect-piles.md, tenth session).
   int seen_turn_candidates = 0;
   /// Only a hypothesis verified at least this well gets the seen turns and a next pass (in a
   /// pile most hypotheses lie on clutter).
   double seen_turn_score = 0.3;
   /// Turn searches per hypothesis: one that moved the pose to a better turn searches again
-  /// from there (the true turn of a three-fold statuette is 120 degrees from the turn the
-  /// first search kept, off the first search's grid).
+  /// from there (a three-fold statuette's first search can end at a wrong turn whose true
+  /// turn, 120 degrees away, is no turn of the pose it started from).
   int turn_passes = 1;
   /// Hypotheses that ICP moved onto the pose of a better swarm's are dropped before the turns
   /// (off by default: measured only on 4 pile scans, same detections at ~15 % less CPU).
