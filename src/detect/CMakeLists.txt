@@ -6,7 +6,7 @@ set(_detect_libs evorec_core evorec_geometry)
 if(TARGET evorec_io AND TARGET evorec_fitness AND TARGET evorec_optim AND TARGET evorec_search
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/detector.cpp)
   list(APPEND _detect_sources options.cpp prepare_scene.cpp prepare_models.cpp propose.cpp swarm_search.cpp refine.cpp
-       verify.cpp select.cpp compete.cpp detector.cpp labels.cpp)
+       verify.cpp continuation.cpp select.cpp compete.cpp detector.cpp labels.cpp)
   list(APPEND _detect_libs evorec_io evorec_fitness evorec_optim evorec_search)
 endif()
 add_library(evorec_detect ${_detect_sources})

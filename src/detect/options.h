@@ -207,6 +207,10 @@ struct VerifyOptions {
   /// (tests/detect/real_data_test.cpp; scores 0.76-0.83, clutter 0.01-0.10).
   double continuation_angle = 0.0;
   double continuation_tol_tau = 1.0;
+  /// The continuation rule follows curved surfaces of at least this radius of curvature (in
+  /// tau): 3 (chosen on the odd piles' true poses and issue 8's scenes 10 and 17, where a
+  /// `box_small` on a horse's body and a mug on a mallet's head passed the planar rule).
+  double continuation_radius_tau = 3.0;
   double veil_incidence = 75.0;
 };
 

@@ -57,15 +57,19 @@ struct VerifyContext {
   const std::vector<int>* segments = nullptr;
   /// When set, every Verify call adds its thread's CPU time (ns) here (the stage profile).
   std::atomic<int64_t>* cpu_ns = nullptr;
-  /// Scene normals (oriented towards the sensor), one per scene point. When set, an unexplained
-  /// nearby point is clutter only where it continues the scene surface that the model explains:
-  /// for a shell point facing the sensor, its nearest scene point (within tau) is the anchor,
-  /// and a point within clutter_radius counts when its normal is within acos(continuation_cos)
-  /// of the anchor's and it lies within continuation_tol of the anchor's tangent plane. A
-  /// neighbour touching the object meets it at a crease or a depth step, so it does not count;
-  /// a face running on past a small box posed on it, or a curved surface around a box posed
-  /// on it, does. Points whose normal is more than acos(veil_cos) from their ray (flying
-  /// pixels at depth edges, surfaces seen edge-on) never count.
+  /// Scene normals (oriented towards the sensor), one per scene point. With them and
+  /// continuation_radius > 0, an unexplained point within clutter_radius of the shell model is
+  /// clutter only where the scene surface that the model explains as its own runs on smoothly
+  /// into it (detect/continuation.cpp): the seeds are the explained points whose normal is
+  /// within acos(continuation_cos) of the posed model's nearest point's; a path runs from one
+  /// to the point in steps of at most continuation_step over unexplained and explained points,
+  /// each step turning the normals no more than a surface curved with radius
+  /// continuation_radius does over its length (plus 15 degrees of noise) and staying within
+  /// continuation_tol of the arc (along the mean normal). So a face, a horse's body or a
+  /// mallet's head running on past a small model posed on it is clutter, curved or not, while
+  /// a neighbour touching the object meets it at a crease or a depth step and is not. Points
+  /// whose normal is more than acos(veil_cos) from their ray (flying pixels at depth edges,
+  /// surfaces seen edge-on) join only points seen edge-on too.
   const std::vector<Point>* normals = nullptr;
   /// The support plane's points that the scene preparation removed (may be null), indexed, and
   /// the plane (support_normal . p + support_d = 0, the normal towards the sensor). With the
@@ -82,6 +86,8 @@ struct VerifyContext {
   double support_d = 0.0;
   double continuation_cos = 0.0;
   double continuation_tol = 0.0;
+  double continuation_radius = 0.0;  ///< m; 0 = the continuation rule is off
+  double continuation_step = 0.0;    ///< m
   double veil_cos = 0.0;
 };
 

@@ -1,7 +1,8 @@
 // Experiment (not a test): the verification of every truth pose of make_piles.sh scans, as is
 // (no ICP, no turns), with where its clutter points come from (its own surface, another
 // instance, neither) and how they lie (incidence of their normal to the ray).
-// Usage: verify_probe PILES_DIR FIRST [COUNT]   (scan rows of manifest.csv, 0-based)
+// Usage: verify_probe PILES_DIR FIRST [COUNT]   (scan rows of manifest.csv, 0-based), or
+//        verify_probe clutter FIRST [COUNT]     (detect_experiment's scene indices without PILES)
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -19,21 +20,35 @@ int main(int argc, char** argv) {
   if (argc < 3) return 64;
   const std::string piles = argv[1];
   const int first = std::atoi(argv[2]), count = argc > 3 ? std::atoi(argv[3]) : 1;
+  const bool clutter = piles == "clutter";
   std::vector<std::string> rows;
-  {
+  if (!clutter) {
     std::ifstream in(piles + "/manifest.csv");
     std::string line;
     std::getline(in, line);
     while (std::getline(in, line)) rows.push_back(line);
   }
-  const io::ModelDatabase db = io::LoadModelDatabase(piles + "/models");
-  for (int s = first; s < first + count && s < int(rows.size()); ++s) {
-    std::vector<std::string> f;
-    std::stringstream ls(rows[size_t(s)]);
-    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    const Cloud cloud = io::ReadCloud(piles + "/" + f[4]);
-    std::ifstream tin(piles + "/" + f[5]);
-    const auto truth = testing::TruthObjects(nlohmann::ordered_json::parse(tin));
+  const io::ModelDatabase pile_db =
+      clutter ? io::ModelDatabase() : io::LoadModelDatabase(piles + "/models");
+  const io::ModelDatabase& db = clutter ? testing::BuiltinDatabase() : pile_db;
+  const int total = clutter ? first + count : int(rows.size());
+  for (int s = first; s < first + count && s < total; ++s) {
+    std::vector<std::string> f = {"clutter", "clutter"};
+    Cloud cloud;
+    nlohmann::ordered_json truth_json;
+    if (clutter) {
+      // detect_experiment's scene s without PILES (issue 8's 48 scenes).
+      scene::Scene sc = testing::ClutterScene(uint64_t(1000 + s), size_t(3 + s % 6), 4000);
+      cloud = std::move(sc.cloud), truth_json = sc.truth;
+    } else {
+      std::stringstream ls(rows[size_t(s)]);
+      f.clear();
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      cloud = io::ReadCloud(piles + "/" + f[4]);
+      std::ifstream tin(piles + "/" + f[5]);
+      truth_json = nlohmann::ordered_json::parse(tin);
+    }
+    const auto truth = testing::TruthObjects(truth_json);
     DetectOptions o;
     o.scene.remove_plane = true;
     if (std::getenv("SEGANGLE")) o.verify.segment_angle = std::atof(std::getenv("SEGANGLE"));
@@ -42,6 +57,8 @@ int main(int argc, char** argv) {
     if (std::getenv("VEIL")) o.verify.veil_incidence = std::atof(std::getenv("VEIL"));
     if (std::getenv("MINSCORE")) o.verify.min_score = std::atof(std::getenv("MINSCORE"));
     if (std::getenv("CONTTOL")) o.verify.continuation_tol_tau = std::atof(std::getenv("CONTTOL"));
+    if (std::getenv("CONTRADIUS"))
+      o.verify.continuation_radius_tau = std::atof(std::getenv("CONTRADIUS"));
     if (std::getenv("MAXCLUTTER"))
       o.verify.max_clutter_fraction = std::atof(std::getenv("MAXCLUTTER"));
     fitness::BackendOptions bo;

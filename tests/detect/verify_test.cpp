@@ -99,6 +99,8 @@ struct PlaneScene {
       ctx.normals = &scene.normals;
       ctx.continuation_cos = std::cos(45.0 * M_PI / 180.0);
       ctx.continuation_tol = 0.01;
+      ctx.continuation_radius = 0.03;  // 3 tau, as prepare_scene sets it by default
+      ctx.continuation_step = 0.01;
       ctx.veil_cos = std::cos(75.0 * M_PI / 180.0);
     }
   }
@@ -185,15 +187,15 @@ TEST(Verify, EdgeOnSurfaceRunningOnPastTheModelIsClutter) {
   }
 }
 
-// Beside a surface seen properly (40 degrees), points seen edge-on stay out of the clutter even
-// where they lie on its tangent plane with normals within continuation_angle (flying pixels).
+// Beside a surface seen properly (60 degrees), points seen edge-on stay out of the clutter even
+// where they continue it smoothly (flying pixels).
 TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
   const Cloud patch = FlatPatch();
   PlaneScene s;
   s.scene = patch;
-  // A ring 5-25 mm outside the patch, normals tilted 40 degrees away from the sensor's side:
-  // 80 degrees from their rays, 40 from the patch's normal.
-  const Eigen::Vector3d tilted(-std::sin(40 * M_PI / 180), 0, std::cos(40 * M_PI / 180));
+  // A ring 5-25 mm outside the patch, normals tilted 20 degrees away from the sensor's side:
+  // 80 degrees from their rays, 20 from the patch's normal.
+  const Eigen::Vector3d tilted(-std::sin(20 * M_PI / 180), 0, std::cos(20 * M_PI / 180));
   for (double x = -0.065; x <= 0.065 + 1e-9; x += 0.005)
     for (double y = -0.055; y <= 0.055 + 1e-9; y += 0.005) {
       if (std::abs(x) < 0.045 && std::abs(y) < 0.035) continue;
@@ -201,7 +203,7 @@ TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
       s.scene.normals.push_back(tilted.cast<float>());
     }
   s.Finish(true);
-  s.ctx.viewpoint = ViewAt(40);
+  s.ctx.viewpoint = ViewAt(60);
   const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
   EXPECT_GT(e.inlier_fraction, 0.95);
   EXPECT_LT(e.clutter_fraction, 0.02);
@@ -259,6 +261,69 @@ TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
   const Evidence e = Verify(box, Pose(), s.ctx, &shell);
   EXPECT_GT(e.inlier_fraction, 0.9);
   EXPECT_LT(e.clutter_fraction, 0.02);
+}
+
+}  // namespace
+}  // namespace evorec::detect
+
+namespace evorec::detect {
+namespace {
+
+// The upper half of a sphere of radius r centred at `c` (normals outward: towards a sensor
+// above), about `step` apart along meridians and parallels.
+void AddSphere(Cloud& scene, const Eigen::Vector3d& c, double r, double step) {
+  for (double polar = 0; polar <= M_PI / 2 + 1e-9; polar += step / r) {
+    const int n = std::max(1, int(std::round(2 * M_PI * r * std::sin(polar) / step)));
+    for (int i = 0; i < n; ++i) {
+      const double az = 2 * M_PI * i / n;
+      const Eigen::Vector3d u(std::sin(polar) * std::cos(az), std::sin(polar) * std::sin(az),
+                              std::cos(polar));
+      scene.points.push_back((c + r * u).cast<float>());
+      scene.normals.push_back(u.cast<float>());
+    }
+  }
+}
+
+// A flat patch (a small box's top face) posed tangent on top of a 5 cm sphere, seen from
+// above: the sphere's surface curves away from the patch by more than tau and turns its normals
+// by more than 45 degrees within the clutter radius, so a tangent plane around the patch no
+// longer holds it, but it runs on smoothly past the patch's outline: clutter, as the rest of a
+// flat face around a box is.
+TEST(Verify, CurvedSurfaceRunningOnPastASmallModelIsClutter) {
+  const Cloud patch = FlatPatch();
+  PlaneScene s;
+  AddSphere(s.scene, {0, 0, -0.05}, 0.05, 0.004);
+  s.Finish(true);
+  const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
+  EXPECT_GT(e.inlier_fraction, 0.5);
+  EXPECT_GT(e.clutter_fraction, 0.3);
+  // A cap of a gentler curve (a 15 cm sphere) runs on too.
+  PlaneScene wide;
+  AddSphere(wide.scene, {0, 0, -0.15}, 0.15, 0.004);
+  wide.Finish(true);
+  EXPECT_GT(Verify(patch, Pose(), wide.ctx, &patch).clutter_fraction, 0.3);
+}
+
+// The sphere itself at its true pose, with a box standing beside it whose top face, 2 cm up,
+// reaches to within a few millimetres of the sphere's side: the box's face meets the sphere at
+// a crease (its normal 60 degrees and more from the sphere's there), so it is a touching
+// neighbour, not clutter; without the continuation rule every unexplained point near the
+// sphere counts.
+TEST(Verify, NeighbourTouchingACurvedSurfaceIsNotClutter) {
+  Cloud sphere;
+  AddSphere(sphere, {0, 0, 0}, 0.05, 0.004);
+  PlaneScene s;
+  s.scene = sphere;
+  for (double x = 0.048; x <= 0.12; x += 0.004)
+    for (double y = -0.08; y <= 0.08 + 1e-9; y += 0.004)
+      s.scene.points.emplace_back(float(x), float(y), 0.02f), s.scene.normals.emplace_back(0, 0, 1);
+  s.Finish(false);
+  const Evidence plain = Verify(sphere, Pose(), s.ctx, &sphere);
+  EXPECT_GT(plain.clutter, 80);  // the box's face within the clutter radius
+  s.Finish(true);
+  const Evidence e = Verify(sphere, Pose(), s.ctx, &sphere);
+  EXPECT_GT(e.inlier_fraction, 0.95);
+  EXPECT_LT(e.clutter, 0.05 * plain.clutter);
 }
 
 }  // namespace
