@@ -37,13 +37,11 @@ void AddVerifyOptions(CLI::App* app, DetectArgs* args) {
                   "the explained ones (default " +
                       Num(d.max_clutter_fraction) + ")");
   app->add_option("--continuation-angle", args->continuation_angle,
-                  "Clutter only where the scene surface the model explains as its own (normals "
-                  "within this many degrees of the model's) runs on smoothly, curved or flat (0 = "
-                  "every unexplained nearby point; default " +
+                  "Clutter only where the scene continues the explained surface: normals within "
+                  "this many degrees (0 = every unexplained nearby point; default " +
                       Num(d.continuation_angle) + ")");
   app->add_option("--continuation-tol", args->continuation_tol,
-                  "... each step of that path within this many tau of the arc through its ends "
-                  "(default " +
+                  "... and within this many tau of its tangent plane (default " +
                       Num(d.continuation_tol_tau) + ")");
   app->add_option("--veil-incidence", args->veil_incidence,
                   "With --continuation-angle, scene points seen at more than this incidence "

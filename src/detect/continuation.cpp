@@ -15,36 +15,6 @@ thread_local Marks candidate_marks, visited_marks, support_marks;
 // noise): a step may turn this much beyond what the surface's curvature allows.
 const double kNormalNoise = 15.0 * M_PI / 180.0;
 
-// A posed model surface lies in the support plane when it is parallel to it within this angle
-// (the false cartons of the Kinect milk scene lie within 20 degrees of the far table; the
-// chamfer of a burner's base, meeting the table, at 45) and no farther from it than three
-// standard deviations of the support points around it (and continuation_tol): the far table's
-// leftovers lie 5-13 mm off a plane whose points there scatter over the whole removal band, a
-// burner's base ring 15 mm above a table whose points scatter by 1 mm does not.
-const double kInPlaneCos = std::cos(20.0 * M_PI / 180.0);
-
-// The support points within clutter_radius of q, each counted once per hypothesis, where the
-// posed model's surface at q (normal nq) lies in the support plane (VerifyContext::support).
-double SupportClutter(const Eigen::Vector3d& q, const Eigen::Vector3d& nq, const VerifyContext& ctx,
-                      Marks& seen) {
-  const double height = std::abs(ctx.support_normal.dot(q) + ctx.support_d);
-  if (ctx.support_normal.dot(nq) < kInPlaneCos || height > ctx.continuation_tol) return 0;
-  thread_local std::vector<int> near;
-  near.clear();
-  double sum2 = 0;
-  ctx.support->ForEachWithin(q, ctx.clutter_radius, [&](int k, double) {
-    const double h =
-        ctx.support_normal.dot((*ctx.support_points)[size_t(k)].cast<double>()) + ctx.support_d;
-    sum2 += h * h;
-    near.push_back(k);
-  });
-  if (near.empty() || height * height > 9.0 * sum2 / double(near.size())) return 0;
-  double clutter = 0;
-  for (int k : near)
-    if (seen.Insert(k)) clutter += 1;
-  return clutter;
-}
-
 bool EdgeOn(const VerifyContext& ctx, int k) {
   const Eigen::Vector3d p = (*ctx.scene)[size_t(k)].cast<double>();
   return (*ctx.normals)[size_t(k)].cast<double>().dot((ctx.viewpoint - p).normalized()) <
@@ -54,9 +24,9 @@ bool EdgeOn(const VerifyContext& ctx, int k) {
 // One step (either way) along a smooth scene surface between points a and b, d2 apart: the
 // normals turn no more than a surface curved with radius continuation_radius turns over the
 // distance (plus the estimates' noise), and b lies on the arc through a (within
-// continuation_tol along the mean normal: not behind a depth step). A crease (a neighbour
-// standing on or leaning against the surface) turns the normals over the width of the normal
-// estimates, far faster. Points seen edge-on join only points seen edge-on: beside a surface
+// continuation_step_tol along the mean normal: not behind a depth step, however shallow). A crease
+// (a neighbour standing on or leaning against the surface) turns the normals over the width of the
+// normal estimates, far faster. Points seen edge-on join only points seen edge-on: beside a surface
 // seen properly they are flying pixels or a veil, while a surface seen edge-on (a far floor)
 // continues like any other.
 bool SmoothStep(const VerifyContext& ctx, int a, int b, double d2) {
@@ -65,7 +35,7 @@ bool SmoothStep(const VerifyContext& ctx, int a, int b, double d2) {
   const double turn = std::acos(std::clamp(na.dot(nb), -1.0, 1.0));
   if (turn > kNormalNoise + std::sqrt(d2) / ctx.continuation_radius) return false;
   const Eigen::Vector3d d = ((*ctx.scene)[size_t(b)] - (*ctx.scene)[size_t(a)]).cast<double>();
-  if (std::abs(0.5 * (na + nb).dot(d)) > ctx.continuation_tol) return false;
+  if (std::abs(0.5 * (na + nb).dot(d)) > ctx.continuation_step_tol) return false;
   return EdgeOn(ctx, a) == EdgeOn(ctx, b);
 }
 
@@ -121,6 +91,36 @@ double AttachedCandidates(const Cloud& model, const Pose& pose, const VerifyCont
 }
 
 }  // namespace
+
+// A posed model surface lies in the support plane when it is parallel to it within this angle
+// (the false cartons of the Kinect milk scene lie within 20 degrees of the far table; the
+// chamfer of a burner's base, meeting the table, at 45) and no farther from it than three
+// standard deviations of the support points around it (and continuation_tol): the far table's
+// leftovers lie 5-13 mm off a plane whose points there scatter over the whole removal band, a
+// burner's base ring 15 mm above a table whose points scatter by 1 mm does not.
+const double kInPlaneCos = std::cos(20.0 * M_PI / 180.0);
+
+// The support points within clutter_radius of q, each counted once per hypothesis, where the
+// posed model's surface at q (normal nq) lies in the support plane (VerifyContext::support).
+double SupportClutter(const Eigen::Vector3d& q, const Eigen::Vector3d& nq, const VerifyContext& ctx,
+                      Marks& seen) {
+  const double height = std::abs(ctx.support_normal.dot(q) + ctx.support_d);
+  if (ctx.support_normal.dot(nq) < kInPlaneCos || height > ctx.continuation_tol) return 0;
+  thread_local std::vector<int> near;
+  near.clear();
+  double sum2 = 0;
+  ctx.support->ForEachWithin(q, ctx.clutter_radius, [&](int k, double) {
+    const double h =
+        ctx.support_normal.dot((*ctx.support_points)[size_t(k)].cast<double>()) + ctx.support_d;
+    sum2 += h * h;
+    near.push_back(k);
+  });
+  if (near.empty() || height * height > 9.0 * sum2 / double(near.size())) return 0;
+  double clutter = 0;
+  for (int k : near)
+    if (seen.Insert(k)) clutter += 1;
+  return clutter;
+}
 
 std::vector<int> ExplainedComponents(const VerifyContext& ctx, const Evidence& e) {
   std::vector<int> mine;

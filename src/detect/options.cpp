@@ -97,8 +97,10 @@ void ValidateOptions(const DetectOptions& o) {
     Require(std::isfinite(v) && v >= 0 && v <= 90, name, v, "degrees in [0, 90]");
   Require(std::isfinite(o.verify.continuation_tol_tau) && o.verify.continuation_tol_tau >= 0,
           "--continuation-tol", o.verify.continuation_tol_tau, ">= 0");
-  Require(std::isfinite(o.verify.continuation_radius_tau) && o.verify.continuation_radius_tau > 0,
-          "verify.continuation_radius_tau", o.verify.continuation_radius_tau, "> 0");
+  Require(std::isfinite(o.verify.continuation_radius_tau) && o.verify.continuation_radius_tau >= 0,
+          "verify.continuation_radius_tau", o.verify.continuation_radius_tau, ">= 0");
+  Require(std::isfinite(o.verify.continuation_step_tol_tau) && o.verify.continuation_step_tol_tau > 0,
+          "verify.continuation_step_tol_tau", o.verify.continuation_step_tol_tau, "> 0");
   Require(o.compete.swarms >= 0 && o.compete.swarms <= 256, "compete.swarms", o.compete.swarms,
           "0 .. 256");
   Require(std::isfinite(o.compete.generator_reach) && o.compete.generator_reach >= 0,

@@ -207,10 +207,16 @@ struct VerifyOptions {
   /// (tests/detect/real_data_test.cpp; scores 0.76-0.83, clutter 0.01-0.10).
   double continuation_angle = 0.0;
   double continuation_tol_tau = 1.0;
-  /// The continuation rule follows curved surfaces of at least this radius of curvature (in
-  /// tau): 3 (chosen on the odd piles' true poses and issue 8's scenes 10 and 17, where a
-  /// `box_small` on a horse's body and a mug on a mallet's head passed the planar rule).
-  double continuation_radius_tau = 3.0;
+  /// > 0: the continuation rule follows curved surfaces (detect/continuation.cpp) of at least
+  /// this radius of curvature (in tau) instead of the anchor's tangent plane; 0 = the tangent
+  /// plane. The tangent plane misses a horse's body or a mallet's head around a small model
+  /// posed on them (issue 8's scenes 10 and 17); 3 rejects both there, but was not measured on
+  /// the held-out piles, so the default is 0 (docs/results/detect-piles.md, tenth session).
+  double continuation_radius_tau = 0.0;
+  /// ... and each step of the path stays within this many tau of the arc through its ends:
+  /// 0.25 (with 1, a box's face a few millimetres below its neighbour's joined it: issue 8's
+  /// scene 5, a true box_bar at clutter 0.124).
+  double continuation_step_tol_tau = 0.25;
   double veil_incidence = 75.0;
 };
 

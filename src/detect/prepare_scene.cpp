@@ -176,6 +176,7 @@ void PrepareScene(const Eigen::Vector3d& vp, const std::vector<double>& diameter
       ctx.continuation_tol = o.verify.continuation_tol_tau * ws.tau;
       ctx.continuation_radius = o.verify.continuation_radius_tau * ws.tau;
       ctx.continuation_step = ws.tau;
+      ctx.continuation_step_tol = o.verify.continuation_step_tol_tau * ws.tau;
       ctx.veil_cos = std::cos(o.verify.veil_incidence * M_PI / 180.0);
     }
   }

@@ -16,7 +16,7 @@ namespace evorec::detect {
 namespace {
 
 using detail::Marks;
-thread_local Marks explained_marks, shell_marks;
+thread_local Marks explained_marks, shell_marks, support_marks;
 thread_local detail::Owner owners;
 
 // The clutter term: unexplained scene points near the posed shell model (see VerifyContext).
@@ -49,10 +49,38 @@ double Clutter(const Pose& pose, const VerifyContext& ctx, const Cloud* shell_mo
   Marks& shell = shell_marks;
   shell.Begin(ctx.scene->size());
   double clutter = 0;
+  // The tangent-plane continuation rule (VerifyContext::normals with continuation_radius 0).
+  const bool continuation = ctx.normals && shell_model->has_normals();
+  const bool support = continuation && ctx.support && ctx.support_points;
+  if (support) support_marks.Begin(ctx.support_points->size());
   for (size_t i = 0; i < shell_model->size(); ++i) {
     const Eigen::Vector3d q = pose * shell_model->points[i].cast<double>();
+    Eigen::Vector3d anchor, n;
+    bool edge_on = false;  // the surface this shell point explains is itself seen edge-on
+    if (continuation) {
+      // The scene surface that this visible shell point explains (its nearest scene point):
+      // clutter is what continues its tangent plane past the model's outline.
+      const Eigen::Vector3d normal = pose.R * shell_model->normals[i].cast<double>();
+      if (normal.dot(ctx.viewpoint - q) <= 0) continue;
+      const int j = ctx.grid->Nearest(q, ctx.tau);
+      if (j < 0) continue;
+      anchor = (*ctx.scene)[size_t(j)].cast<double>();
+      n = (*ctx.normals)[size_t(j)].cast<double>();
+      edge_on = n.dot((ctx.viewpoint - anchor).normalized()) < ctx.veil_cos;
+      if (support) clutter += detail::SupportClutter(q, normal, ctx, support_marks);
+    }
     ctx.grid->ForEachWithin(q, ctx.clutter_radius, [&](int k, double) {
-      if (explained.Has(k) || !shell.Insert(k)) return;
+      if (explained.Has(k) || shell.Has(k)) return;
+      if (continuation) {
+        // Not marked when it fails here: another shell point may be the one it continues.
+        // A point seen edge-on is a flying pixel or a veil only beside a surface seen properly.
+        const Eigen::Vector3d nk = (*ctx.normals)[size_t(k)].cast<double>();
+        const Eigen::Vector3d pk = (*ctx.scene)[size_t(k)].cast<double>();
+        if (!edge_on && nk.dot((ctx.viewpoint - pk).normalized()) < ctx.veil_cos) return;
+        if (nk.dot(n) < ctx.continuation_cos || std::abs(n.dot(pk - anchor)) > ctx.continuation_tol)
+          return;
+      }
+      shell.Insert(k);
       if (ctx.labels && !std::binary_search(mine.begin(), mine.end(), (*ctx.labels)[size_t(k)]))
         return;
       clutter += weight(k);

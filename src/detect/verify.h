@@ -65,7 +65,7 @@ struct VerifyContext {
   /// to the point in steps of at most continuation_step over unexplained and explained points,
   /// each step turning the normals no more than a surface curved with radius
   /// continuation_radius does over its length (plus 15 degrees of noise) and staying within
-  /// continuation_tol of the arc (along the mean normal). So a face, a horse's body or a
+  /// continuation_step_tol of the arc (along the mean normal). So a face, a horse's body or a
   /// mallet's head running on past a small model posed on it is clutter, curved or not, while
   /// a neighbour touching the object meets it at a crease or a depth step and is not. Points
   /// whose normal is more than acos(veil_cos) from their ray (flying pixels at depth edges,
@@ -88,6 +88,7 @@ struct VerifyContext {
   double continuation_tol = 0.0;
   double continuation_radius = 0.0;  ///< m; 0 = the continuation rule is off
   double continuation_step = 0.0;    ///< m
+  double continuation_step_tol = 0.0;  ///< m: a step's offset from the arc
   double veil_cos = 0.0;
 };
 

@@ -36,6 +36,12 @@ struct Owner {
   }
 };
 
+/// The removed support points within clutter_radius of q, each counted once per hypothesis (in
+/// `seen`), where the posed model's surface at q (normal nq) lies in the support plane
+/// (VerifyContext::support).
+double SupportClutter(const Eigen::Vector3d& q, const Eigen::Vector3d& nq, const VerifyContext& ctx,
+                      Marks& seen);
+
 /// The components (VerifyContext::labels) of the explained points, sorted; empty without labels.
 std::vector<int> ExplainedComponents(const VerifyContext& ctx, const Evidence& e);
 

@@ -209,6 +209,7 @@ int main(int argc, char** argv) {
       o.verify.continuation_tol_tau = Env("CONTTOL", o.verify.continuation_tol_tau);
       o.verify.veil_incidence = Env("VEIL", o.verify.veil_incidence);
       o.verify.continuation_radius_tau = Env("CONTRADIUS", o.verify.continuation_radius_tau);
+      o.verify.continuation_step_tol_tau = Env("CONTSTEPTOL", o.verify.continuation_step_tol_tau);
       if (std::getenv("ROUNDS")) o.select.max_rounds = std::atoi(std::getenv("ROUNDS"));
       if (std::getenv("SPINK")) o.refine.spin_candidates = std::atoi(std::getenv("SPINK"));
       if (std::getenv("SPIN")) o.refine.spin_steps = std::atoi(std::getenv("SPIN"));

@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
     if (std::getenv("CONTTOL")) o.verify.continuation_tol_tau = std::atof(std::getenv("CONTTOL"));
     if (std::getenv("CONTRADIUS"))
       o.verify.continuation_radius_tau = std::atof(std::getenv("CONTRADIUS"));
+    if (std::getenv("CONTSTEPTOL"))
+      o.verify.continuation_step_tol_tau = std::atof(std::getenv("CONTSTEPTOL"));
     if (std::getenv("MAXCLUTTER"))
       o.verify.max_clutter_fraction = std::atof(std::getenv("MAXCLUTTER"));
     fitness::BackendOptions bo;

@@ -86,7 +86,8 @@ struct PlaneScene {
   Cloud scene;
   std::optional<GridIndex> grid;
   VerifyContext ctx;
-  void Finish(bool continuation) {
+  // radius 0: the tangent-plane continuation rule
+  void Finish(bool continuation, double radius = 0.03) {
     grid.emplace(scene.points, 0.01);
     ctx = VerifyContext();
     ctx.scene = &scene.points;
@@ -99,8 +100,9 @@ struct PlaneScene {
       ctx.normals = &scene.normals;
       ctx.continuation_cos = std::cos(45.0 * M_PI / 180.0);
       ctx.continuation_tol = 0.01;
-      ctx.continuation_radius = 0.03;  // 3 tau, as prepare_scene sets it by default
+      ctx.continuation_radius = radius;  // 3 tau: the curved rule
       ctx.continuation_step = 0.01;
+      ctx.continuation_step_tol = 0.0025;
       ctx.veil_cos = std::cos(75.0 * M_PI / 180.0);
     }
   }
@@ -284,24 +286,24 @@ void AddSphere(Cloud& scene, const Eigen::Vector3d& c, double r, double step) {
   }
 }
 
-// A flat patch (a small box's top face) posed tangent on top of a 5 cm sphere, seen from
-// above: the sphere's surface curves away from the patch by more than tau and turns its normals
-// by more than 45 degrees within the clutter radius, so a tangent plane around the patch no
-// longer holds it, but it runs on smoothly past the patch's outline: clutter, as the rest of a
-// flat face around a box is.
+// A 4 cm cube sunk into a 5 cm sphere, its top face tangent to the sphere's top, seen from
+// above (a small box explaining part of a larger curved object): the sphere's surface runs on
+// smoothly past the cube's outline, curving away from its top face by more than tau and turning
+// its normals by more than 45 degrees within the clutter radius. The tangent planes of the
+// surface the top face explains hold little of it; the curved rule counts it as clutter, as
+// the rest of a flat face around a box is.
 TEST(Verify, CurvedSurfaceRunningOnPastASmallModelIsClutter) {
-  const Cloud patch = FlatPatch();
+  const Cloud cube = BoxSurface({-0.02, -0.02, -0.04}, {0.02, 0.02, 0.0}, 0.005);
+  const Cloud shell = BoxSurface({-0.02, -0.02, -0.04}, {0.02, 0.02, 0.0}, 0.01);
   PlaneScene s;
   AddSphere(s.scene, {0, 0, -0.05}, 0.05, 0.004);
   s.Finish(true);
-  const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
-  EXPECT_GT(e.inlier_fraction, 0.5);
+  const Evidence e = Verify(cube, Pose(), s.ctx, &shell);
+  EXPECT_GT(e.inliers, 25u);
   EXPECT_GT(e.clutter_fraction, 0.3);
-  // A cap of a gentler curve (a 15 cm sphere) runs on too.
-  PlaneScene wide;
-  AddSphere(wide.scene, {0, 0, -0.15}, 0.15, 0.004);
-  wide.Finish(true);
-  EXPECT_GT(Verify(patch, Pose(), wide.ctx, &patch).clutter_fraction, 0.3);
+  s.Finish(true, 0);
+  const Evidence planar = Verify(cube, Pose(), s.ctx, &shell);
+  EXPECT_LT(planar.clutter_fraction, 0.5 * e.clutter_fraction);
 }
 
 // The sphere itself at its true pose, with a box standing beside it whose top face, 2 cm up,
