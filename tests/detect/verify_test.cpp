@@ -110,21 +110,27 @@ struct PlaneScene {
 
 // A small box (8 x 6 x 5 cm) posed with its top face on a larger box's face: the face runs on
 // past the small box's outline, which is the misfit the clutter term must see.
-TEST(Verify, SmallBoxOnALargeFaceIsClutter) {
+void SmallBoxOnALargeFaceIsClutter(double radius) {
   const Cloud box = BoxSurface({-0.04, -0.03, -0.05}, {0.04, 0.03, 0.0}, 0.005);
   const Cloud shell = BoxSurface({-0.04, -0.03, -0.05}, {0.04, 0.03, 0.0}, 0.01);
   PlaneScene s;
   AddPlane(s.scene, 0.15, {0, 0});
-  s.Finish(true);
+  s.Finish(true, radius);
   const Evidence e = Verify(box, Pose(), s.ctx, &shell);
   EXPECT_GT(e.inlier_fraction, 0.95);
   EXPECT_GT(e.clutter_fraction, 0.3);  // max_clutter_fraction is 0.12
+}
+TEST(Verify, SmallBoxOnALargeFaceIsClutter) {
+  for (double radius : {0.0, 0.03}) {  // the tangent-plane rule and the curved one
+    SCOPED_TRACE(radius);
+    SmallBoxOnALargeFaceIsClutter(radius);
+  }
 }
 
 // The same box resting on the face (bottom at z = 0), seen from above: the face around it and
 // flying pixels between its top edge and the face (the depth camera's mixed pixels) are
 // unexplained points near the model, but neither continues the box's own surface.
-TEST(Verify, TouchingSupportAndFlyingPixelsAreNotClutter) {
+void TouchingSupportAndFlyingPixelsAreNotClutter(double radius) {
   const Cloud box = BoxSurface({-0.04, -0.03, 0.0}, {0.04, 0.03, 0.05}, 0.005);
   const Cloud shell = BoxSurface({-0.04, -0.03, 0.0}, {0.04, 0.03, 0.05}, 0.01);
   PlaneScene s;
@@ -144,10 +150,16 @@ TEST(Verify, TouchingSupportAndFlyingPixelsAreNotClutter) {
   s.Finish(false);
   const Evidence plain = Verify(box, Pose(), s.ctx, &shell);
   EXPECT_GT(plain.clutter_fraction, 0.12);  // every unexplained nearby point: rejected
-  s.Finish(true);
+  s.Finish(true, radius);
   const Evidence e = Verify(box, Pose(), s.ctx, &shell);
   EXPECT_GT(e.inlier_fraction, 0.95);
   EXPECT_LT(e.clutter_fraction, 0.02);
+}
+TEST(Verify, TouchingSupportAndFlyingPixelsAreNotClutter) {
+  for (double radius : {0.0, 0.03}) {  // the tangent-plane rule and the curved one
+    SCOPED_TRACE(radius);
+    TouchingSupportAndFlyingPixelsAreNotClutter(radius);
+  }
 }
 
 }  // namespace
@@ -175,23 +187,29 @@ Eigen::Vector3d ViewAt(double deg) {
 // 75): the floor runs on past the patch's outline. Every floor point is seen edge-on, as the
 // patch's own explained points are, so they are clutter (the Kinect milk scene's false cartons
 // on the far floor); seen at 30 degrees the same floor is clutter too.
-TEST(Verify, EdgeOnSurfaceRunningOnPastTheModelIsClutter) {
+void EdgeOnSurfaceRunningOnPastTheModelIsClutter(double radius) {
   const Cloud patch = FlatPatch();
   for (double deg : {80.0, 30.0}) {
     SCOPED_TRACE(deg);
     PlaneScene s;
     AddPlane(s.scene, 0.15, {0, 0});
-    s.Finish(true);
+    s.Finish(true, radius);
     s.ctx.viewpoint = ViewAt(deg);
     const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
     EXPECT_GT(e.inlier_fraction, 0.95);
     EXPECT_GT(e.clutter_fraction, 0.3);
   }
 }
+TEST(Verify, EdgeOnSurfaceRunningOnPastTheModelIsClutter) {
+  for (double radius : {0.0, 0.03}) {  // the tangent-plane rule and the curved one
+    SCOPED_TRACE(radius);
+    EdgeOnSurfaceRunningOnPastTheModelIsClutter(radius);
+  }
+}
 
 // Beside a surface seen properly (60 degrees), points seen edge-on stay out of the clutter even
 // where they continue it smoothly (flying pixels).
-TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
+void EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter(double radius) {
   const Cloud patch = FlatPatch();
   PlaneScene s;
   s.scene = patch;
@@ -204,7 +222,7 @@ TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
       s.scene.points.emplace_back(float(x), float(y), 0.0f);
       s.scene.normals.push_back(tilted.cast<float>());
     }
-  s.Finish(true);
+  s.Finish(true, radius);
   s.ctx.viewpoint = ViewAt(60);
   const Evidence e = Verify(patch, Pose(), s.ctx, &patch);
   EXPECT_GT(e.inlier_fraction, 0.95);
@@ -212,13 +230,19 @@ TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
   s.ctx.veil_cos = 0;  // without the veil rule they continue the patch's surface
   EXPECT_GT(Verify(patch, Pose(), s.ctx, &patch).clutter_fraction, 0.3);
 }
+TEST(Verify, EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter) {
+  for (double radius : {0.0, 0.03}) {  // the tangent-plane rule and the curved one
+    SCOPED_TRACE(radius);
+    EdgeOnPointsBesideASurfaceSeenProperlyAreNotClutter(radius);
+  }
+}
 
 // The removed support plane is observed surface. A patch 8 mm above it, parallel, explaining
 // what the plane removal left of a noisy plane (its points scatter by 5 mm: a depth camera's
 // far table), has the plane around it as clutter. The same patch above a plane whose points
 // scatter by 1 mm is a low face of its own (a burner's base ring, a book lying flat), and a box
 // standing on the plane meets it at a crease: neither has the plane as clutter.
-TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
+void SupportPlaneRunningOnPastTheModelIsClutter(double radius) {
   auto support_plane = [](double scatter) {
     Cloud plane;
     AddPlane(plane, 0.15, {0, 0});
@@ -234,7 +258,7 @@ TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
     const GridIndex support_grid(support.points, 0.01);
     PlaneScene s;
     s.scene = patch;  // what the plane removal kept
-    s.Finish(true);
+    s.Finish(true, radius);
     EXPECT_LT(Verify(patch, Pose(), s.ctx, &patch).clutter_fraction, 0.02);
     s.ctx.support = &support_grid;
     s.ctx.support_points = &support.points;
@@ -255,7 +279,7 @@ TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
   for (size_t i = 0; i < box.size(); ++i)
     if (box.normals[i].cast<double>().dot(view) > 0.1 && box.points[i].z() > 0.008f)
       s.scene.points.push_back(box.points[i]), s.scene.normals.push_back(box.normals[i]);
-  s.Finish(true);
+  s.Finish(true, radius);
   s.ctx.viewpoint = view;
   s.ctx.support = &support_grid;
   s.ctx.support_points = &support.points;
@@ -263,6 +287,12 @@ TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
   const Evidence e = Verify(box, Pose(), s.ctx, &shell);
   EXPECT_GT(e.inlier_fraction, 0.9);
   EXPECT_LT(e.clutter_fraction, 0.02);
+}
+TEST(Verify, SupportPlaneRunningOnPastTheModelIsClutter) {
+  for (double radius : {0.0, 0.03}) {  // the tangent-plane rule and the curved one
+    SCOPED_TRACE(radius);
+    SupportPlaneRunningOnPastTheModelIsClutter(radius);
+  }
 }
 
 }  // namespace
