@@ -35,4 +35,30 @@ typedef struct evorec_job {
   int pad[4];
 } evorec_job;
 
+/* One run of the batched grid ICP (icp.cl): a start pose of one reference, the reference's
+   points (float4 slots of the ICP's points buffer) and its closest-point grid (cells of the
+   grid buffer: the index of a reference point, -1 for none; geometry::ClosestPointGrid's). */
+typedef struct evorec_icp_run {
+  float r[9];         /* start pose, model -> target: row-major rotation */
+  float t[3];
+  int ref_offset;     /* first reference point, in float4 slots of the points buffer */
+  int ref_count;
+  int grid_offset;    /* first cell of the reference's grid */
+  int dims[3];        /* cells along x, y, z */
+  float origin[3];    /* corner of cell (0, 0, 0), model frame */
+  float inv_cell;     /* 1 / cell size */
+  int pad[2];
+} evorec_icp_run;
+
+/* What a run ends with: the pose, its fitness over the grid pairs (mean squared pair distance;
+   EVOREC_FAR when no pair), the steps kept and the pairs behind the fitness. */
+typedef struct evorec_icp_out {
+  float r[9];
+  float t[3];
+  float fitness;
+  int iterations;
+  int pairs;
+  int pad;
+} evorec_icp_out;
+
 #endif

@@ -19,3 +19,8 @@ cudaError_t EvorecLaunchReduce(const float* partial, int chunks, int njobs, floa
 cudaError_t EvorecLaunchFieldBuild(float* buf, int data_offset, int data_count, int field_offset,
                                    const int* dims, const float* origin, float voxel,
                                    cudaStream_t stream);
+/// evorec_grid_icp (kernels_cl/icp.cl): one block per run, results in out[run].
+cudaError_t EvorecLaunchGridIcp(int nruns, const float* buf, const int* cells,
+                                const evorec_icp_run* runs, const float* target, int n_target,
+                                int max_iterations, float min_improvement, int min_pairs,
+                                evorec_icp_out* out, cudaStream_t stream);

@@ -9,6 +9,8 @@
 #include "core/cloud.h"
 #include "core/pose.h"
 #include "device/kind.h"
+#include "geometry/closest_grid.h"
+#include "geometry/icp.h"
 
 namespace evorec::fitness {
 
@@ -51,6 +53,20 @@ struct SceneObjective {
   double divisor = 1.0;  ///< usually tau^2, making F / divisor a share in [0, 1]
 };
 
+/// One run of Backend::RunGridIcp: reference `reference` from `pose` (reference -> target).
+struct IcpStart {
+  int reference = 0;
+  Pose pose;
+};
+
+/// The loop of Backend::RunGridIcp: geometry::Icp's monotone point-to-point one, target to
+/// model, pairs from the reference's closest-point grid.
+struct GridIcpOptions {
+  int max_iterations = 20;
+  double min_improvement = 1e-3;
+  int min_pairs = 3;
+};
+
 /// Where fields are computed: auto = on the device for GPUs (brute force, fast there), on the
 /// host for CPU devices (kd-tree); host/device force one.
 enum class FieldBuild { kAuto, kHost, kDevice };
@@ -62,8 +78,8 @@ struct BackendOptions {
   /// With field_voxel 0: samples along the longest side of each field's padded box (0 = the
   /// default, 128), so every model gets the same relative resolution.
   int field_samples = 0;
-  int threads = 0;           ///< CPU threads; 0 = all cores
-  int device_index = 0;      ///< GPU / OpenCL device ordinal
+  int threads = 0;                             ///< CPU threads; 0 = all cores
+  int device_index = 0;                        ///< GPU / OpenCL device ordinal
   FieldBuild field_build = FieldBuild::kAuto;  ///< where fields are built
   /// CUDA, field strategy: lookups through 3-D textures (hardware trilinear filtering with
   /// 8-bit weights: the bound in tests/fitness/oracle.h widens by the voxel/512 it moves a point;
@@ -120,6 +136,21 @@ class Backend {
                                         const ReferenceCentricOptions& options,
                                         std::vector<float>& fitness,
                                         std::vector<uint32_t>& inliers) = 0;
+
+  /// Gives uploaded reference `reference` the points and the closest-point grid over them (its
+  /// own frame, indices into `points`) that RunGridIcp pairs with; the backend shares the grid.
+  /// ClearReferences drops them.
+  virtual void SetReferenceGrid(int reference, const std::vector<Point>& points,
+                                std::shared_ptr<const geometry::ClosestPointGrid> grid) = 0;
+  /// One ICP per start, all in one batch: geometry::Icp with the start reference's grid (every
+  /// point of `target` paired with the grid's reference point nearest to its pre-image), the
+  /// pose, fitness over those pairs, steps kept and pairs of each. Throws std::invalid_argument
+  /// for a start whose reference has no grid. The CPU backend runs geometry::Icp itself (double
+  /// precision): the reference the device kernels (kernels_cl/icp.cl, float) are checked
+  /// against. Results agree to float rounding where the runs converge alike.
+  virtual std::vector<geometry::IcpResult> RunGridIcp(const std::vector<Point>& target,
+                                                      const std::vector<IcpStart>& starts,
+                                                      const GridIcpOptions& options) = 0;
 
   /// Bytes held on the device for clouds and fields.
   virtual size_t DeviceBytes() const = 0;

@@ -1,6 +1,7 @@
 // Shared front half of every backend: clouds go into a Layout, queries become jobs; a backend
 // only implements Run (upload what changed, launch, read back).
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,11 @@ class BackendBase : public Backend {
         strategy_(options.strategy) {}
   Strategy strategy() const override { return strategy_; }
   int AddReference(const Cloud& reference) override { return layout_.AddReference(reference); }
-  void ClearReferences() override { layout_.ClearReferences(); }
+  void ClearReferences() override {
+    layout_.ClearReferences();
+    icp_refs_.clear();
+    cells_stale_ = true;
+  }
   void SetTarget(const Cloud& target) override { layout_.SetTarget(target); }
   /// The clouds a batch of device-loop searches fits (Layout::SetBatchTargets).
   void SetBatchTargets(const std::vector<Cloud>& targets) { layout_.SetBatchTargets(targets); }
@@ -46,6 +51,12 @@ class BackendBase : public Backend {
   void EvaluateReferenceCentric(const std::vector<PoseQuery>& queries,
                                 const ReferenceCentricOptions& options, std::vector<float>& fitness,
                                 std::vector<uint32_t>& inliers) override;
+  void SetReferenceGrid(int reference, const std::vector<Point>& points,
+                        std::shared_ptr<const geometry::ClosestPointGrid> grid) override;
+  /// geometry::Icp per start (the CPU reference); the device backends override it.
+  std::vector<geometry::IcpResult> RunGridIcp(const std::vector<Point>& target,
+                                              const std::vector<IcpStart>& starts,
+                                              const GridIcpOptions& options) override;
   FieldInfo ReferenceField(int reference) const override {
     return strategy_ == Strategy::kField ? layout_.ReferenceField(reference) : FieldInfo{};
   }
@@ -67,6 +78,16 @@ class BackendBase : public Backend {
                    std::vector<float>& fitness, std::vector<uint32_t>& inliers) = 0;
   /// Whether the device computes this field (GPU backends override; the CPU never does).
   virtual bool BuildOnDevice(const FieldInfo& info, int points) const { return false; }
+  /// For a device's RunGridIcp: the kernel's runs of `starts` (throws for a start without a
+  /// grid), their points and cells in IcpPoints() and GridCells().
+  std::vector<evorec_icp_run> IcpRuns(const std::vector<IcpStart>& starts);
+  /// Every grid's cells and points (float4), in reference order; `changed`: since the
+  /// previous GridCells call.
+  const std::vector<int32_t>& GridCells(bool* changed);
+  const std::vector<float>& IcpPoints() const { return icp_points_; }
+  /// Points as the kernels load them (float4 slots).
+  static std::vector<float> Float4(const std::vector<Point>& points);
+  static geometry::IcpResult FromDevice(const evorec_icp_out& out);
   Layout layout_;
   FieldBuild field_build_;
 
@@ -76,8 +97,18 @@ class BackendBase : public Backend {
   }
   void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, bool exact,
                 RunParams params, std::vector<float>& fitness, std::vector<uint32_t>& inliers);
+  void PackCells();
   Strategy strategy_;
   std::vector<evorec_job> jobs_;
+  struct IcpReference {
+    std::vector<Point> points;
+    std::shared_ptr<const geometry::ClosestPointGrid> grid;
+  };
+  std::vector<IcpReference> icp_refs_;     ///< per reference
+  std::vector<int32_t> cells_;             ///< the grids' cells, packed
+  std::vector<float> icp_points_;          ///< their points, packed (float4)
+  std::vector<evorec_icp_run> grid_runs_;  ///< per reference: the grid's part of a run
+  bool cells_stale_ = true, cells_changed_ = true;
 };
 
 /// After the scratch buffers for `n` poses could not be allocated: halves `batch` with a warning,

@@ -72,6 +72,52 @@ void CudaBackend::Run(const std::vector<evorec_job>& jobs, const RunParams& p,
   }
 }
 
+std::vector<geometry::IcpResult> CudaBackend::RunGridIcp(const std::vector<Point>& target,
+                                                         const std::vector<IcpStart>& starts,
+                                                         const GridIcpOptions& o) {
+  if (starts.empty()) return {};
+  context_.MakeCurrent();
+  const std::vector<evorec_icp_run> runs = IcpRuns(starts);
+  bool changed = false;
+  const std::vector<int32_t>& cells = GridCells(&changed);
+  const std::string hint = "hint: fewer references or starts";
+  auto copy_in = [&](void* dst, const void* src, size_t bytes, const char* what) {
+    stream_.CopyAsync(dst, src, bytes, cudaMemcpyHostToDevice, what);
+  };
+  const std::vector<float>& ref_points = IcpPoints();
+  if (cells_buf_.Grow(context_, cells.size(), "the ICP grids", hint) || changed)
+    copy_in(cells_buf_.get(), cells.data(), cells.size() * sizeof(int32_t),
+            "cudaMemcpyAsync (ICP grids)");
+  if (icp_points_buf_.Grow(context_, ref_points.size(), "the ICP references", hint) || changed)
+    copy_in(icp_points_buf_.get(), ref_points.data(), ref_points.size() * sizeof(float),
+            "cudaMemcpyAsync (ICP references)");
+  const std::vector<float> points = Float4(target);
+  icp_target_buf_.Grow(context_, std::max<size_t>(points.size(), 4), "the ICP target", hint);
+  copy_in(icp_target_buf_.get(), points.data(), points.size() * sizeof(float),
+          "cudaMemcpyAsync (ICP target)");
+  runs_buf_.Grow(context_, runs.size(), "the ICP runs", hint);
+  copy_in(runs_buf_.get(), runs.data(), runs.size() * sizeof(evorec_icp_run),
+          "cudaMemcpyAsync (ICP runs)");
+  icp_out_buf_.Grow(context_, runs.size(), "the ICP results", hint);
+  stream_.CheckLaunch(
+      FaultHit("kernel_launch")
+          ? cudaErrorLaunchFailure
+          : EvorecLaunchGridIcp(static_cast<int>(runs.size()), icp_points_buf_.get(),
+                                cells_buf_.get(), runs_buf_.get(), icp_target_buf_.get(),
+                                static_cast<int>(target.size()), o.max_iterations,
+                                static_cast<float>(o.min_improvement), o.min_pairs,
+                                icp_out_buf_.get(), stream_.get()),
+      "evorec_grid_icp");
+  std::vector<evorec_icp_out> out(runs.size());
+  stream_.CopyAsync(out.data(), icp_out_buf_.get(), out.size() * sizeof(evorec_icp_out),
+                    cudaMemcpyDeviceToHost, "cudaMemcpyAsync (ICP results)");
+  stream_.Synchronize("evorec_grid_icp");
+  std::vector<geometry::IcpResult> results;
+  results.reserve(out.size());
+  for (const evorec_icp_out& r : out) results.push_back(FromDevice(r));
+  return results;
+}
+
 bool CudaBackend::BuildOnDevice(const FieldInfo& info, int points) const {
   if (field_build_ != FieldBuild::kAuto) return field_build_ == FieldBuild::kDevice;
   return static_cast<double>(info.bytes / 4) * points <= 4e11;  // about 0.1 s of brute force

@@ -25,6 +25,9 @@ class CudaBackend final : public BackendBase {
   /// reference-centric: the target's), everything uploaded and the fields the device builds
   /// built (queued on stream()); the buffer then holds layout(). `moved`: it was reallocated.
   const device::cuda::Buffer<float>& SyncFields(bool reference_centric, bool* moved = nullptr);
+  std::vector<geometry::IcpResult> RunGridIcp(const std::vector<Point>& target,
+                                              const std::vector<IcpStart>& starts,
+                                              const GridIcpOptions& options) override;
 
  protected:
   void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,
@@ -51,6 +54,11 @@ class CudaBackend final : public BackendBase {
   std::vector<device::cuda::Texture3D> textures_;
   std::vector<cudaTextureObject_t> handles_;
   size_t tex_bytes_ = 0;
+  // The batched grid ICP's grids, runs, target and results.
+  device::cuda::Buffer<int32_t> cells_buf_;
+  device::cuda::Buffer<evorec_icp_run> runs_buf_;
+  device::cuda::Buffer<float> icp_points_buf_, icp_target_buf_;
+  device::cuda::Buffer<evorec_icp_out> icp_out_buf_;
 };
 
 }  // namespace evorec::fitness

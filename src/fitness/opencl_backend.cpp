@@ -16,7 +16,10 @@ namespace cl = device::cl;
 
 OpenClBackend::OpenClBackend(const BackendOptions& options, const cl::DeviceId& device)
     : BackendBase(options), context_(device), queue_(context_) {
-  const size_t need_local = (3 * EVOREC_TILE + 3 * EVOREC_BLOCK) * sizeof(float);
+  const size_t need_local =
+      std::max(3 * EVOREC_TILE + 3 * EVOREC_BLOCK,           // evorec_exact
+               EVOREC_ICP_SUMS * (EVOREC_BLOCK + 2) + 32) *  // evorec_grid_icp
+      sizeof(float);
   if (context_.max_work_group() < EVOREC_BLOCK || context_.local_memory() < need_local) {
     std::ostringstream m;
     m << "OpenCL: device " << context_.name() << " allows work-groups of "
@@ -32,7 +35,8 @@ OpenClBackend::OpenClBackend(const BackendOptions& options, const cl::DeviceId& 
   field_ = std::make_unique<cl::Kernel>(*program_, "evorec_field");
   reduce_ = std::make_unique<cl::Kernel>(*program_, "evorec_reduce");
   build_ = std::make_unique<cl::Kernel>(*program_, "evorec_field_build");
-  for (const cl::Kernel* k : {exact_.get(), field_.get(), build_.get()}) {
+  icp_ = std::make_unique<cl::Kernel>(*program_, "evorec_grid_icp");
+  for (const cl::Kernel* k : {exact_.get(), field_.get(), build_.get(), icp_.get()}) {
     const size_t wg = k->MaxWorkGroup();
     if (wg < EVOREC_BLOCK) {
       Fail(ExitCode::kUnavailable, "OpenCL: the fitness kernels need work-groups of " +
@@ -78,6 +82,38 @@ void OpenClBackend::Run(const std::vector<evorec_job>& jobs, const RunParams& p,
     }
     done += n;
   }
+}
+
+std::vector<geometry::IcpResult> OpenClBackend::RunGridIcp(const std::vector<Point>& target,
+                                                           const std::vector<IcpStart>& starts,
+                                                           const GridIcpOptions& o) {
+  if (starts.empty()) return {};
+  const std::vector<evorec_icp_run> runs = IcpRuns(starts);
+  bool changed = false;
+  const std::vector<int32_t>& cells = GridCells(&changed);
+  const std::string hint = "hint: fewer references or starts";
+  const std::vector<float>& ref_points = IcpPoints();
+  if (cells_buf_.Grow(context_, cells.size(), "the ICP grids", hint) || changed)
+    cells_buf_.Write(queue_, cells.data(), cells.size());
+  if (icp_points_buf_.Grow(context_, ref_points.size(), "the ICP references", hint) || changed)
+    icp_points_buf_.Write(queue_, ref_points.data(), ref_points.size());
+  const std::vector<float> points = Float4(target);
+  icp_target_buf_.Grow(context_, std::max<size_t>(points.size(), 4), "the ICP target", hint);
+  icp_target_buf_.Write(queue_, points.data(), points.size());
+  runs_buf_.Grow(context_, runs.size(), "the ICP runs", hint);
+  runs_buf_.Write(queue_, runs.data(), runs.size());
+  icp_out_buf_.Grow(context_, runs.size(), "the ICP results", hint);
+  icp_->Args(0, icp_points_buf_.get(), cells_buf_.get(), runs_buf_.get(), icp_target_buf_.get(),
+             static_cast<int>(target.size()), o.max_iterations,
+             static_cast<float>(o.min_improvement), o.min_pairs, icp_out_buf_.get());
+  const size_t global[1] = {runs.size() * EVOREC_BLOCK}, local[1] = {EVOREC_BLOCK};
+  queue_.Launch(*icp_, 1, global, local, FaultHit("kernel_launch"));
+  std::vector<evorec_icp_out> out(runs.size());
+  icp_out_buf_.Read(queue_, out.data(), out.size());
+  std::vector<geometry::IcpResult> results;
+  results.reserve(out.size());
+  for (const evorec_icp_out& r : out) results.push_back(FromDevice(r));
+  return results;
 }
 
 bool OpenClBackend::BuildOnDevice(const FieldInfo& info, int points) const {

@@ -24,6 +24,9 @@ class OpenClBackend final : public BackendBase {
   /// reference-centric: the target's), everything uploaded and the fields the device builds
   /// built; the buffer then holds layout(). `moved`: it was reallocated.
   const device::cl::Buffer<float>& SyncFields(bool reference_centric, bool* moved = nullptr);
+  std::vector<geometry::IcpResult> RunGridIcp(const std::vector<Point>& target,
+                                              const std::vector<IcpStart>& starts,
+                                              const GridIcpOptions& options) override;
 
  protected:
   void Run(const std::vector<evorec_job>& jobs, const RunParams& p, std::vector<float>& fitness,
@@ -38,10 +41,15 @@ class OpenClBackend final : public BackendBase {
   device::cl::Context context_;
   device::cl::Queue queue_;
   std::unique_ptr<device::cl::Program> program_;
-  std::unique_ptr<device::cl::Kernel> exact_, field_, reduce_, build_;
+  std::unique_ptr<device::cl::Kernel> exact_, field_, reduce_, build_, icp_;
   device::cl::Buffer<float> static_buf_, partial_buf_, result_buf_;
   device::cl::Buffer<evorec_job> jobs_buf_;
   device::cl::HostBuffer<float> results_;
+  // The batched grid ICP's grids, runs, target and results.
+  device::cl::Buffer<int32_t> cells_buf_;
+  device::cl::Buffer<evorec_icp_run> runs_buf_;
+  device::cl::Buffer<float> icp_points_buf_, icp_target_buf_;
+  device::cl::Buffer<evorec_icp_out> icp_out_buf_;
   size_t batch_ = size_t(1) << 20;
 };
 

@@ -119,4 +119,21 @@ void ClosestPointGrid::NearestAll(const Pose& pose, const std::vector<Point>& qu
   for (int32_t& v : out) v = At(size_t(v));
 }
 
+void ClosestPointGrid::Export(float origin[3], float& inv_cell, int dims[3],
+                              std::vector<int32_t>& cells) const {
+  for (int a = 0; a < 3; ++a) {
+    origin[a] = float(origin_[a]);
+    dims[a] = dims_[a];
+  }
+  inv_cell = float(inv_cell_);
+  const size_t n = cells.size();
+  if (!index_.empty()) {
+    cells.insert(cells.end(), index_.begin(), index_.end());
+    return;
+  }
+  cells.resize(n + narrow_.size());
+  for (size_t i = 0; i < narrow_.size(); ++i)
+    cells[n + i] = narrow_[i] == kNone16 ? -1 : int32_t(narrow_[i]);
+}
+
 }  // namespace evorec::geometry

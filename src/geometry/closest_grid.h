@@ -27,6 +27,9 @@ class ClosestPointGrid {
   /// the cell lookups of many queries in flight at once (a pass is bound by their latency).
   void NearestAll(const Pose& pose, const std::vector<Point>& queries,
                   std::vector<int32_t>& out) const;
+  /// The grid as a device takes it: the corner of cell (0, 0, 0), 1 / cell and the cells per
+  /// axis; every cell's point index (-1 for none, x fastest) appended to `cells`.
+  void Export(float origin[3], float& inv_cell, int dims[3], std::vector<int32_t>& cells) const;
   bool empty() const { return index_.empty() && narrow_.empty(); }
   size_t cells() const { return std::max(index_.size(), narrow_.size()); }
 
