@@ -44,6 +44,10 @@ recognize::RecognizerOptions EvolutionaryOptions(const RecognizeArgs& a, bool pe
   opt.view_margin = a.view_margin;
   opt.covering_rotations = a.covering;
   opt.device_loop = a.device_loop;
+  using RefineOn = recognize::RecognizerOptions::RefineOn;
+  opt.refine_on = a.refine_on == "host"     ? RefineOn::kHost
+                  : a.refine_on == "device" ? RefineOn::kBackend
+                                            : RefineOn::kAuto;
   opt.max_range = a.max_range;
   opt.threads = a.threads;
   return opt;
@@ -155,6 +159,9 @@ void CheckRecognizeArgs(const RecognizeArgs& a) {
   RequireIcpStarts(a);
   if (a.refine != "icp" && a.refine != "none")
     Fail(ExitCode::kUsage, "--refine '" + a.refine + "' is unknown: expected icp or none");
+  if (a.refine_on != "auto" && a.refine_on != "host" && a.refine_on != "device")
+    Fail(ExitCode::kUsage,
+         "--refine-on '" + a.refine_on + "' is unknown: expected auto, host or device");
   const bool fpfh = a.method == "fpfh" || a.method == "fpfh-prerejective";
   if (!fpfh) {  // reject a bad --method before loading anything, naming every method
     try {
@@ -223,8 +230,7 @@ RecognizeRun RecognizeSession::Run(const Cloud& target, const std::string& name,
 #endif
   }
   const recognize::RecognizeResult& r = o.result;
-  if (r.candidates.empty())
-    Fail(ExitCode::kDataErr, "no model could be aligned to '" + name + "'");
+  if (r.candidates.empty()) Fail(ExitCode::kDataErr, "no model could be aligned to '" + name + "'");
 
   nlohmann::ordered_json out = ResultSkeleton("recognize", r.status, a.seed);
   out["backend"] = {{"name", o.backend},
@@ -265,7 +271,8 @@ RecognizeRun RecognizeSession::Run(const Cloud& target, const std::string& name,
 RecognizeRun RunRecognize(const RecognizeArgs& args, const io::ModelDatabase& db,
                           const Cloud& target, const std::vector<std::string>& input_warnings,
                           std::chrono::steady_clock::time_point t_start, double load_ms) {
-  return RecognizeSession(args, db, false).Run(target, args.target, input_warnings, t_start, load_ms);
+  return RecognizeSession(args, db, false)
+      .Run(target, args.target, input_warnings, t_start, load_ms);
 }
 
 void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args) {
@@ -336,6 +343,10 @@ void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args) {
   app->add_flag(
       "--device-loop", args->device_loop,
       "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");
+  app->add_option("--refine-on", args->refine_on,
+                  "Where the multi-start's grid ICP runs: auto (the backend's GPU if it has one, "
+                  "else the host's cores), host, or device (the backend's device, whatever it is)")
+      ->capture_default_str();
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
   app->add_option("--save-aligned", args->save_aligned, "Write the posed winning model here");
 }

@@ -34,6 +34,7 @@ struct RecognizeArgs {
   int threads = 0;  ///< CPU threads (0 = all cores); the result does not depend on it
   uint64_t seed = 1;
   bool device_loop = false;
+  std::string refine_on = "auto";  ///< where the multi-start's grid ICP runs: auto | host | device
   size_t max_points = 4000, target_points = 2000, search_points = 500;
   std::string bop;  ///< BOP CSV of the recognized object ("" = none)
   int scene_id = 0, im_id = 0;

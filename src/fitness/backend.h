@@ -137,8 +137,9 @@ class Backend {
                                         std::vector<float>& fitness,
                                         std::vector<uint32_t>& inliers) = 0;
 
-  /// Gives uploaded reference `reference` the points and the closest-point grid over them (its
-  /// own frame, indices into `points`) that RunGridIcp pairs with; the backend shares the grid.
+  /// Gives reference `reference` (the index AddReference gave it, by convention; the device loop
+  /// keeps its references elsewhere) the points and the closest-point grid over them (its own
+  /// frame, indices into `points`) that RunGridIcp pairs with; the backend shares the grid.
   /// ClearReferences drops them.
   virtual void SetReferenceGrid(int reference, const std::vector<Point>& points,
                                 std::shared_ptr<const geometry::ClosestPointGrid> grid) = 0;

@@ -12,8 +12,7 @@ namespace evorec::fitness {
 
 void BackendBase::SetReferenceGrid(int reference, const std::vector<Point>& points,
                                    std::shared_ptr<const geometry::ClosestPointGrid> grid) {
-  if (reference < 0 || reference >= int(layout_.references()))
-    throw std::invalid_argument("SetReferenceGrid: no reference " + std::to_string(reference));
+  if (reference < 0) throw std::invalid_argument("SetReferenceGrid: reference index < 0");
   if (icp_refs_.size() <= size_t(reference)) icp_refs_.resize(size_t(reference) + 1);
   icp_refs_[size_t(reference)] = {points, std::move(grid)};
   cells_stale_ = true;
@@ -70,8 +69,8 @@ std::vector<evorec_icp_run> BackendBase::IcpRuns(const std::vector<IcpStart>& st
   runs.reserve(starts.size());
   for (const IcpStart& s : starts) {
     const int r = s.reference;
-    if (r < 0 || size_t(r) >= grid_runs_.size() || size_t(r) >= layout_.references() ||
-        !icp_refs_[size_t(r)].grid || icp_refs_[size_t(r)].grid->empty())
+    if (r < 0 || size_t(r) >= grid_runs_.size() || !icp_refs_[size_t(r)].grid ||
+        icp_refs_[size_t(r)].grid->empty())
       throw std::invalid_argument("RunGridIcp: reference " + std::to_string(r) + " has no grid");
     evorec_icp_run run = grid_runs_[size_t(r)];
     const PoseQuery q = QueryFor(r, s.pose);

@@ -155,12 +155,7 @@ std::vector<Pose> CoveringStarts(const std::vector<Point>& reference,
   return out;
 }
 
-std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<Point>& reference,
-                               const std::vector<Point>& target, const std::vector<Pose>& starts,
-                               int keep, const IcpOptions& options) {
-  std::vector<IcpResult> runs;
-  runs.reserve(starts.size());
-  for (const Pose& s : starts) runs.push_back(GridIcp(grid, reference, target, s, options));
+std::vector<Pose> BestDistinct(const std::vector<IcpResult>& runs, int keep) {
   std::vector<size_t> order(runs.size());
   std::iota(order.begin(), order.end(), size_t(0));
   std::stable_sort(order.begin(), order.end(),
@@ -175,6 +170,15 @@ std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<P
   return out;
 }
 
+std::vector<Pose> ScreenStarts(const ClosestPointGrid& grid, const std::vector<Point>& reference,
+                               const std::vector<Point>& target, const std::vector<Pose>& starts,
+                               int keep, const IcpOptions& options) {
+  std::vector<IcpResult> runs;
+  runs.reserve(starts.size());
+  for (const Pose& s : starts) runs.push_back(GridIcp(grid, reference, target, s, options));
+  return BestDistinct(runs, keep);
+}
+
 IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& reference,
                   const std::vector<Point>& target, const Pose& initial,
                   const IcpOptions& options) {
@@ -184,26 +188,17 @@ IcpResult GridIcp(const ClosestPointGrid& grid, const std::vector<Point>& refere
   return geometry::Icp({reference, target, nullptr}, initial, o);
 }
 
-std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& index, const ClosestPointGrid& grid,
-                                        const std::vector<Point>& reference,
-                                        const std::vector<Point>& target,
-                                        const std::vector<Pose>& starts,
-                                        const MultiStartOptions& options) {
-  if (starts.empty()) return {IcpResult{Pose(), TargetCentricFitness(index, target, Pose()), 0}};
+std::vector<Point> CoarseTarget(const std::vector<Point>& target, size_t points) {
+  if (points == 0 || target.size() <= points) return target;
   // Same fractional stride as the recognizer's subsample.
   std::vector<Point> coarse;
-  if (options.coarse_points == 0 || target.size() <= options.coarse_points) {
-    coarse = target;
-  } else {
-    const double step = double(target.size()) / double(options.coarse_points);
-    for (size_t i = 0; i < options.coarse_points; ++i)
-      coarse.push_back(target[size_t(double(i) * step)]);
-  }
-  std::vector<IcpResult> runs;
-  runs.reserve(starts.size());
-  for (const Pose& s : starts)
-    runs.push_back(grid.empty() ? RefineIcp(index, reference, coarse, s, options.coarse)
-                                : GridIcp(grid, reference, coarse, s, options.coarse));
+  const double step = double(target.size()) / double(points);
+  for (size_t i = 0; i < points; ++i) coarse.push_back(target[size_t(double(i) * step)]);
+  return coarse;
+}
+
+std::vector<Pose> PickPolished(const std::vector<IcpResult>& runs,
+                               const MultiStartOptions& options) {
   std::vector<size_t> order(runs.size());
   std::iota(order.begin(), order.end(), size_t(0));
   std::stable_sort(order.begin(), order.end(),
@@ -235,8 +230,28 @@ std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& index, const Clos
                      [&](size_t a, size_t b) { return score[a] < score[b]; });
     pick(near, options.view_polish);
   }
+  return picked;
+}
+
+void SortByFitness(std::vector<IcpResult>& results) {
+  std::stable_sort(results.begin(), results.end(),
+                   [](const IcpResult& a, const IcpResult& b) { return a.fitness < b.fitness; });
+}
+
+std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& index, const ClosestPointGrid& grid,
+                                        const std::vector<Point>& reference,
+                                        const std::vector<Point>& target,
+                                        const std::vector<Pose>& starts,
+                                        const MultiStartOptions& options) {
+  if (starts.empty()) return {IcpResult{Pose(), TargetCentricFitness(index, target, Pose()), 0}};
+  const std::vector<Point> coarse = CoarseTarget(target, options.coarse_points);
+  std::vector<IcpResult> runs;
+  runs.reserve(starts.size());
+  for (const Pose& s : starts)
+    runs.push_back(grid.empty() ? RefineIcp(index, reference, coarse, s, options.coarse)
+                                : GridIcp(grid, reference, coarse, s, options.coarse));
   std::vector<IcpResult> out;
-  for (const Pose& p : picked) {
+  for (const Pose& p : PickPolished(runs, options)) {
     // Grid pairs rank the polished poses (one reference, one grid: the same bias for all).
     IcpResult fine = grid.empty() ? RefineIcp(index, reference, target, p, options.fine)
                                   : GridIcp(grid, reference, target, p, options.fine);
@@ -244,8 +259,7 @@ std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& index, const Clos
       fine = RefineIcp(index, reference, target, fine.pose, options.fine);
     out.push_back(fine);
   }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const IcpResult& a, const IcpResult& b) { return a.fitness < b.fitness; });
+  SortByFitness(out);
   return out;
 }
 

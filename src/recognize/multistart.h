@@ -104,6 +104,19 @@ std::vector<IcpResult> MultiStartIcpAll(const NeighbourSearch& reference_index,
                                         const std::vector<Pose>& starts,
                                         const MultiStartOptions& options = {});
 
+// The halves of the multi-start, for a caller that batches each stage over many references
+// (the recognizer's device refinement): MultiStartIcpAll is these in order.
+/// `target` thinned to `points` by a fractional stride (all of it for 0 or fewer points).
+std::vector<Point> CoarseTarget(const std::vector<Point>& target, size_t points);
+/// The `keep` best distinct poses of `runs` (by fitness): ScreenStarts' choice.
+std::vector<Pose> BestDistinct(const std::vector<IcpResult>& runs, int keep);
+/// The coarse results to polish: the `polish` best distinct ones, and with a view score the
+/// `view_polish` best explaining ones near the best fitness.
+std::vector<Pose> PickPolished(const std::vector<IcpResult>& coarse_runs,
+                               const MultiStartOptions& options);
+/// Best (lowest fitness) first, ties in their order.
+void SortByFitness(std::vector<IcpResult>& results);
+
 /// What a partial view says against a pose: the fraction of the posed reference's points
 /// (`reference`, posed by `pose` into the target's frame) that no target point lies within
 /// `tau` of (`target_index` indexes the target), although they lie where the view shows the

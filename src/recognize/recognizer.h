@@ -71,6 +71,11 @@ struct RecognizerOptions {
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
   /// the field strategy and the search has no polish or time budget; else the host loop.
   bool device_loop = false;
+  /// Where the multi-start's grid ICP runs: kAuto on the backend's device when it is a GPU,
+  /// else on the host's threads; kBackend on the backend's device whatever it is (an OpenCL CPU
+  /// device too); kHost on the host. The device computes in float (Backend::RunGridIcp).
+  enum class RefineOn { kAuto, kHost, kBackend };
+  RefineOn refine_on = RefineOn::kAuto;
   /// CPU threads for the per-reference refinement, re-ranking and scoring (0 = all cores);
   /// the result does not depend on it.
   int threads = 0;
@@ -149,7 +154,7 @@ class Recognizer {
     Eigen::Vector3d centroid;
     double diameter = 0;
     Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< principal axes of `points`
-    std::vector<Point> view_points;             ///< <= 1000 of `points`, scored by the view check
+    std::vector<Point> view_points;  ///< <= 1000 of `points`, scored by the view check
     std::shared_ptr<const geometry::KdTree> index;  ///< over `points`, for exact fitness and ICP
     std::shared_ptr<const geometry::ClosestPointGrid>
         grid;  ///< approximate pairs for the multi-start ICP (lazy)
@@ -185,8 +190,10 @@ class Recognizer {
   void RankExact(const Cloud& scored, const std::vector<Pose>& centred_pose,
                  std::vector<Candidate>& cands);
   void Finish(const Prepared& p, const Cloud& scored, const std::vector<Pose>& centred_pose,
-              int view_winner,
-              std::vector<Candidate>& cands);
+              int view_winner, std::vector<Candidate>& cands);
+  std::vector<IcpResult> RunIcps(const std::vector<Point>& target,
+                                 const std::vector<fitness::IcpStart>& starts,
+                                 const geometry::IcpOptions& options);
   // `seen` indexes `centred` (null without the view check).
   std::vector<std::vector<IcpResult>> MultiStart(const Cloud& centred,
                                                  const geometry::NeighbourSearch* seen,
@@ -207,12 +214,13 @@ class Recognizer {
   const io::ModelDatabase& db_;
   fitness::Backend& backend_;
   RecognizerOptions options_;
-  double max_range_ = 0.0;  ///< options_.max_range, or its default from the models
+  double max_range_ = 0.0;          ///< options_.max_range, or its default from the models
+  bool refine_on_backend_ = false;  ///< RefineOn resolved
   std::vector<Reference> references_;
-  Deadline deadline_;  ///< of the current Recognize call
-  std::vector<Eigen::Matrix3d> covering_;     ///< SpreadRotations(options_.covering_rotations)
+  Deadline deadline_;                           ///< of the current Recognize call
+  std::vector<Eigen::Matrix3d> covering_;       ///< SpreadRotations(options_.covering_rotations)
   std::unique_ptr<search::PoseSearch> search_;  ///< host or device loop (device_loop)
-  struct Ahead;                                  ///< a search of SearchAhead's, not taken yet
+  struct Ahead;                                 ///< a search of SearchAhead's, not taken yet
   std::vector<Ahead> ahead_;
 };
 

@@ -12,10 +12,28 @@
 
 namespace evorec::recognize {
 
+// Grid ICP runs of any references on `target`: one batch on the backend's device (RefineOn),
+// else the same runs on the host's threads.
+std::vector<IcpResult> Recognizer::RunIcps(const std::vector<Point>& target,
+                                           const std::vector<fitness::IcpStart>& starts,
+                                           const geometry::IcpOptions& o) {
+  if (refine_on_backend_) {
+    return backend_.RunGridIcp(target, starts,
+                               {o.max_iterations, o.min_improvement, int(o.min_pairs)});
+  }
+  std::vector<IcpResult> out(starts.size());
+  ParallelFor(starts.size(), options_.threads, [&](size_t i) {
+    const Reference& ref = references_[size_t(starts[i].reference)];
+    out[i] = GridIcp(*ref.grid, ref.points, target, starts[i].pose, o);
+  });
+  return out;
+}
+
 // The search's restarts and its best pose turned about the principal axes (and the covering
 // starts), so a reference whose body fits with a handle or spout turned away (a basin ICP
 // cannot leave) still gets its true pose. Every distinct result per reference, best first (grid
-// fitness); centred_pose[r] becomes the best.
+// fitness); centred_pose[r] becomes the best. Each stage runs for all references in one batch:
+// the search's pose, the covering screen, the coarse runs, the polish.
 std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
                                                            const geometry::NeighbourSearch* seen,
                                                            const optim::RunResult& run,
@@ -28,29 +46,62 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
   mo.exact = false;
   // Without the view check the three best distinct results, as before it.
   mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
-  const std::vector<Point> screen_target = Subsample(centred.points, 200);
+  auto stopped = [&] { return Interrupted() || deadline_.Passed(); };  // keeps the search's pose
+  // Built on first use (after the search, where a signal is polled between references).
   ParallelFor(n_refs, options_.threads, [&](int r) {
-    if (Interrupted() || deadline_.Passed()) return;  // keeps the search's pose
     Reference& ref = references_[r];
-    // Built on first use (after the search, where a signal is polled between references).
     if (!ref.grid)
       ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, ref.diameter / 50.0,
                                                           0.15 * ref.diameter);
-    const Pose base = GridIcp(*ref.grid, ref.points, centred.points, centred_pose[r]).pose;
-    std::vector<Pose> starts = {base};
+  });
+  if (refine_on_backend_)
+    for (int r = 0; r < n_refs; ++r)
+      backend_.SetReferenceGrid(r, references_[r].points, references_[r].grid);
+  if (stopped()) return alternatives;
+  std::vector<fitness::IcpStart> batch;
+  for (int r = 0; r < n_refs; ++r) batch.push_back({r, centred_pose[r]});
+  const std::vector<IcpResult> base = RunIcps(centred.points, batch, TargetCentricIcp());
+  std::vector<std::vector<Pose>> starts(n_refs);
+  for (int r = 0; r < n_refs; ++r) {
+    starts[r] = {base[r].pose};
     for (int s = 0; s < swarms; ++s)
-      starts.push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
-    const std::vector<Pose> turned =
-        RotatedStarts(base, ref.axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
-    starts.insert(starts.end(), turned.begin(), turned.end());
-    if (!covering_.empty()) {
-      const std::vector<Pose> cover =
-          CoveringStarts(Subsample(ref.points, 300), screen_target, covering_);
-      const std::vector<Pose> kept =
-          ScreenStarts(*ref.grid, ref.points, screen_target, cover, options_.covering_keep);
-      starts.insert(starts.end(), kept.begin(), kept.end());
+      starts[r].push_back(optim::DecodeRigid(run.swarms[size_t(r) * swarms + s].best_x));
+    const std::vector<Pose> turned = RotatedStarts(
+        base[r].pose, references_[r].axes, Eigen::Vector3d::Zero(), options_.multistart_step_deg);
+    starts[r].insert(starts[r].end(), turned.begin(), turned.end());
+  }
+  if (!covering_.empty() && !stopped()) {
+    const std::vector<Point> screen_target = Subsample(centred.points, 200);
+    std::vector<std::vector<Pose>> cover(n_refs);
+    ParallelFor(n_refs, options_.threads, [&](int r) {
+      cover[r] = CoveringStarts(Subsample(references_[r].points, 300), screen_target, covering_);
+    });
+    batch.clear();
+    for (int r = 0; r < n_refs; ++r)
+      for (const Pose& p : cover[r]) batch.push_back({r, p});
+    const std::vector<IcpResult> screened =
+        RunIcps(screen_target, batch, TargetCentricIcp(10, 1e-3));
+    for (int r = 0, at = 0; r < n_refs; at += int(cover[r].size()), ++r) {
+      const std::vector<IcpResult> mine(screened.begin() + at,
+                                        screened.begin() + at + int(cover[r].size()));
+      const std::vector<Pose> kept = BestDistinct(mine, options_.covering_keep);
+      starts[r].insert(starts[r].end(), kept.begin(), kept.end());
     }
+  }
+  if (stopped()) return alternatives;
+  batch.clear();
+  for (int r = 0; r < n_refs; ++r)
+    for (const Pose& p : starts[r]) batch.push_back({r, p});
+  const std::vector<IcpResult> coarse =
+      RunIcps(CoarseTarget(centred.points, mo.coarse_points), batch, mo.coarse);
+  std::vector<std::vector<Pose>> picked(n_refs);
+  ParallelFor(n_refs, options_.threads, [&](int r) {
+    size_t at = 0;
+    for (int q = 0; q < r; ++q) at += starts[q].size();
+    const std::vector<IcpResult> mine(coarse.begin() + long(at),
+                                      coarse.begin() + long(at + starts[r].size()));
     MultiStartOptions ro = mo;
+    const Reference& ref = references_[r];
     if (seen) {
       const double tau = ViewTolerance(ref.diameter, cands[r].fitness);
       ro.view = [&, tau](const Pose& p) {
@@ -58,10 +109,19 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
       };
       ro.view_margin = 1.5 * options_.view_margin;
     }
-    alternatives[r] =
-        MultiStartIcpAll(*ref.index, *ref.grid, ref.points, centred.points, starts, ro);
-    centred_pose[r] = alternatives[r].front().pose;
+    picked[r] = PickPolished(mine, ro);
   });
+  if (stopped()) return alternatives;
+  batch.clear();
+  for (int r = 0; r < n_refs; ++r)
+    for (const Pose& p : picked[r]) batch.push_back({r, p});
+  // Grid pairs rank the polished poses (one reference, one grid: the same bias for all).
+  const std::vector<IcpResult> fine = RunIcps(centred.points, batch, mo.fine);
+  for (size_t i = 0; i < batch.size(); ++i) alternatives[batch[i].reference].push_back(fine[i]);
+  for (int r = 0; r < n_refs; ++r) {
+    SortByFitness(alternatives[r]);
+    centred_pose[r] = alternatives[r].front().pose;
+  }
   return alternatives;
 }
 

@@ -151,7 +151,7 @@ TEST(GridIcp, ARunWithoutAGridOrWithNoStartsIsRefusedOrEmpty) {
   EXPECT_TRUE(b->RunGridIcp(p.target, {}, GridIcpOptions{}).empty());
   EXPECT_THROW(b->RunGridIcp(p.target, {{0, Pose()}}, GridIcpOptions{}), std::invalid_argument);
   EXPECT_THROW(b->RunGridIcp(p.target, {{5, Pose()}}, GridIcpOptions{}), std::invalid_argument);
-  EXPECT_THROW(b->SetReferenceGrid(3, p.refs[0], nullptr), std::invalid_argument);
+  EXPECT_THROW(b->SetReferenceGrid(-1, p.refs[0], nullptr), std::invalid_argument);
 }
 
 class DeviceGridIcp : public ::testing::TestWithParam<BackendKind> {};

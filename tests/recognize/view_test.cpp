@@ -144,10 +144,12 @@ double AxisErrorDeg(const Pose& p, const Pose& truth) {
 }
 
 // A seeded recognition of `target` among `db` on the CPU backend.
-RecognizeResult Recognize(const io::ModelDatabase& db, const Cloud& target, double view_margin,
-                          int covering, int threads = 1) {
+RecognizeResult Recognize(
+    const io::ModelDatabase& db, const Cloud& target, double view_margin, int covering,
+    int threads = 1, RecognizerOptions::RefineOn refine_on = RecognizerOptions::RefineOn::kAuto,
+    fitness::BackendKind kind = fitness::BackendKind::kCpu) {
   fitness::BackendOptions bopt;
-  bopt.kind = fitness::BackendKind::kCpu;
+  bopt.kind = kind;
   bopt.threads = threads;
   auto backend = fitness::CreateBackend(bopt);
   RecognizerOptions opt;
@@ -157,6 +159,7 @@ RecognizeResult Recognize(const io::ModelDatabase& db, const Cloud& target, doub
   opt.threads = threads;
   opt.view_margin = view_margin;
   opt.covering_rotations = covering;
+  opt.refine_on = refine_on;
   Recognizer recognizer(db, *backend, opt);
   return recognizer.Recognize(target);
 }
@@ -265,6 +268,37 @@ TEST(Recognizer, SameResultForAnyThreadCount) {
       EXPECT_TRUE(r.ambiguous[i].pose.Matrix() == one.ambiguous[i].pose.Matrix());
     }
   }
+}
+
+// The multi-start's batches on the backend (Backend::RunGridIcp): on the CPU backend they run
+// geometry::Icp, so the answer is the host's bit for bit; on an OpenCL device (float) the same
+// search's multi-start ends at the host's answer within 1 degree and 1 mm.
+TEST(Recognizer, MultiStartOnTheBackendGivesTheHostsAnswer) {
+  const io::ModelDatabase db = MugDb();
+  Cloud target;
+  target.points = CutTop(Transformed(MugLike(4000, 12), LyingHandleUp()), 0.4);
+  const double margin = RecognizerOptions().view_margin;
+  const int covering = RecognizerOptions().covering_rotations;
+  using RefineOn = RecognizerOptions::RefineOn;
+  const RecognizeResult host = Recognize(db, target, margin, covering, 1, RefineOn::kHost);
+  const RecognizeResult cpu = Recognize(db, target, margin, covering, 1, RefineOn::kBackend);
+  EXPECT_EQ(cpu.candidates.at(0).fitness, host.candidates.at(0).fitness);
+  EXPECT_TRUE(cpu.candidates.at(0).pose.Matrix() == host.candidates.at(0).pose.Matrix());
+  EXPECT_EQ(cpu.ambiguous.size(), host.ambiguous.size());
+  for (const fitness::DeviceInfo& d : fitness::ListDevices())
+    if (d.backend == "opencl") {
+      const auto kind = fitness::BackendKind::kOpenCL;
+      const RecognizeResult a = Recognize(db, target, margin, covering, 1, RefineOn::kHost, kind);
+      const RecognizeResult b =
+          Recognize(db, target, margin, covering, 1, RefineOn::kBackend, kind);
+      const Candidate &x = a.candidates.at(0), &y = b.candidates.at(0);
+      EXPECT_EQ(x.model, y.model);
+      EXPECT_LT(Eigen::AngleAxisd(x.pose.R.transpose() * y.pose.R).angle() * 180.0 / M_PI, 1.0);
+      EXPECT_LT((x.pose.t - y.pose.t).norm(), 1e-3);
+      EXPECT_NEAR(y.fitness, x.fitness, 0.01 * x.fitness);
+      return;
+    }
+  GTEST_SKIP() << "no OpenCL device for the float batches (the CPU backend's part passed)";
 }
 
 }  // namespace
