@@ -344,8 +344,9 @@ void AddRecognizeOptions(CLI::App* app, RecognizeArgs* args) {
       "--device-loop", args->device_loop,
       "Run the whole search on the GPU/OpenCL device (no host round trip per generation)");
   app->add_option("--refine-on", args->refine_on,
-                  "Where the multi-start's grid ICP runs: auto (the backend's GPU if it has one, "
-                  "else the host's cores), host, or device (the backend's device, whatever it is)")
+                  "Where the multi-start's grid ICP runs: auto (the host's cores until the GPU "
+                  "path is checked on a card), host, or device (the backend's device, whatever it "
+                  "is)")
       ->capture_default_str();
   app->add_option("--json", args->json, "Write the result JSON here instead of stdout");
   app->add_option("--save-aligned", args->save_aligned, "Write the posed winning model here");

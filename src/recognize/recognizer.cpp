@@ -73,9 +73,9 @@ Recognizer::Recognizer(const io::ModelDatabase& db, fitness::Backend& backend,
   for (const io::Model& m : db.models) largest = std::max(largest, m.diameter);
   if (options_.covering_rotations > 0) covering_ = SpreadRotations(options_.covering_rotations);
   max_range_ = options_.max_range > 0 ? options_.max_range : std::max(1.0, 10.0 * largest);
-  refine_on_backend_ =
-      options_.refine_on == RecognizerOptions::RefineOn::kBackend ||
-      (options_.refine_on == RecognizerOptions::RefineOn::kAuto && backend_.on_gpu());
+  // kAuto stays on the host until the CUDA batches have been checked on a card (tenth session:
+  // checked on PoCL only); then it becomes backend_.on_gpu().
+  refine_on_backend_ = options_.refine_on == RecognizerOptions::RefineOn::kBackend;
   search::PoseSearchOptions so;
   so.device_loop = options_.device_loop;
   so.params = options_.search;

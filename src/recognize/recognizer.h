@@ -71,8 +71,8 @@ struct RecognizerOptions {
   /// Run the whole search on the device (src/resident) when the backend is cuda or opencl with
   /// the field strategy and the search has no polish or time budget; else the host loop.
   bool device_loop = false;
-  /// Where the multi-start's grid ICP runs: kAuto on the backend's device when it is a GPU,
-  /// else on the host's threads; kBackend on the backend's device whatever it is (an OpenCL CPU
+  /// Where the multi-start's grid ICP runs: kAuto on the host's threads for now (the GPU once
+  /// the CUDA batches are checked on a card); kBackend on the backend's device whatever it is (an OpenCL CPU
   /// device too); kHost on the host. The device computes in float (Backend::RunGridIcp).
   enum class RefineOn { kAuto, kHost, kBackend };
   RefineOn refine_on = RefineOn::kAuto;
