@@ -88,6 +88,7 @@ class BackendBase : public Backend {
   /// Points as the kernels load them (float4 slots).
   static std::vector<float> Float4(const std::vector<Point>& points);
   static geometry::IcpResult FromDevice(const evorec_icp_out& out);
+  static std::vector<geometry::IcpResult> FromDevice(const std::vector<evorec_icp_out>& out);
   Layout layout_;
   FieldBuild field_build_;
 
@@ -98,6 +99,7 @@ class BackendBase : public Backend {
   void Evaluate(const std::vector<PoseQuery>& queries, bool reference_centric, bool exact,
                 RunParams params, std::vector<float>& fitness, std::vector<uint32_t>& inliers);
   void PackCells();
+  void CheckStart(const IcpStart& start) const;  ///< throws for a reference without a grid
   Strategy strategy_;
   std::vector<evorec_job> jobs_;
   struct IcpReference {

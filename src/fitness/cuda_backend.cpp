@@ -112,10 +112,7 @@ std::vector<geometry::IcpResult> CudaBackend::RunGridIcp(const std::vector<Point
   stream_.CopyAsync(out.data(), icp_out_buf_.get(), out.size() * sizeof(evorec_icp_out),
                     cudaMemcpyDeviceToHost, "cudaMemcpyAsync (ICP results)");
   stream_.Synchronize("evorec_grid_icp");
-  std::vector<geometry::IcpResult> results;
-  results.reserve(out.size());
-  for (const evorec_icp_out& r : out) results.push_back(FromDevice(r));
-  return results;
+  return FromDevice(out);
 }
 
 bool CudaBackend::BuildOnDevice(const FieldInfo& info, int points) const {

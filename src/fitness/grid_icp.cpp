@@ -26,7 +26,7 @@ std::vector<geometry::IcpResult> BackendBase::RunGridIcp(const std::vector<Point
   o.max_iterations = options.max_iterations;
   o.min_improvement = options.min_improvement;
   o.min_pairs = size_t(std::max(0, options.min_pairs));
-  IcpRuns(starts);  // validates
+  for (const IcpStart& s : starts) CheckStart(s);
   std::vector<geometry::IcpResult> out;
   out.reserve(starts.size());
   for (const IcpStart& s : starts) {
@@ -63,15 +63,20 @@ const std::vector<int32_t>& BackendBase::GridCells(bool* changed) {
   return cells_;
 }
 
+void BackendBase::CheckStart(const IcpStart& s) const {
+  const int r = s.reference;
+  if (r < 0 || size_t(r) >= icp_refs_.size() || !icp_refs_[size_t(r)].grid ||
+      icp_refs_[size_t(r)].grid->empty())
+    throw std::invalid_argument("RunGridIcp: reference " + std::to_string(r) + " has no grid");
+}
+
 std::vector<evorec_icp_run> BackendBase::IcpRuns(const std::vector<IcpStart>& starts) {
+  for (const IcpStart& s : starts) CheckStart(s);
   if (cells_stale_) PackCells();
   std::vector<evorec_icp_run> runs;
   runs.reserve(starts.size());
   for (const IcpStart& s : starts) {
     const int r = s.reference;
-    if (r < 0 || size_t(r) >= grid_runs_.size() || !icp_refs_[size_t(r)].grid ||
-        icp_refs_[size_t(r)].grid->empty())
-      throw std::invalid_argument("RunGridIcp: reference " + std::to_string(r) + " has no grid");
     evorec_icp_run run = grid_runs_[size_t(r)];
     const PoseQuery q = QueryFor(r, s.pose);
     std::copy(q.R, q.R + 9, run.r);
@@ -86,6 +91,13 @@ std::vector<float> BackendBase::Float4(const std::vector<Point>& points) {
   for (size_t i = 0; i < points.size(); ++i)
     for (int a = 0; a < 3; ++a) out[4 * i + size_t(a)] = points[i][a];
   return out;
+}
+
+std::vector<geometry::IcpResult> BackendBase::FromDevice(const std::vector<evorec_icp_out>& out) {
+  std::vector<geometry::IcpResult> results;
+  results.reserve(out.size());
+  for (const evorec_icp_out& o : out) results.push_back(FromDevice(o));
+  return results;
 }
 
 geometry::IcpResult BackendBase::FromDevice(const evorec_icp_out& o) {

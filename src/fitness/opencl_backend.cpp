@@ -110,10 +110,7 @@ std::vector<geometry::IcpResult> OpenClBackend::RunGridIcp(const std::vector<Poi
   queue_.Launch(*icp_, 1, global, local, FaultHit("kernel_launch"));
   std::vector<evorec_icp_out> out(runs.size());
   icp_out_buf_.Read(queue_, out.data(), out.size());
-  std::vector<geometry::IcpResult> results;
-  results.reserve(out.size());
-  for (const evorec_icp_out& r : out) results.push_back(FromDevice(r));
-  return results;
+  return FromDevice(out);
 }
 
 bool OpenClBackend::BuildOnDevice(const FieldInfo& info, int points) const {

@@ -47,15 +47,18 @@ std::vector<std::vector<IcpResult>> Recognizer::MultiStart(const Cloud& centred,
   // Without the view check the three best distinct results, as before it.
   mo.polish = options_.view_margin > 0 ? std::max(1, options_.view_alternatives) : 3;
   auto stopped = [&] { return Interrupted() || deadline_.Passed(); };  // keeps the search's pose
-  // Built on first use (after the search, where a signal is polled between references).
+  // Built on first use (after the search, where a signal is polled between references), and
+  // handed to the backend once.
+  std::vector<char> built(size_t(n_refs), 0);
   ParallelFor(n_refs, options_.threads, [&](int r) {
     Reference& ref = references_[r];
-    if (!ref.grid)
-      ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, ref.diameter / 50.0,
-                                                          0.15 * ref.diameter);
+    if (ref.grid) return;
+    ref.grid = std::make_shared<const ClosestPointGrid>(ref.points, ref.diameter / 50.0,
+                                                        0.15 * ref.diameter);
+    built[size_t(r)] = 1;
   });
-  if (refine_on_backend_)
-    for (int r = 0; r < n_refs; ++r)
+  for (int r = 0; r < n_refs; ++r)
+    if (built[size_t(r)] && refine_on_backend_)
       backend_.SetReferenceGrid(r, references_[r].points, references_[r].grid);
   if (stopped()) return alternatives;
   std::vector<fitness::IcpStart> batch;
